@@ -1,0 +1,99 @@
+//! `bladesim`: the headless command line of bladesim. What the app computes, this computes and
+//! prints, as text or (with `--json`) as exactly one JSON object on stdout. Errors go to stderr
+//! with a non-zero exit status.
+
+mod aero;
+mod bode;
+mod design;
+mod force;
+mod lti;
+mod modes;
+mod plant;
+mod reproduce;
+mod simulate;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// What a command produces: one JSON object (printed with `--json`) and a human-readable text.
+#[derive(Debug)]
+pub struct Report {
+    /// The machine-readable result.
+    pub json: serde_json::Value,
+    /// The human-readable result.
+    pub text: String,
+}
+
+impl Report {
+    /// A report whose text is the pretty-printed JSON.
+    pub fn from_json(json: serde_json::Value) -> Self {
+        let text = serde_json::to_string_pretty(&json).unwrap_or_default();
+        Self { json, text }
+    }
+}
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "bladesim",
+    version,
+    about = "Active vibration control of an MR-fluid blade element, headless"
+)]
+struct Cli {
+    /// Print exactly one JSON object on stdout instead of text.
+    #[arg(long, global = true)]
+    json: bool,
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Linear-systems operations on a SYS.json model (poles, bode, norms, c2d, lqr, care).
+    Lti(lti::Args),
+    /// Natural frequencies of the blade models (thesis Table 2.1).
+    Modes(modes::Args),
+    /// Quasi-static electromagnet force (thesis Table 3.1).
+    Force(force::Args),
+    /// Aerodynamic load of the stalled air jet (thesis section 5.1).
+    Aero(aero::Args),
+    /// Linear plant (blade + actuator + sensor + disturbance) as SYS.json.
+    Plant(plant::Args),
+    /// Controller synthesis for a preset (mixed H2/Hinf, Riccati Hinf, LQG).
+    Design(design::Args),
+    /// Frequency response of disturbance to displacement, open or closed loop.
+    Bode(bode::Args),
+    /// Time-domain simulation of a preset or scenario file.
+    Simulate(simulate::Args),
+    /// Every table of the thesis next to our values.
+    Reproduce(reproduce::Args),
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Lti(a) => lti::run(a),
+        Command::Modes(a) => modes::run(a),
+        Command::Force(a) => force::run(a),
+        Command::Aero(a) => aero::run(a),
+        Command::Plant(a) => plant::run(a),
+        Command::Design(a) => design::run(a),
+        Command::Bode(a) => bode::run(a),
+        Command::Simulate(a) => simulate::run(a),
+        Command::Reproduce(a) => reproduce::run(a),
+    };
+    match result {
+        Ok(report) => {
+            if cli.json {
+                println!("{}", report.json);
+            } else {
+                println!("{}", report.text);
+            }
+            ExitCode::SUCCESS
+        }
+        Err(err) => {
+            eprintln!("error: {err:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

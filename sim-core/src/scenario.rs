@@ -1,0 +1,1 @@
+//! Scenarios (serde JSON) and the presets shipped in `assets/` (thesis chapter 5).

@@ -1,0 +1,1 @@
+//! Fixed-step, multi-rate simulation engine (thesis chapter 5).

@@ -1,0 +1,16 @@
+#!/usr/bin/env bash
+# Installs what a new machine lacks for building and testing bladesim. Idempotent: each step
+# checks first. Used by `web/serve.sh` and `tests/run-all.sh` (and so by `.ci/run`).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+if ! rustup target list --installed | grep -q '^wasm32-unknown-unknown$'; then
+  echo "setup: adding rustup target wasm32-unknown-unknown"
+  rustup target add wasm32-unknown-unknown
+fi
+if ! rustup component list --installed 2>/dev/null | grep -q '^clippy'; then
+  rustup component add clippy
+fi
+if ! rustup component list --installed 2>/dev/null | grep -q '^rustfmt'; then
+  rustup component add rustfmt
+fi
