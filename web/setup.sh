@@ -14,3 +14,17 @@ fi
 if ! rustup component list --installed 2>/dev/null | grep -q '^rustfmt'; then
   rustup component add rustfmt
 fi
+
+# Debian packages: one list, installed only when one is missing.
+#   libopenblas-dev: BLAS/LAPACK for Clarabel's SDP solver (native LMI synthesis).
+APT_PACKAGES=(libopenblas-dev)
+missing=()
+for p in "${APT_PACKAGES[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: apt-get install ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq "${missing[@]}"
+fi
