@@ -17,4 +17,17 @@ pub enum ControlError {
     /// An invalid argument (sample time, frequency, weight, ...).
     #[error("invalid argument: {0}")]
     Argument(String),
+    /// The operation needs a stable system (e.g. H2 or Hinf norm) and got an unstable one.
+    #[error("unstable system: {0}")]
+    Unstable(String),
+    /// A Riccati equation has no stabilising solution (Hamiltonian or symplectic eigenvalues
+    /// on the stability boundary, not stabilisable/detectable, ...).
+    #[error("no stabilising solution: {0}")]
+    NoStabilizingSolution(String),
+    /// A matrix that must be inverted is singular (or numerically so).
+    #[error("singular matrix: {0}")]
+    Singular(String),
+    /// An iteration did not converge.
+    #[error("no convergence: {0}")]
+    NotConverged(String),
 }

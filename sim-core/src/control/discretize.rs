@@ -1,0 +1,184 @@
+//! Discretisation (python-control `c2d` / `sample_system`).
+
+use nalgebra::DMatrix;
+
+use super::linalg::{balance, inverse};
+use super::{ControlError, StateSpace};
+
+/// Discretisation method of [`c2d`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Zero-order hold on the inputs (exact for piecewise-constant inputs).
+    Zoh,
+    /// Bilinear (Tustin) transform `s = 2/dt (z - 1)/(z + 1)`, as scipy
+    /// `cont2discrete(method="bilinear")` and python-control `c2d(sys, dt, "tustin")`.
+    Tustin,
+}
+
+/// Discretises a continuous system with sample time `dt_s` (python-control `c2d`).
+///
+/// - [`Method::Zoh`]: `[[Ad, Bd], [0, I]] = exp([[A, B], [0, 0]] dt)`, by nalgebra's
+///   scaling-and-squaring Pade `exp` (Higham 2005) applied to the diagonally balanced
+///   augmented matrix (exact similarity by powers of two), which keeps the relative accuracy
+///   near 1e-13 for lightly damped kHz modes in physical units; `Cd = C`, `Dd = D`.
+/// - [`Method::Tustin`]: `Ad = (I - A dt/2)^-1 (I + A dt/2)`, `Bd = dt (I - A dt/2)^-1 B`,
+///   `Cd = C (I - A dt/2)^-1`, `Dd = D + Cd B dt/2` (scipy's convention).
+///
+/// Errors: the system is already discrete, `dt_s` not positive and finite, or (Tustin) a
+/// pole at `s = 2/dt`.
+pub fn c2d(sys: &StateSpace, dt_s: f64, method: Method) -> Result<StateSpace, ControlError> {
+    if sys.dt.is_some() {
+        return Err(ControlError::Domain(
+            "c2d: the system is already discrete".into(),
+        ));
+    }
+    if !(dt_s.is_finite() && dt_s > 0.0) {
+        return Err(ControlError::Argument(format!(
+            "c2d: sample time dt = {dt_s} s must be positive and finite"
+        )));
+    }
+    let n = sys.nstates();
+    let m = sys.ninputs();
+    let (ad, bd, cd, dd) = match method {
+        Method::Zoh => {
+            let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
+            aug.view_mut((0, 0), (n, n)).copy_from(&(&sys.a * dt_s));
+            aug.view_mut((0, n), (n, m)).copy_from(&(&sys.b * dt_s));
+            let d = balance(&aug);
+            let bal = DMatrix::from_fn(n + m, n + m, |i, j| aug[(i, j)] * d[j] / d[i]);
+            let e = if n + m == 0 { bal } else { bal.exp() };
+            let e = DMatrix::from_fn(n + m, n + m, |i, j| e[(i, j)] * d[i] / d[j]);
+            if e.iter().any(|v| !v.is_finite()) {
+                return Err(ControlError::NonFinite("exp([[A, B], [0, 0]] dt)"));
+            }
+            (
+                e.view((0, 0), (n, n)).clone_owned(),
+                e.view((0, n), (n, m)).clone_owned(),
+                sys.c.clone(),
+                sys.d.clone(),
+            )
+        }
+        Method::Tustin => {
+            let eye = DMatrix::<f64>::identity(n, n);
+            let ima = &eye - &sys.a * (dt_s / 2.0);
+            let inv = inverse(&ima, "c2d tustin: I - A dt/2 (a pole at s = 2/dt)")?;
+            let ad = &inv * (&eye + &sys.a * (dt_s / 2.0));
+            let bd = &inv * &sys.b * dt_s;
+            let cd = &sys.c * &inv;
+            let dd = &sys.d + &sys.c * &bd * 0.5;
+            (ad, bd, cd, dd)
+        }
+    };
+    let mut out = StateSpace::new(ad, bd, cd, dd, Some(dt_s))?;
+    out.input_names.clone_from(&sys.input_names);
+    out.output_names.clone_from(&sys.output_names);
+    out.state_names.clone_from(&sys.state_names);
+    Ok(out)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn first_order_zoh_closed_form() {
+        // x' = -a x + b u: Ad = e^{-a dt}, Bd = b (1 - e^{-a dt}) / a
+        let (a, b, dt) = (3.0, 2.0, 0.01);
+        let sys = StateSpace::new(
+            DMatrix::from_element(1, 1, -a),
+            DMatrix::from_element(1, 1, b),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        let d = c2d(&sys, dt, Method::Zoh).unwrap();
+        assert!((d.a[(0, 0)] - (-a * dt).exp()).abs() < 1e-15);
+        assert!((d.b[(0, 0)] - b * (1.0 - (-a * dt).exp()) / a).abs() < 1e-15);
+        assert_eq!(d.dt, Some(dt));
+        // Tustin: Ad = (1 - a dt/2)/(1 + a dt/2)
+        let t = c2d(&sys, dt, Method::Tustin).unwrap();
+        assert!((t.a[(0, 0)] - (1.0 - a * dt / 2.0) / (1.0 + a * dt / 2.0)).abs() < 1e-15);
+    }
+
+    #[test]
+    fn lightly_damped_kilohertz_mode_zoh_closed_form() {
+        // q'' + 2 z w q' + w^2 q = f/m, physical units, w = 2 pi 1 kHz, zeta = 0.005
+        let w = 2.0 * std::f64::consts::PI * 1000.0;
+        let z = 0.005;
+        let mass = 0.24;
+        let sys = StateSpace::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0 / mass]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        for dt in [1e-4, 2e-4, 5e-4] {
+            let d = c2d(&sys, dt, Method::Zoh).unwrap();
+            // closed form of exp(A dt)
+            let wd = w * (1.0 - z * z).sqrt();
+            let s = -z * w;
+            let e = (s * dt).exp();
+            let (c, sn) = ((wd * dt).cos(), (wd * dt).sin());
+            let phi = DMatrix::from_row_slice(
+                2,
+                2,
+                &[
+                    e * (c - s / wd * sn),
+                    e * sn / wd,
+                    -e * w * w / wd * sn,
+                    e * (c + s / wd * sn),
+                ],
+            );
+            for i in 0..2 {
+                for j in 0..2 {
+                    let scale = phi.row(i).amax().max(phi.column(j).amax());
+                    assert!(
+                        (d.a[(i, j)] - phi[(i, j)]).abs() < 1e-12 * scale,
+                        "dt {dt} ({i},{j}): {} vs {}",
+                        d.a[(i, j)],
+                        phi[(i, j)]
+                    );
+                }
+            }
+            // Bd = A^-1 (Ad - I) B
+            let bd =
+                sys.a.clone().try_inverse().unwrap() * (&phi - DMatrix::identity(2, 2)) * &sys.b;
+            for i in 0..2 {
+                assert!(
+                    (d.b[(i, 0)] - bd[(i, 0)]).abs() < 1e-11 * bd[(i, 0)].abs(),
+                    "Bd {i}: {} vs {}",
+                    d.b[(i, 0)],
+                    bd[(i, 0)]
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let sys = StateSpace::new(
+            DMatrix::from_element(1, 1, -1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        assert!(matches!(
+            c2d(&sys, 0.0, Method::Zoh),
+            Err(ControlError::Argument(_))
+        ));
+        assert!(matches!(
+            c2d(&sys, f64::NAN, Method::Tustin),
+            Err(ControlError::Argument(_))
+        ));
+        let d = c2d(&sys, 0.1, Method::Zoh).unwrap();
+        assert!(matches!(
+            c2d(&d, 0.1, Method::Zoh),
+            Err(ControlError::Domain(_))
+        ));
+    }
+}

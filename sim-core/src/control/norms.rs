@@ -1,0 +1,279 @@
+//! System norms (python-control `norm(sys, 2)`, `norm(sys, inf)`, `linfnorm`).
+
+use nalgebra::{Complex, DMatrix};
+
+use super::freq::FrequencyEvaluator;
+use super::linalg::{balance, eigenvalues, inverse};
+use super::lyapunov::{dlyap, lyap};
+use super::{ControlError, StateSpace};
+
+fn require_stable(sys: &StateSpace, what: &str) -> Result<(), ControlError> {
+    let poles = sys.poles()?;
+    let bad = match sys.dt {
+        None => poles.iter().find(|p| p.re.is_nan() || p.re >= 0.0),
+        Some(_) => poles.iter().find(|p| p.norm().is_nan() || p.norm() >= 1.0),
+    };
+    if let Some(p) = bad {
+        return Err(ControlError::Unstable(format!(
+            "{what} needs a stable system; pole {:.6e}{:+.6e}j is {}",
+            p.re,
+            p.im,
+            if sys.dt.is_none() {
+                "not in the open left half plane"
+            } else {
+                "not inside the unit circle"
+            }
+        )));
+    }
+    Ok(())
+}
+
+/// Diagonally balanced copy of the system (same transfer function).
+fn balanced(sys: &StateSpace) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+    let n = sys.nstates();
+    let d = balance(&sys.a);
+    let a = DMatrix::from_fn(n, n, |i, j| sys.a[(i, j)] * d[j] / d[i]);
+    let b = DMatrix::from_fn(n, sys.ninputs(), |i, j| sys.b[(i, j)] / d[i]);
+    let c = DMatrix::from_fn(sys.noutputs(), n, |i, j| sys.c[(i, j)] * d[j]);
+    (a, b, c)
+}
+
+/// H2 norm from the controllability Gramian `P` (`A P + P A' + B B' = 0`, discrete:
+/// `A P A' - P + B B' = 0`): `sqrt(trace(C P C'))` (discrete: `+ D D'`).
+/// A continuous system with `D != 0` has an infinite H2 norm: returns `f64::INFINITY`.
+/// Error [`ControlError::Unstable`] for an unstable system.
+pub fn h2_norm(sys: &StateSpace) -> Result<f64, ControlError> {
+    require_stable(sys, "the H2 norm")?;
+    if sys.dt.is_none() && sys.d.iter().any(|v| *v != 0.0) {
+        return Ok(f64::INFINITY);
+    }
+    if sys.nstates() == 0 {
+        return Ok(sys.d.norm());
+    }
+    let (a, b, c) = balanced(sys);
+    let bb = &b * b.transpose();
+    let p = match sys.dt {
+        None => lyap(&a, &bb)?,
+        Some(_) => dlyap(&a, &bb)?,
+    };
+    let mut t = (&c * p * c.transpose()).trace();
+    if sys.dt.is_some() {
+        t += (&sys.d * sys.d.transpose()).trace();
+    }
+    Ok(t.max(0.0).sqrt())
+}
+
+/// Hinf norm with relative tolerance `1e-10`: see [`hinf_norm_tol`].
+pub fn hinf_norm(sys: &StateSpace) -> Result<(f64, f64), ControlError> {
+    hinf_norm_tol(sys, 1e-10)
+}
+
+fn sigma_max(g: &DMatrix<Complex<f64>>) -> f64 {
+    if g.len() == 1 {
+        return g[(0, 0)].norm();
+    }
+    g.clone()
+        .singular_values()
+        .iter()
+        .copied()
+        .fold(0.0, f64::max)
+}
+
+/// Hinf norm of a stable system and the frequency (rad/s) of the peak, by the
+/// Bruinsma-Steinbuch (1990) algorithm: a lower bound `lb` from `sigma_max` at `w = 0`, at
+/// every pole's `|lambda|` and `|Im lambda|` and `w = inf`; then repeatedly the imaginary-axis
+/// eigenvalues `j w_i` of the Hamiltonian `H(gamma)` with `gamma = (1 + 2 rel_tol) lb` (the
+/// frequencies where a singular value equals `gamma`) and `lb = max sigma_max` at the midpoints of
+/// consecutive `w_i` (quadratic convergence), until `H(gamma)` has none. Returned: the lower bound
+/// (a value attained at the returned frequency); the true norm is within `(1 + 2 rel_tol)` of it.
+/// An eigenvalue counts as imaginary when `|Re| <= 1e-6 |lambda|`; spurious ones only add test
+/// frequencies (the loop stops when no midpoint exceeds `gamma`).
+///
+/// Discrete systems are mapped by the bilinear transform `z = (1 + s)/(1 - s)` (norm
+/// preserved, `theta = 2 atan(w)`), the peak is returned in rad/s: `theta / dt`.
+/// Error [`ControlError::Unstable`] for an unstable system.
+pub fn hinf_norm_tol(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), ControlError> {
+    if !(rel_tol.is_finite() && rel_tol > 0.0 && rel_tol < 0.1) {
+        return Err(ControlError::Argument(format!(
+            "hinf_norm: relative tolerance {rel_tol} must be in (0, 0.1)"
+        )));
+    }
+    require_stable(sys, "the Hinf norm")?;
+    match sys.dt {
+        None => hinf_continuous(sys, rel_tol),
+        Some(dt) => {
+            let n = sys.nstates();
+            let eye = DMatrix::<f64>::identity(n, n);
+            let inv = inverse(&(&sys.a + &eye), "hinf_norm: A + I (pole at z = -1)")?;
+            let r2 = std::f64::consts::SQRT_2;
+            let ac = &inv * (&sys.a - &eye);
+            let bc = &inv * &sys.b * r2;
+            let cc = &sys.c * &inv * r2;
+            let dc = &sys.d - &sys.c * &inv * &sys.b;
+            let csys = StateSpace::new(ac, bc, cc, dc, None)?;
+            let (norm, w) = hinf_continuous(&csys, rel_tol)?;
+            let theta = if w.is_infinite() {
+                std::f64::consts::PI
+            } else {
+                2.0 * w.atan()
+            };
+            Ok((norm, theta / dt))
+        }
+    }
+}
+
+fn hinf_continuous(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), ControlError> {
+    let n = sys.nstates();
+    let (m, p) = (sys.ninputs(), sys.noutputs());
+    let d = &sys.d;
+    let sd = if d.is_empty() {
+        0.0
+    } else {
+        d.clone()
+            .singular_values()
+            .iter()
+            .copied()
+            .fold(0.0, f64::max)
+    };
+    if n == 0 || m == 0 || p == 0 {
+        return Ok((sd, 0.0));
+    }
+    let bal = StateSpace::new(
+        balanced(sys).0,
+        balanced(sys).1,
+        balanced(sys).2,
+        d.clone(),
+        None,
+    )?;
+    let (a, b, c) = (&bal.a, &bal.b, &bal.c);
+    let ev = FrequencyEvaluator::new(&bal)?;
+    let mut lb = sd;
+    let mut peak = f64::INFINITY;
+    let test = |w: f64, lb: &mut f64, peak: &mut f64| {
+        let s = sigma_max(&ev.response(w));
+        if s.is_finite() && s > *lb {
+            *lb = s;
+            *peak = w;
+        }
+    };
+    test(0.0, &mut lb, &mut peak);
+    for pl in sys.poles()? {
+        if pl.im >= 0.0 {
+            test(pl.norm(), &mut lb, &mut peak);
+            test(pl.im, &mut lb, &mut peak);
+        }
+    }
+    if lb == 0.0 {
+        return Ok((0.0, 0.0));
+    }
+    for _ in 0..60 {
+        let gamma = (1.0 + 2.0 * rel_tol) * lb;
+        let g2 = gamma * gamma;
+        let r = d.transpose() * d - DMatrix::identity(m, m) * g2;
+        let s = d * d.transpose() - DMatrix::identity(p, p) * g2;
+        let ri = inverse(&r, "hinf_norm: D'D - gamma^2 I")?;
+        let si = inverse(&s, "hinf_norm: DD' - gamma^2 I")?;
+        let a11 = a - b * &ri * d.transpose() * c;
+        let mut h = DMatrix::<f64>::zeros(2 * n, 2 * n);
+        h.view_mut((0, 0), (n, n)).copy_from(&a11);
+        h.view_mut((0, n), (n, n))
+            .copy_from(&(-(b * &ri * b.transpose()) * gamma));
+        h.view_mut((n, 0), (n, n))
+            .copy_from(&(c.transpose() * &si * c * gamma));
+        h.view_mut((n, n), (n, n)).copy_from(&(-a11.transpose()));
+        let eig = eigenvalues(&h)?;
+        let hn = h.norm();
+        let mut ws: Vec<f64> = eig
+            .iter()
+            .filter(|l| l.re.abs() <= 1e-6 * l.norm() || l.norm() <= 1e-14 * hn)
+            .map(|l| l.im.abs())
+            .collect();
+        if ws.is_empty() {
+            break;
+        }
+        ws.sort_by(f64::total_cmp);
+        ws.dedup_by(|x, y| (*x - *y).abs() <= 1e-14 * x.abs().max(1.0));
+        let before = lb;
+        for &w in &ws {
+            test(w, &mut lb, &mut peak);
+        }
+        for pair in ws.windows(2) {
+            test(0.5 * (pair[0] + pair[1]), &mut lb, &mut peak);
+        }
+        if ws.len() == 1 {
+            test(0.5 * ws[0], &mut lb, &mut peak);
+        }
+        if lb < gamma || lb <= before {
+            break;
+        }
+    }
+    Ok((lb, peak))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn second_order(w: f64, z: f64) -> StateSpace {
+        StateSpace::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -w * w, -2.0 * z * w]),
+            DMatrix::from_row_slice(2, 1, &[0.0, w * w]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn first_order_norms_closed_form() {
+        // k/(s + a): H2 = k / sqrt(2a), Hinf = k/a at w = 0
+        let (k, a) = (3.0, 2.0);
+        let sys = StateSpace::new(
+            DMatrix::from_element(1, 1, -a),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, k),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        assert!((h2_norm(&sys).unwrap() - k / (2.0 * a).sqrt()).abs() < 1e-14);
+        let (n, w) = hinf_norm(&sys).unwrap();
+        assert!((n - k / a).abs() < 1e-12);
+        assert_eq!(w, 0.0);
+    }
+
+    #[test]
+    fn second_order_hinf_closed_form() {
+        // peak 1/(2 z sqrt(1 - z^2)) at w sqrt(1 - 2 z^2); H2^2 = w / (4 z)
+        for (w, z) in [
+            (10.0, 0.1),
+            (2.0 * std::f64::consts::PI * 1000.0, 0.005),
+            (1.0, 0.4),
+        ] {
+            let sys = second_order(w, z);
+            let (n, wp) = hinf_norm(&sys).unwrap();
+            let exact = 1.0 / (2.0 * z * (1.0 - z * z).sqrt());
+            assert!((n - exact).abs() <= 1e-9 * exact, "{n} vs {exact}");
+            assert!(
+                (wp - w * (1.0 - 2.0 * z * z).sqrt()).abs() < 1e-4 * w,
+                "{wp}"
+            );
+            let h2 = h2_norm(&sys).unwrap();
+            assert!((h2 - (w / (4.0 * z)).sqrt()).abs() < 1e-10 * h2, "{h2}");
+        }
+    }
+
+    #[test]
+    fn infinite_and_unstable_cases() {
+        let mut sys = second_order(3.0, 0.2);
+        sys.d[(0, 0)] = 0.5;
+        assert_eq!(h2_norm(&sys).unwrap(), f64::INFINITY);
+        let unstable = second_order(3.0, -0.2);
+        assert!(matches!(h2_norm(&unstable), Err(ControlError::Unstable(_))));
+        assert!(matches!(
+            hinf_norm(&unstable),
+            Err(ControlError::Unstable(_))
+        ));
+    }
+}
