@@ -4,6 +4,8 @@
 mod controller;
 mod discretize;
 mod error;
+#[cfg(test)]
+mod fixture_tests;
 mod freq;
 mod interconnect;
 mod linalg;
