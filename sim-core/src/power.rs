@@ -1,1 +1,238 @@
-//! Actuator power: MR coil I^2 R and PZT (thesis section 5.4).
+//! Actuator power (thesis section 5.4, Table 5.4).
+//!
+//! - MR coil (5.9): `P_MR = I^2 R`, `I = i0 + ic` the total coil current (clamped at 0: the
+//!   driver cannot reverse it). This is dissipated power.
+//! - PZT (5.10): `P_PZT = pi f C V^2` with `f` in cycles per second (as the thesis defines it).
+//!   For a sinusoid of amplitude `V` at `f` this is the reactive power `V_rms^2 2 pi f C`: the
+//!   energy that sloshes between driver and patch, not consumed. What is dissipated is that
+//!   times the dielectric loss tangent, `pi f C V^2 tan(delta)`. A third figure, the driver's
+//!   charge throughput `|C V dV/dt|`, is what a linear driver without energy recovery would
+//!   burn; it is reported as `recirculated_w`.
+//!
+//! Table 5.4 (30 s repeated-control run): MR patch 6.31 W (an RMS current of 3.0 A in 0.7 ohm),
+//! PZT 2.26 W.
+
+use serde::Serialize;
+
+/// MR coil power (W) at total current `current_a` and resistance `resistance_ohm`, eq 5.9.
+pub fn mr_power_w(current_a: f64, resistance_ohm: f64) -> f64 {
+    let i = current_a.max(0.0);
+    i * i * resistance_ohm
+}
+
+/// PZT power as the thesis computes it, `pi f C V^2` (W), eq 5.10 (reactive).
+pub fn pzt_thesis_power_w(freq_hz: f64, capacitance_f: f64, voltage_v: f64) -> f64 {
+    std::f64::consts::PI * freq_hz * capacitance_f * voltage_v * voltage_v
+}
+
+/// PZT power dissipated in the ceramic, `pi f C V^2 tan(delta)` (W).
+pub fn pzt_dissipated_power_w(
+    freq_hz: f64,
+    capacitance_f: f64,
+    voltage_v: f64,
+    loss_tangent: f64,
+) -> f64 {
+    pzt_thesis_power_w(freq_hz, capacitance_f, voltage_v) * loss_tangent
+}
+
+/// Instantaneous and run-averaged MR coil power.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct MrPowerMeter {
+    /// Coil resistance (ohm).
+    pub resistance_ohm: f64,
+    energy_j: f64,
+    time_s: f64,
+    last_w: f64,
+}
+
+impl MrPowerMeter {
+    /// A meter for a coil of `resistance_ohm` (0.7 ohm in the thesis, section 5.2).
+    pub fn new(resistance_ohm: f64) -> Self {
+        Self {
+            resistance_ohm,
+            energy_j: 0.0,
+            time_s: 0.0,
+            last_w: 0.0,
+        }
+    }
+
+    /// Records total current `current_a` held for `dt_s`; returns the instantaneous power (W).
+    pub fn record(&mut self, current_a: f64, dt_s: f64) -> f64 {
+        let p = mr_power_w(current_a, self.resistance_ohm);
+        let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
+        if p.is_finite() {
+            self.energy_j += p * dt;
+            self.last_w = p;
+        }
+        self.time_s += dt;
+        p
+    }
+
+    /// Last instantaneous power (W).
+    pub fn instantaneous_w(&self) -> f64 {
+        self.last_w
+    }
+
+    /// Energy so far (J).
+    pub fn energy_j(&self) -> f64 {
+        self.energy_j
+    }
+
+    /// Mean power over the run (W), 0 before any time has passed (Table 5.4's figure).
+    pub fn average_w(&self) -> f64 {
+        if self.time_s > 0.0 {
+            self.energy_j / self.time_s
+        } else {
+            0.0
+        }
+    }
+}
+
+/// Instantaneous and run-averaged PZT power, three ways (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PztPowerMeter {
+    /// Capacitance (F): 90 nF (P-876.A12 manufacturer value).
+    pub capacitance_f: f64,
+    /// Frequency (Hz) used in eq 5.10; the thesis does not say which; use the dominant
+    /// vibration frequency (e.g. mode 1).
+    pub freq_hz: f64,
+    /// Dielectric loss tangent (assumed 0.02, see [`crate::actuator::PztPatch`]).
+    pub loss_tangent: f64,
+    thesis_j: f64,
+    recirculated_j: f64,
+    time_s: f64,
+    last_voltage_v: Option<f64>,
+    last_thesis_w: f64,
+    last_recirculated_w: f64,
+}
+
+impl PztPowerMeter {
+    /// A meter with the given capacitance, eq-5.10 frequency and loss tangent.
+    pub fn new(capacitance_f: f64, freq_hz: f64, loss_tangent: f64) -> Self {
+        Self {
+            capacitance_f,
+            freq_hz,
+            loss_tangent,
+            thesis_j: 0.0,
+            recirculated_j: 0.0,
+            time_s: 0.0,
+            last_voltage_v: None,
+            last_thesis_w: 0.0,
+            last_recirculated_w: 0.0,
+        }
+    }
+
+    /// Records voltage `voltage_v` at the end of a step of `dt_s`; returns the instantaneous
+    /// eq-5.10 power (W).
+    pub fn record(&mut self, voltage_v: f64, dt_s: f64) -> f64 {
+        let v = if voltage_v.is_finite() {
+            voltage_v
+        } else {
+            0.0
+        };
+        let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
+        let p = pzt_thesis_power_w(self.freq_hz, self.capacitance_f, v);
+        let recirc = match self.last_voltage_v {
+            // |C V dV/dt| with the step's mean voltage: |C (v1^2 - v0^2) / 2| / dt.
+            Some(v0) if dt > 0.0 => (self.capacitance_f * (v * v - v0 * v0) * 0.5).abs() / dt,
+            _ => 0.0,
+        };
+        self.thesis_j += p * dt;
+        self.recirculated_j += recirc * dt;
+        self.time_s += dt;
+        self.last_voltage_v = Some(v);
+        self.last_thesis_w = p;
+        self.last_recirculated_w = recirc;
+        p
+    }
+
+    /// Last instantaneous eq-5.10 power (W).
+    pub fn instantaneous_thesis_w(&self) -> f64 {
+        self.last_thesis_w
+    }
+
+    /// Last instantaneous charge-throughput power `|C V dV/dt|` (W).
+    pub fn instantaneous_recirculated_w(&self) -> f64 {
+        self.last_recirculated_w
+    }
+
+    /// Mean eq-5.10 power over the run (W): what Table 5.4 reports.
+    pub fn average_thesis_w(&self) -> f64 {
+        if self.time_s > 0.0 {
+            self.thesis_j / self.time_s
+        } else {
+            0.0
+        }
+    }
+
+    /// Mean power dissipated in the ceramic (W): eq 5.10 times the loss tangent.
+    pub fn average_dissipated_w(&self) -> f64 {
+        self.average_thesis_w() * self.loss_tangent
+    }
+
+    /// Mean charge throughput `|C V dV/dt|` (W).
+    pub fn average_recirculated_w(&self) -> f64 {
+        if self.time_s > 0.0 {
+            self.recirculated_j / self.time_s
+        } else {
+            0.0
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mr_power_matches_table_5_4_at_3_a_rms() {
+        // 6.31 W / 0.7 ohm -> I_rms = 3.0024 A.
+        let i_rms = (6.31f64 / 0.7).sqrt();
+        assert!((i_rms - 3.0024).abs() < 1e-4);
+        let mut m = MrPowerMeter::new(0.7);
+        // A current 3 + sqrt(2)*0.3*sin with RMS^2 = 9 + 0.09 over whole periods.
+        let dt = 1e-3;
+        for k in 0..30_000 {
+            let t = k as f64 * dt;
+            let i = 3.0 + 2f64.sqrt() * 0.3 * (2.0 * std::f64::consts::PI * 10.0 * t).sin();
+            m.record(i, dt);
+        }
+        assert!(
+            (m.average_w() - 0.7 * 9.09).abs() < 1e-6,
+            "{}",
+            m.average_w()
+        );
+        assert!((m.energy_j() - 30.0 * 0.7 * 9.09).abs() < 1e-4);
+        assert_eq!(mr_power_w(-2.0, 0.7), 0.0);
+        assert!((mr_power_w(3.0, 0.7) - 6.3).abs() < 1e-12);
+    }
+
+    #[test]
+    fn pzt_power_matches_hand_calculation() {
+        // pi * 10 Hz * 90 nF * (200 V)^2 = 0.113097 W.
+        let p = pzt_thesis_power_w(10.0, 90e-9, 200.0);
+        assert!((p - std::f64::consts::PI * 10.0 * 90e-9 * 4e4).abs() < 1e-15);
+        assert!((p - 0.113_097_3).abs() < 1e-7);
+        assert!((pzt_dissipated_power_w(10.0, 90e-9, 200.0, 0.02) - 0.02 * p).abs() < 1e-15);
+        // For a sinusoid V sin(2 pi f t) eq 5.10 with V = amplitude is the reactive power
+        // V_rms^2 * 2 pi f C, and the meter's time average of pi f C v(t)^2 is half of it.
+        let (f, c, v) = (10.0, 90e-9, 200.0);
+        let mut m = PztPowerMeter::new(c, f, 0.02);
+        let dt = 1e-4;
+        for k in 1..=100_000 {
+            let t = k as f64 * dt;
+            m.record(v * (2.0 * std::f64::consts::PI * f * t).sin(), dt);
+        }
+        let v_rms2 = v * v / 2.0;
+        assert!((v_rms2 * 2.0 * std::f64::consts::PI * f * c - p).abs() < 1e-12);
+        assert!((m.average_thesis_w() - p / 2.0).abs() < 1e-4 * p);
+        assert!((m.average_dissipated_w() - 0.01 * p).abs() < 1e-4 * p);
+        // Mean |C v dv/dt| of a sinusoid: C V^2 omega mean|sin cos| = C V^2 omega / pi = 2 f C V^2.
+        let expect = 2.0 * f * c * v * v;
+        assert!(
+            (m.average_recirculated_w() - expect).abs() < 1e-3 * expect,
+            "{}",
+            m.average_recirculated_w()
+        );
+    }
+}
