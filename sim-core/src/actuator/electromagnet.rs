@@ -123,9 +123,11 @@ pub struct Electromagnet {
     /// Nominal air gap `w0` (m): 1 mm (section 3.1.1, Table 3.1; section 5.4 "the gap is set
     /// to 1 mm").
     pub nominal_gap_m: f64,
-    /// Position of the magnet along the blade from the clamp (m). Assumed 0.2 m: the thesis
-    /// gives no position; near the root third the open loop stays stable up to a bias of about
-    /// 4 A, consistent with the RMS current of about 3 A behind Table 5.4's 6.31 W.
+    /// Position of the magnet along the blade from the clamp (m). Assumed 2 L / 7 = 0.2286 m,
+    /// the centre of the MR patch in `sim_core::blade` (node 2 of the thesis's seven-element
+    /// model, where eq 2.36 applies the patch force); the thesis gives no position. There the
+    /// open loop stays stable up to a bias of about 3.2 A (3.9 A with the transmission loss),
+    /// consistent with the RMS current of about 3 A behind Table 5.4's 6.31 W.
     pub position_m: f64,
     /// Stiffness of the MR patch bag, `w_p = f / k_p` (N/m); ignored for the filled blade.
     /// Assumed 1e7 N/m: Table 3.1's f / I^2 is constant within its scatter (0.7 %) up to 5 A,
@@ -192,7 +194,7 @@ impl Electromagnet {
             target: MrTarget::Patch,
             force_constant_n_m2_a2: 4.295_030_2e-7,
             nominal_gap_m: 1.0e-3,
-            position_m: 0.2,
+            position_m: 2.0 * 0.8 / 7.0,
             patch_stiffness_n_m: 1.0e7,
             min_gap_m: 5.0e-5,
             contact_stiffness_n_m: 2.0e5,

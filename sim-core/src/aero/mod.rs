@@ -67,7 +67,10 @@ pub struct AeroParams {
     /// RMS fluctuating-force coefficient per degree past stall (1/deg): the fluctuation RMS is
     /// `c_f q L_N b_a` with `c_f = min(slope (alpha - alpha_stall), c_f,max)`. Assumed 0.15/deg,
     /// chosen so that the uncontrolled tip vibrates by about 1 mm RMS (a few mm peak, as the
-    /// thesis's Figures 5.4, 5.8 show) at 10 m/s, 17.2 deg with 1 % modal damping.
+    /// thesis's Figures 5.4, 5.8 show) at 10 m/s, 17.2 deg with 1 % modal damping. It is
+    /// referenced to `q L_N b_a`, not to the drag: stalled-flow force fluctuations scale with
+    /// the normal force (C_N about 1.4 at 17 deg), so the fluctuation exceeds the small steady
+    /// drag (C_D about 0.09).
     pub fluctuation_coeff_per_deg: f64,
     /// Cap of the fluctuating-force coefficient `c_f,max`. Assumed 1.5 (about the flat-plate
     /// normal-force coefficient, so the fluctuation never exceeds the fully stalled load).
