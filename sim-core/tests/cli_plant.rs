@@ -1,0 +1,67 @@
+//! `bladesim plant` end to end: its output is a SYS.json that `bladesim lti` could read.
+
+use std::process::Command;
+
+fn run(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bladesim"))
+        .args(args)
+        .output()
+        .expect("bladesim runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let (ok, out, err) = run(args);
+    assert!(ok, "failed: {err}");
+    serde_json::from_str(&out).expect("one JSON object")
+}
+
+#[test]
+fn reduced_mr_patch_plant_is_a_sys_json() {
+    let v = json(&[
+        "--json",
+        "plant",
+        "--blade",
+        "mr-patch",
+        "--actuator",
+        "mr-patch",
+        "--order",
+        "reduced",
+        "--bias-current",
+        "2",
+    ]);
+    let sys: sim_core::control::SysJson =
+        serde_json::from_value(v.clone()).expect("SYS.json format");
+    assert_eq!(sys.a.len(), 5);
+    assert_eq!(sys.b[0].len(), 2);
+    assert_eq!(sys.c.len(), 1);
+    assert!(sys.dt.is_none());
+    assert_eq!(v["inputs"][0], "control_current_a");
+    assert_eq!(v["inputs"][1], "disturbance_force_n");
+    assert_eq!(v["outputs"][0], "sensor_displacement_m");
+    assert_eq!(v["state_names"][0], "wq1");
+    // First mode frequency sits in A's (1,0) entry (scaled states): about 2 pi 9 Hz, lowered by K_w.
+    let w1 = -sys.a[1][0];
+    assert!(
+        w1 > 2.0 * std::f64::consts::PI * 7.0 && w1 < 2.0 * std::f64::consts::PI * 10.0,
+        "{w1}"
+    );
+}
+
+#[test]
+fn full_pzt_plant_and_bad_input() {
+    let v = json(&["--json", "plant", "--actuator", "pzt", "--order", "full"]);
+    assert_eq!(v["inputs"][0], "pzt_voltage_v");
+    assert!(v["a"].as_array().expect("rows").len() >= 8);
+    let (ok, _, err) = run(&["plant", "--actuator", "mr-filled", "--bias-current", "30"]);
+    assert!(!ok && err.contains("bias_current_a = 30"), "{err}");
+    let (ok, _, err) = run(&["plant", "--blade", "steel", "--actuator", "mr-filled"]);
+    assert!(!ok && err.contains("--blade"), "{err}");
+    // Text output reports the critical bias current.
+    let (ok, out, _) = run(&["plant", "--actuator", "mr-patch"]);
+    assert!(ok && out.contains("critical bias current"), "{out}");
+}
