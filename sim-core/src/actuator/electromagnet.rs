@@ -43,6 +43,38 @@ pub const TABLE_3_1: [(f64, f64, f64); 10] = [
     (0.5, 0.10, 0.12),
 ];
 
+/// One row of Table 3.1 next to the model (for `bladesim reproduce` and the app).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Table31Row {
+    /// Applied current (A).
+    pub current_a: f64,
+    /// Table 3.1 electromagnet force (gaussmeter) (N).
+    pub thesis_electromagnet_n: f64,
+    /// Model electromagnet force at the 1 mm gap (N).
+    pub model_electromagnet_n: f64,
+    /// Table 3.1 force at the MR patch side (load cell) (N).
+    pub thesis_transmitted_n: f64,
+    /// Model transmitted force (N).
+    pub model_transmitted_n: f64,
+}
+
+/// Table 3.1 reproduced by `magnet` (blade at rest at its nominal gap).
+pub fn table_3_1_comparison(magnet: &Electromagnet) -> Vec<Table31Row> {
+    TABLE_3_1
+        .iter()
+        .map(|&(i, ft, fe)| {
+            let f = magnet.force(i, 0.0, 0.0);
+            Table31Row {
+                current_a: i,
+                thesis_electromagnet_n: fe,
+                model_electromagnet_n: f.electromagnet_n,
+                thesis_transmitted_n: ft,
+                model_transmitted_n: f.transmitted_n,
+            }
+        })
+        .collect()
+}
+
 /// What the electromagnet acts on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
@@ -536,6 +568,16 @@ mod tests {
         assert!((a - 36.3e-6).abs() < 0.2e-6, "A = {a}");
         let k_back = Electromagnet::force_constant_from_geometry(COIL_TURNS, a);
         assert!((k_back - k).abs() < 1e-12);
+    }
+
+    #[test]
+    fn table_3_1_comparison_rows() {
+        let rows = table_3_1_comparison(&Electromagnet::patch());
+        assert_eq!(rows.len(), 10);
+        for r in rows.iter().filter(|r| r.current_a >= 1.0) {
+            assert!((r.model_electromagnet_n / r.thesis_electromagnet_n - 1.0).abs() < 0.01);
+            assert!((r.model_transmitted_n / r.thesis_transmitted_n - 1.0).abs() < 0.05);
+        }
     }
 
     #[test]

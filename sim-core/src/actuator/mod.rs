@@ -19,7 +19,8 @@ pub mod sensor;
 
 pub use coil::Coil;
 pub use electromagnet::{
-    Electromagnet, MagnetForce, MagnetLinearization, MrTarget, Transmission, VACUUM_PERMEABILITY,
+    Electromagnet, MagnetForce, MagnetLinearization, MrTarget, TABLE_3_1, Table31Row, Transmission,
+    VACUUM_PERMEABILITY, table_3_1_comparison,
 };
 pub use pzt::PztPatch;
 pub use sensor::{OpticalSensor, SensorParams};
