@@ -1,14 +1,31 @@
 //! Frequency response (python-control `frequency_response`, `bode`).
 //!
-//! Speed: the state matrix is balanced and reduced to upper Hessenberg form `H = Q' A Q` once
-//! ([`FrequencyEvaluator::new`], O(n^3)); each frequency then costs one O(n^2) complex
-//! Hessenberg solve `(s I - H) X = Q' B` (Gaussian elimination with partial pivoting between
-//! neighbouring rows, then back substitution), instead of an O(n^3) LU per frequency.
+//! Speed: the state matrix is balanced once ([`FrequencyEvaluator::new`], O(n^3)). If it is
+//! diagonalisable with a well-conditioned eigenvector matrix (condition number below 1e4, the
+//! usual case for lightly damped modal plants), the response is evaluated in modal form,
+//! `G(s) = D + sum_k (C v_k)(w_k' B) / (s - l_k)`, O(n) per frequency; the eigenvectors come from
+//! nalgebra's complex Schur form by back substitution. Otherwise the matrix is reduced to upper
+//! Hessenberg form `H = Q' A Q` and each frequency costs one O(n^2) complex Hessenberg solve
+//! `(s I - H) X = Q' B` (Gaussian elimination with partial pivoting between neighbouring rows).
+//! Never an O(n^3) LU per frequency.
 
-use nalgebra::{Complex, DMatrix, linalg::Hessenberg};
+use nalgebra::{Complex, DMatrix, linalg::Hessenberg, linalg::Schur};
 
 use super::linalg::balance;
 use super::{ControlError, StateSpace};
+
+/// Largest eigenvector condition number for which the modal form is used.
+const MODAL_COND_MAX: f64 = 1e4;
+
+/// Modal form: poles and the transformed input/output matrices.
+#[derive(Debug, Clone)]
+struct Modal {
+    lambda: Vec<Complex<f64>>,
+    /// `V^-1 B` (n x m).
+    b: DMatrix<Complex<f64>>,
+    /// `C V` (p x n).
+    c: DMatrix<Complex<f64>>,
+}
 
 /// A system prepared for fast repeated evaluation of its frequency response.
 #[derive(Debug, Clone)]
@@ -22,12 +39,61 @@ pub struct FrequencyEvaluator {
     d: DMatrix<f64>,
     dt: Option<f64>,
     n: usize,
+    modal: Option<Modal>,
+}
+
+/// Modal decomposition of the balanced `(a, b, c)` when well conditioned.
+fn modal_form(a: &DMatrix<f64>, b: &DMatrix<f64>, c: &DMatrix<f64>) -> Option<Modal> {
+    let n = a.nrows();
+    let ac = a.map(|v| Complex::new(v, 0.0));
+    let (q, t) = Schur::try_new(ac, f64::EPSILON, 100_000)?.unpack();
+    // must be truly triangular
+    for i in 1..n {
+        if t[(i, i - 1)].norm() != 0.0 {
+            return None;
+        }
+    }
+    let lambda: Vec<Complex<f64>> = (0..n).map(|i| t[(i, i)]).collect();
+    let scale = t.norm().max(f64::MIN_POSITIVE);
+    // eigenvectors of T: (T - l_k I) y = 0, y_k = 1, y_j = 0 for j > k
+    let mut y = DMatrix::<Complex<f64>>::zeros(n, n);
+    for k in 0..n {
+        y[(k, k)] = Complex::new(1.0, 0.0);
+        for i in (0..k).rev() {
+            let mut acc = t[(i, k)];
+            for j in i + 1..k {
+                acc += t[(i, j)] * y[(j, k)];
+            }
+            let mut den = t[(i, i)] - lambda[k];
+            if den.norm() < 1e-14 * scale {
+                // (nearly) repeated eigenvalue: modal form would be ill-conditioned
+                den = Complex::new(1e-14 * scale, 0.0);
+            }
+            y[(i, k)] = -acc / den;
+        }
+        let nk = y.column(k).norm();
+        y.column_mut(k).unscale_mut(nk);
+    }
+    let v = q * y;
+    let vinv = v.clone().try_inverse()?;
+    let cond = v.norm() * vinv.norm() / n as f64;
+    if !(cond.is_finite() && cond < MODAL_COND_MAX) {
+        return None;
+    }
+    let bc = b.map(|x| Complex::new(x, 0.0));
+    let cc = c.map(|x| Complex::new(x, 0.0));
+    Some(Modal {
+        lambda,
+        b: &vinv * bc,
+        c: cc * v,
+    })
 }
 
 impl FrequencyEvaluator {
     /// Balances `A`, reduces it to Hessenberg form and transforms `B` and `C` accordingly.
     pub fn new(sys: &StateSpace) -> Result<Self, ControlError> {
         let n = sys.nstates();
+        let mut modal = None;
         let (h, b, c) = if n == 0 {
             (DMatrix::zeros(0, 0), sys.b.clone(), sys.c.clone())
         } else {
@@ -35,6 +101,7 @@ impl FrequencyEvaluator {
             let ab = DMatrix::from_fn(n, n, |i, j| sys.a[(i, j)] * d[j] / d[i]);
             let bb = DMatrix::from_fn(n, sys.ninputs(), |i, j| sys.b[(i, j)] / d[i]);
             let cb = DMatrix::from_fn(sys.noutputs(), n, |i, j| sys.c[(i, j)] * d[j]);
+            modal = modal_form(&ab, &bb, &cb);
             let hess = Hessenberg::new(ab);
             let (q, h) = hess.unpack();
             (h, q.transpose() * bb, cb * q)
@@ -56,6 +123,7 @@ impl FrequencyEvaluator {
             d: sys.d.clone(),
             dt: sys.dt,
             n,
+            modal,
         })
     }
 
@@ -126,6 +194,17 @@ impl FrequencyEvaluator {
     pub fn response(&self, omega_rad_s: f64) -> DMatrix<Complex<f64>> {
         let m = self.b.ncols();
         let p = self.c.nrows();
+        if let Some(md) = &self.modal {
+            let s = self.s_of(omega_rad_s);
+            let inv: Vec<Complex<f64>> = md.lambda.iter().map(|l| (s - l).inv()).collect();
+            return DMatrix::from_fn(p, m, |i, j| {
+                let mut acc = Complex::new(self.d[(i, j)], 0.0);
+                for (k, ik) in inv.iter().enumerate() {
+                    acc += md.c[(i, k)] * md.b[(k, j)] * ik;
+                }
+                acc
+            });
+        }
         let cols: Vec<usize> = (0..m).collect();
         let x = self.solve(self.s_of(omega_rad_s), &cols);
         DMatrix::from_fn(p, m, |i, j| {
@@ -140,12 +219,25 @@ impl FrequencyEvaluator {
     /// One entry of the frequency response, from `input` to `output` (indices must be in
     /// range; see [`bode`] for a checked interface).
     pub fn response_siso(&self, omega_rad_s: f64, input: usize, output: usize) -> Complex<f64> {
+        if let Some(md) = &self.modal {
+            let s = self.s_of(omega_rad_s);
+            let mut acc = Complex::new(self.d[(output, input)], 0.0);
+            for (k, l) in md.lambda.iter().enumerate() {
+                acc += md.c[(output, k)] * md.b[(k, input)] / (s - l);
+            }
+            return acc;
+        }
         let x = self.solve(self.s_of(omega_rad_s), &[input]);
         let mut acc = Complex::new(self.d[(output, input)], 0.0);
         for (r, xr) in x.iter().enumerate() {
             acc += xr * self.c[(output, r)];
         }
         acc
+    }
+
+    /// `true` when the modal (O(n) per frequency) form is used, `false` for the Hessenberg one.
+    pub fn is_modal(&self) -> bool {
+        self.modal.is_some()
     }
 
     /// Number of inputs.
@@ -286,6 +378,54 @@ mod tests {
         let r = bode(&sys, &[w / (2.0 * std::f64::consts::PI)], 0, 0).unwrap();
         assert!((r.mag_db[0] - 20.0 * (1.0 / (2.0 * z)).log10()).abs() < 1e-12);
         assert!((r.phase_deg[0] + 90.0).abs() < 1e-10);
+    }
+
+    #[test]
+    fn defective_system_uses_hessenberg_path() {
+        // Jordan block: 1/(s+1)^3, not diagonalisable
+        let a = DMatrix::from_row_slice(3, 3, &[-1.0, 1.0, 0.0, 0.0, -1.0, 1.0, 0.0, 0.0, -1.0]);
+        let sys = StateSpace::new(
+            a,
+            DMatrix::from_row_slice(3, 1, &[0.0, 0.0, 1.0]),
+            DMatrix::from_row_slice(1, 3, &[1.0, 0.0, 0.0]),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        let ev = FrequencyEvaluator::new(&sys).unwrap();
+        assert!(!ev.is_modal());
+        for w in [0.0, 0.3, 1.0, 7.0] {
+            let s = Complex::new(1.0, w);
+            let g = (s * s * s).inv();
+            assert!((ev.response_siso(w, 0, 0) - g).norm() < 1e-13 * g.norm());
+        }
+    }
+
+    #[test]
+    fn modal_and_hessenberg_paths_agree() {
+        let sys = StateSpace::new(
+            DMatrix::from_row_slice(
+                4,
+                4,
+                &[
+                    0.0, 1.0, 0.0, 0.0, -4e4, -2.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, -1e6,
+                    -10.0,
+                ],
+            ),
+            DMatrix::from_row_slice(4, 1, &[0.0, 4.0, 0.0, -4.0]),
+            DMatrix::from_row_slice(1, 4, &[2.0, 0.0, 2.0, 0.0]),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        let ev = FrequencyEvaluator::new(&sys).unwrap();
+        assert!(ev.is_modal());
+        let mut hess = ev.clone();
+        hess.modal = None;
+        for w in [1.0, 199.0, 200.0, 201.0, 999.0, 1000.0, 5000.0] {
+            let (g1, g2) = (ev.response_siso(w, 0, 0), hess.response_siso(w, 0, 0));
+            assert!((g1 - g2).norm() < 1e-11 * g2.norm(), "{w}: {g1} vs {g2}");
+        }
     }
 
     #[test]
