@@ -1,12 +1,140 @@
-//! `bladesim simulate`.
+//! `bladesim simulate`: runs a preset or scenario file and prints the metrics.
+
+use std::path::PathBuf;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use serde_json::json;
+use sim_core::scenario::Scenario;
+use sim_core::sim::{Recorder, Schedule};
 
 use crate::Report;
 
 /// Arguments of `bladesim simulate`.
 #[derive(Debug, clap::Args)]
-pub struct Args {}
+pub struct Args {
+    /// Name of a shipped preset (see `Scenario::preset_names`).
+    #[arg(long, conflicts_with = "scenario")]
+    pub preset: Option<String>,
+    /// Path of a scenario JSON file.
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// Override the air speed, m/s.
+    #[arg(long)]
+    pub air_speed: Option<f64>,
+    /// Override the angle of attack, degrees.
+    #[arg(long)]
+    pub aoa_deg: Option<f64>,
+    /// Override the simulated time, s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// Override the schedule: off, continuous (from the scenario's start, default 1 s) or
+    /// repeated (2 s on, 2 s off from the start; the thesis does not give its cycle).
+    #[arg(long, value_parser = ["off", "continuous", "repeated"])]
+    pub schedule: Option<String>,
+    /// Override the seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Write the recorded time series as CSV (header row) to this file.
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
+}
 
 /// Runs `bladesim simulate`.
-pub fn run(_args: &Args) -> anyhow::Result<Report> {
-    anyhow::bail!("`bladesim simulate` is not built yet")
+pub fn run(args: &Args) -> anyhow::Result<Report> {
+    let mut sc = match (&args.preset, &args.scenario) {
+        (Some(p), None) => Scenario::preset(p)?,
+        (None, Some(path)) => {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading scenario file {}", path.display()))?;
+            Scenario::from_json_str(&text)
+                .with_context(|| format!("scenario file {}", path.display()))?
+        }
+        _ => anyhow::bail!("give exactly one of --preset NAME or --scenario FILE"),
+    };
+    if let Some(v) = args.air_speed {
+        sc.load.air_speed_m_s = v;
+    }
+    if let Some(a) = args.aoa_deg {
+        sc.load.aoa_deg = a;
+    }
+    if let Some(d) = args.duration {
+        sc.duration_s = d;
+    }
+    if let Some(s) = args.seed {
+        sc.seed = s;
+    }
+    if let Some(kind) = &args.schedule {
+        let start_s = match sc.schedule {
+            Schedule::Continuous { start_s } | Schedule::Repeated { start_s, .. } => start_s,
+            Schedule::Off => 1.0,
+        };
+        sc.schedule = match kind.as_str() {
+            "off" => Schedule::Off,
+            "continuous" => Schedule::Continuous { start_s },
+            _ => Schedule::Repeated {
+                start_s,
+                on_s: 2.0,
+                off_s: 2.0,
+            },
+        };
+    }
+    let (sim, mut state) = sc.build()?;
+    let steps = (sc.duration_s / sim.plant_dt_s()).round() as u64;
+    let capacity = ((sc.duration_s * sc.rates.record_hz).ceil() as usize).saturating_add(2);
+    let mut rec = Recorder::new(sim.plant_dt_s(), sc.rates.record_hz, capacity);
+    let t0 = Instant::now();
+    sim.run_steps(&mut state, steps, &mut rec);
+    let wall_s = t0.elapsed().as_secs_f64();
+    let m = rec.metrics();
+    if let Some(path) = &args.csv {
+        std::fs::write(path, rec.to_csv())
+            .with_context(|| format!("writing {}", path.display()))?;
+    }
+    let real_time_factor = if wall_s > 0.0 {
+        m.duration_s / wall_s
+    } else {
+        f64::INFINITY
+    };
+    let v = json!({
+        "scenario": sc.name,
+        "rms_uncontrolled_m": m.rms_uncontrolled_m,
+        "rms_controlled_m": m.rms_controlled_m,
+        "reduction_db": m.reduction_db,
+        "peak_m": m.peak_m,
+        "peak_uncontrolled_m": m.peak_uncontrolled_m,
+        "mean_power_w": m.mean_power_w,
+        "energy_j": m.energy_j,
+        "max_current_a": m.max_current_a,
+        "max_voltage_v": m.max_voltage_v,
+        "stable": m.stable,
+        "steps": m.steps,
+        "duration_s": m.duration_s,
+        "modes": sim.config().modes.n_modes(),
+        "critical_bias_current_a": sim.critical_bias_current_a(),
+        "wall_s": wall_s,
+        "real_time_factor": if real_time_factor.is_finite() { real_time_factor } else { 0.0 },
+    });
+    let text = format!(
+        "scenario {}: {} modes, {} steps ({:.3} s simulated{})\n\
+         tip RMS uncontrolled {:.4e} m, controlled {:.4e} m, reduction {:.2} dB\n\
+         peak {:.4e} m, mean power {:.4} W, energy {:.4} J, max current {:.3} A, max voltage {:.1} V\n\
+         wall {:.3} s, {:.0} x real time",
+        sc.name,
+        sim.config().modes.n_modes(),
+        m.steps,
+        m.duration_s,
+        if m.stable { "" } else { ", UNSTABLE: stopped" },
+        m.rms_uncontrolled_m,
+        m.rms_controlled_m,
+        m.reduction_db,
+        m.peak_m,
+        m.mean_power_w,
+        m.energy_j,
+        m.max_current_a,
+        m.max_voltage_v,
+        wall_s,
+        real_time_factor
+    );
+    Ok(Report { json: v, text })
 }

@@ -1,0 +1,631 @@
+//! Scenarios (serde JSON) and the presets shipped in `assets/presets/` (thesis chapter 5).
+//!
+//! A [`Scenario`] describes one experiment: blade, actuator, sensor, controller, load, schedule,
+//! rates, duration and seed. [`Scenario::build`] validates it and turns it into a
+//! [`Simulation`] and its initial [`SimState`]. Unknown fields are errors; out-of-range values
+//! are errors naming the field, the value and the allowed range.
+
+pub mod beam;
+pub mod builtin;
+
+use serde::{Deserialize, Serialize};
+use thiserror::Error;
+
+use crate::control::Controller;
+use crate::sim::{
+    ActuatorParams, ElectromagnetParams, LoadParams, ModalPoints, PztParams, Schedule, SimConfig,
+    SimError, SimState, Simulation,
+};
+use crate::validate::{RangeError, check_range};
+
+pub use builtin::VelocityFeedback;
+
+/// Errors of scenario parsing, validation and building.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The JSON text is not a valid scenario (syntax, unknown field, wrong type).
+    #[error("invalid scenario JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A value is out of its allowed range.
+    #[error(transparent)]
+    Range(#[from] RangeError),
+    /// No preset of that name.
+    #[error("unknown preset `{name}`; presets: {known}")]
+    UnknownPreset {
+        /// The requested name.
+        name: String,
+        /// The known names, comma-separated.
+        known: String,
+    },
+    /// The engine refused the configuration.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// Another inconsistency (the message names the fields).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Blade configuration (section 2, section 5.5).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BladeConfiguration {
+    /// The hollow blade (with the MR or PZT patch on its surface, sections 5.2, 5.3).
+    Hollow,
+    /// The blade filled with 87 mL of MRF-122EG (section 5.5, 5.6).
+    MrFilled,
+}
+
+/// Named parameter set of the equivalent beam (MODEL-NOTES 1).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ParameterSet {
+    /// EI = 35.65 N m^2, mu_hollow = 0.3041 kg/m, mu_fluid = 0.2588 kg/m: reproduces both
+    /// columns of Table 2.1 within about 1.5 % (MODEL-NOTES 1). Default.
+    Calibrated,
+    /// Table 5.2's solid rectangle b = 35 mm, h = 7.4 mm, rho = 2780 kg/m^3, E = 70 GPa, plus
+    /// the same fluid mass per length.
+    #[serde(rename = "table_5_2")]
+    Table52,
+}
+
+/// Blade section of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BladeSection {
+    /// Hollow or MR-filled.
+    pub configuration: BladeConfiguration,
+    /// Parameter set, default calibrated.
+    #[serde(default = "default_parameter_set")]
+    pub parameter_set: ParameterSet,
+    /// Added point mass as a fraction of the blade mass (robustness tests: 0.12, 0.06), 0 to 1.
+    #[serde(default)]
+    pub added_mass_fraction: f64,
+    /// Position of the added mass, m (default the tip, as in Fig 5.38).
+    #[serde(default = "default_tip_m")]
+    pub added_mass_position_m: f64,
+    /// Modal damping ratio of every mode (MODEL-NOTES 1: not given; default 1 %), 0 to 0.2.
+    #[serde(default = "default_zeta")]
+    pub zeta: f64,
+    /// Modes below this frequency are simulated, Hz (default 1000: "all modes below 1 kHz").
+    #[serde(default = "default_max_freq_hz")]
+    pub max_freq_hz: f64,
+}
+
+fn default_parameter_set() -> ParameterSet {
+    ParameterSet::Calibrated
+}
+fn default_tip_m() -> f64 {
+    BLADE_LENGTH_M
+}
+fn default_zeta() -> f64 {
+    0.01
+}
+fn default_max_freq_hz() -> f64 {
+    1000.0
+}
+
+/// Free length of the blade, m (Table 5.2).
+pub const BLADE_LENGTH_M: f64 = 0.8;
+
+/// Actuator section of a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ActuatorSection {
+    /// Electromagnet acting on an MR patch (hollow blade) or on the MR-filled blade.
+    Electromagnet {
+        /// Position of the magnet pole along the blade, m (not given in the thesis; assumed).
+        position_m: f64,
+        /// Nominal gap at the static equilibrium, m (thesis: 1 mm).
+        #[serde(default = "default_gap_m")]
+        gap_m: f64,
+        /// Bias current i0, A (0 to 17).
+        bias_current_a: f64,
+    },
+    /// PZT patch between `start_m` and `end_m` (Table 5.2: 50 mm long).
+    Pzt {
+        /// Patch start, m (assumed 10 mm from the clamp).
+        start_m: f64,
+        /// Patch end, m.
+        end_m: f64,
+    },
+}
+
+fn default_gap_m() -> f64 {
+    1e-3
+}
+
+/// Sensor section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SensorSection {
+    /// Position of the optical displacement sensor, m (not given; assumed).
+    pub position_m: f64,
+    /// Noise standard deviation, m (assumed 1 um for an optical triangulation sensor).
+    #[serde(default = "default_noise_m")]
+    pub noise_std_m: f64,
+}
+
+fn default_noise_m() -> f64 {
+    1e-6
+}
+
+/// Controller section (the built-in controllers; the thesis's designs come from
+/// `sim_core::control::synthesis` once wired in).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
+pub enum ControllerSection {
+    /// No controller.
+    Off,
+    /// Band-limited direct velocity feedback ([`VelocityFeedback`]), its gain chosen to add
+    /// `added_damping_ratio` to mode 1 (linearised at the bias for the magnet).
+    VelocityFeedback {
+        /// Damping ratio added to mode 1, 0 to 1.
+        added_damping_ratio: f64,
+        /// Corner of the velocity filter, Hz.
+        filter_hz: f64,
+    },
+}
+
+/// Load section (section 5.1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LoadSection {
+    /// Air speed of the nozzle, m/s (thesis: 10 and 15), 0 to 30.
+    pub air_speed_m_s: f64,
+    /// Angle of attack, degrees (thesis: 17.2 and 19; stall near 14), 0 to 30.
+    pub aoa_deg: f64,
+    /// Load length L_N at the tip, m (not given; MODEL-NOTES 3 default 50 mm).
+    #[serde(default = "default_load_length_m")]
+    pub load_length_m: f64,
+}
+
+fn default_load_length_m() -> f64 {
+    0.05
+}
+
+/// Rates section.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RatesSection {
+    /// Plant rate, Hz (default 10 kHz).
+    #[serde(default = "default_plant_hz")]
+    pub plant_hz: f64,
+    /// Controller rate, Hz (default 2 kHz, dSpace 1104 class).
+    #[serde(default = "default_control_hz")]
+    pub control_hz: f64,
+    /// Rate of the recorded time series, Hz (default 1 kHz).
+    #[serde(default = "default_record_hz")]
+    pub record_hz: f64,
+}
+
+impl Default for RatesSection {
+    fn default() -> Self {
+        Self {
+            plant_hz: default_plant_hz(),
+            control_hz: default_control_hz(),
+            record_hz: default_record_hz(),
+        }
+    }
+}
+
+fn default_plant_hz() -> f64 {
+    10_000.0
+}
+fn default_control_hz() -> f64 {
+    2_000.0
+}
+fn default_record_hz() -> f64 {
+    1_000.0
+}
+
+/// One experiment.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Short name (the preset name for presets).
+    pub name: String,
+    /// What the scenario reproduces, with its source in the thesis.
+    #[serde(default)]
+    pub description: String,
+    /// Blade.
+    pub blade: BladeSection,
+    /// Actuator.
+    pub actuator: ActuatorSection,
+    /// Sensor.
+    pub sensor: SensorSection,
+    /// Controller.
+    pub controller: ControllerSection,
+    /// Aerodynamic load.
+    pub load: LoadSection,
+    /// When control is on.
+    pub schedule: Schedule,
+    /// Rates.
+    #[serde(default)]
+    pub rates: RatesSection,
+    /// Simulated time, s (0.01 to 3600).
+    pub duration_s: f64,
+    /// Time after each switch-on left out of the controlled metrics, s.
+    #[serde(default = "default_settle_s")]
+    pub settle_s: f64,
+    /// Seed of the load and sensor-noise streams.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+fn default_settle_s() -> f64 {
+    0.5
+}
+
+macro_rules! presets {
+    ($($name:literal),* $(,)?) => {
+        /// Names of the presets shipped in `assets/presets/`.
+        const PRESET_NAMES: &[&str] = &[$($name),*];
+        fn preset_text(name: &str) -> Option<&'static str> {
+            match name {
+                $($name => Some(include_str!(concat!("../../../assets/presets/", $name, ".json"))),)*
+                _ => None,
+            }
+        }
+    };
+}
+
+presets!(
+    "reference",
+    "mr-patch-h2hinf",
+    "mr-patch-h2hinf-aoa19",
+    "mr-patch-h2hinf-added-mass",
+    "pzt-patch-h2hinf",
+    "pzt-patch-h2hinf-aoa19",
+    "pzt-patch-h2hinf-added-mass",
+    "mr-filled-h2hinf",
+    "mr-filled-h2hinf-aoa19",
+    "mr-filled-h2hinf-added-mass",
+    "mr-filled-switching-lqg",
+    "mr-filled-switching-lqg-15ms",
+    "mr-filled-switching-lqg-aoa19",
+    "mr-filled-switching-lqg-added-mass",
+);
+
+/// Air density, kg/m^3 (assumed: ISA sea level, 15 C).
+pub const AIR_DENSITY_KG_M3: f64 = 1.225;
+/// Width of the blade exposed to the jet, m (Table 5.2: b_b = 35 mm).
+pub const BLADE_WIDTH_M: f64 = 0.035;
+
+/// Drag coefficient of the blade section at angle of attack `aoa` (rad). Assumed flat-plate
+/// law C_D = 0.01 + 1.98 sin^2(aoa) (Viterna-Corrigan post-stall, C_D,max = 1.98 at 90 deg),
+/// standing in for the SH3055 polar (Selig and McGranahan 2004) that the thesis used but did
+/// not print.
+pub fn drag_coefficient(aoa_rad: f64) -> f64 {
+    0.01 + 1.98 * aoa_rad.sin().powi(2)
+}
+
+/// Intensity of the stalled-flow force fluctuation relative to the dynamic-pressure force
+/// q L_N b (assumed): zero below 12 deg, rising smoothly to 0.15 at 18 deg and above (the
+/// thesis observed that the blade starts to vibrate at about 14 deg, section 5.1).
+pub fn stall_fluctuation_intensity(aoa_deg: f64) -> f64 {
+    let s = ((aoa_deg - 12.0) / 6.0).clamp(0.0, 1.0);
+    0.15 * s * s * (3.0 - 2.0 * s)
+}
+
+impl Scenario {
+    /// Names of the shipped presets.
+    pub fn preset_names() -> &'static [&'static str] {
+        PRESET_NAMES
+    }
+
+    /// A shipped preset.
+    pub fn preset(name: &str) -> Result<Self, ScenarioError> {
+        let text = preset_text(name).ok_or_else(|| ScenarioError::UnknownPreset {
+            name: name.to_owned(),
+            known: PRESET_NAMES.join(", "),
+        })?;
+        Self::from_json_str(text)
+    }
+
+    /// Parses and validates a scenario.
+    pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
+        let s: Scenario = serde_json::from_str(text)?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// Pretty JSON of the scenario.
+    pub fn to_json_string(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Checks every value against its allowed range.
+    pub fn validate(&self) -> Result<(), ScenarioError> {
+        let l = BLADE_LENGTH_M;
+        let b = &self.blade;
+        check_range(
+            "blade.added_mass_fraction",
+            b.added_mass_fraction,
+            0.0,
+            1.0,
+            "",
+        )?;
+        check_range(
+            "blade.added_mass_position_m",
+            b.added_mass_position_m,
+            0.0,
+            l,
+            "m",
+        )?;
+        check_range("blade.zeta", b.zeta, 0.0, 0.2, "")?;
+        check_range("blade.max_freq_hz", b.max_freq_hz, 1.0, 5000.0, "Hz")?;
+        match &self.actuator {
+            ActuatorSection::Electromagnet {
+                position_m,
+                gap_m,
+                bias_current_a,
+            } => {
+                check_range("actuator.position_m", *position_m, 0.01, l, "m")?;
+                check_range("actuator.gap_m", *gap_m, 1e-4, 0.01, "m")?;
+                check_range("actuator.bias_current_a", *bias_current_a, 0.0, 17.0, "A")?;
+            }
+            ActuatorSection::Pzt { start_m, end_m } => {
+                check_range("actuator.start_m", *start_m, 0.0, l - 0.005, "m")?;
+                check_range("actuator.end_m", *end_m, *start_m + 0.005, l, "m")?;
+            }
+        }
+        check_range("sensor.position_m", self.sensor.position_m, 0.01, l, "m")?;
+        check_range(
+            "sensor.noise_std_m",
+            self.sensor.noise_std_m,
+            0.0,
+            1e-3,
+            "m",
+        )?;
+        if let ControllerSection::VelocityFeedback {
+            added_damping_ratio,
+            filter_hz,
+        } = &self.controller
+        {
+            check_range(
+                "controller.added_damping_ratio",
+                *added_damping_ratio,
+                0.0,
+                1.0,
+                "",
+            )?;
+            check_range(
+                "controller.filter_hz",
+                *filter_hz,
+                1.0,
+                0.4 * self.rates.control_hz,
+                "Hz",
+            )?;
+        }
+        check_range(
+            "load.air_speed_m_s",
+            self.load.air_speed_m_s,
+            0.0,
+            30.0,
+            "m/s",
+        )?;
+        check_range("load.aoa_deg", self.load.aoa_deg, 0.0, 30.0, "deg")?;
+        check_range(
+            "load.load_length_m",
+            self.load.load_length_m,
+            0.001,
+            0.2,
+            "m",
+        )?;
+        match self.schedule {
+            Schedule::Off => {}
+            Schedule::Continuous { start_s } => {
+                check_range("schedule.start_s", start_s, 0.0, 3600.0, "s")?;
+            }
+            Schedule::Repeated {
+                start_s,
+                on_s,
+                off_s,
+            } => {
+                check_range("schedule.start_s", start_s, 0.0, 3600.0, "s")?;
+                check_range("schedule.on_s", on_s, 0.001, 3600.0, "s")?;
+                check_range("schedule.off_s", off_s, 0.0, 3600.0, "s")?;
+            }
+        }
+        check_range(
+            "rates.plant_hz",
+            self.rates.plant_hz,
+            1000.0,
+            200_000.0,
+            "Hz",
+        )?;
+        check_range(
+            "rates.control_hz",
+            self.rates.control_hz,
+            10.0,
+            self.rates.plant_hz,
+            "Hz",
+        )?;
+        check_range(
+            "rates.record_hz",
+            self.rates.record_hz,
+            1.0,
+            self.rates.plant_hz,
+            "Hz",
+        )?;
+        let ratio = self.rates.plant_hz / self.rates.control_hz;
+        if (ratio - ratio.round()).abs() > 1e-9 * ratio {
+            return Err(ScenarioError::Invalid(format!(
+                "rates.plant_hz = {} must be an integer multiple of rates.control_hz = {}",
+                self.rates.plant_hz, self.rates.control_hz
+            )));
+        }
+        check_range("duration_s", self.duration_s, 0.01, 3600.0, "s")?;
+        check_range("settle_s", self.settle_s, 0.0, 3600.0, "s")?;
+        Ok(())
+    }
+
+    /// The cantilever of the blade section (equivalent beam, section 2.1).
+    pub fn cantilever(&self) -> beam::Cantilever {
+        // MODEL-NOTES 1: calibrated EI and masses per length reproducing Table 2.1.
+        const MU_FLUID_KG_M: f64 = 0.2588;
+        let (ei, mu_h) = match self.blade.parameter_set {
+            ParameterSet::Calibrated => (35.65, 0.3041),
+            // Table 5.2: E = 70 GPa, b = 35 mm, h = 7.4 mm, rho = 2780 kg/m^3.
+            ParameterSet::Table52 => (
+                70e9 * 0.035 * 0.0074_f64.powi(3) / 12.0,
+                2780.0 * 0.035 * 0.0074,
+            ),
+        };
+        let mu = match self.blade.configuration {
+            BladeConfiguration::Hollow => mu_h,
+            BladeConfiguration::MrFilled => mu_h + MU_FLUID_KG_M,
+        };
+        beam::Cantilever {
+            length_m: BLADE_LENGTH_M,
+            ei_n_m2: ei,
+            mass_per_length_kg_m: mu,
+        }
+    }
+
+    /// The engine's modal description of this scenario.
+    pub fn modal_points(&self) -> ModalPoints {
+        let c = self.cantilever();
+        let blade_mass = c.mass_per_length_kg_m * c.length_m;
+        let modes = c.modes(
+            self.blade.max_freq_hz,
+            self.blade.added_mass_fraction * blade_mass,
+            self.blade.added_mass_position_m,
+        );
+        let n = modes.n_modes();
+        let l = BLADE_LENGTH_M;
+        let load_start = l - self.load.load_length_m;
+        let at = |x: f64| {
+            (0..n)
+                .map(|k| modes.shape_slope(k, x).0)
+                .collect::<Vec<_>>()
+        };
+        let (phi_actuator, phi_gap) = match &self.actuator {
+            ActuatorSection::Electromagnet { position_m, .. } => (at(*position_m), at(*position_m)),
+            ActuatorSection::Pzt { start_m, end_m } => (
+                (0..n)
+                    .map(|k| modes.shape_slope(k, *end_m).1 - modes.shape_slope(k, *start_m).1)
+                    .collect(),
+                vec![0.0; n],
+            ),
+        };
+        ModalPoints {
+            zeta: vec![self.blade.zeta; n],
+            omega_rad_s: modes.omega_rad_s.clone(),
+            phi_actuator,
+            phi_sensor: at(self.sensor.position_m),
+            phi_tip: at(l),
+            phi_load: (0..n).map(|k| modes.mean_shape(k, load_start, l)).collect(),
+            phi_gap,
+        }
+    }
+
+    /// The aerodynamic load process (section 5.1, eq 5.1, with the assumed polar and
+    /// fluctuation law of [`drag_coefficient`] and [`stall_fluctuation_intensity`]).
+    pub fn load_params(&self) -> LoadParams {
+        let v = self.load.air_speed_m_s;
+        let aoa = self.load.aoa_deg.to_radians();
+        let q_force = 0.5 * AIR_DENSITY_KG_M3 * self.load.load_length_m * BLADE_WIDTH_M * v * v;
+        let fluct = stall_fluctuation_intensity(self.load.aoa_deg) * q_force;
+        // Vortex shedding St v / d with St = 0.2 (assumed, bluff body) and d the projected
+        // height of the section, b sin(aoa) (at least 1 mm).
+        let d = (BLADE_WIDTH_M * aoa.sin()).max(1e-3);
+        LoadParams {
+            steady_force_n: drag_coefficient(aoa) * q_force,
+            // Broadband buffeting carries most of the fluctuation (assumed 80 % of the variance).
+            buffeting_std_n: fluct * 0.8_f64.sqrt(),
+            // Assumed corner: a few times mode 2 of the filled blade, so modes 1 and 2 are excited.
+            buffeting_corner_hz: 100.0,
+            shedding_amplitude_n: fluct * (2.0 * 0.2_f64).sqrt(),
+            shedding_freq_hz: 0.2 * v.max(0.1) / d,
+        }
+    }
+
+    /// The actuator law of this scenario.
+    pub fn actuator_params(&self, modes: &ModalPoints) -> ActuatorParams {
+        match &self.actuator {
+            ActuatorSection::Electromagnet {
+                gap_m,
+                bias_current_a,
+                ..
+            } => ActuatorParams::Electromagnet(ElectromagnetParams {
+                nominal_gap_m: *gap_m,
+                bias_current_a: *bias_current_a,
+                patch_transmission_loss: self.blade.configuration == BladeConfiguration::Hollow,
+                ..ElectromagnetParams::default()
+            }),
+            ActuatorSection::Pzt { .. } => ActuatorParams::Pzt(PztParams {
+                // -e31 b_p z_m (5.2) with e31 = d31 E_p, d31 = -1.8e-10 C/N, E_p = 62 GPa
+                // (Table 5.2 prints 6.2 GPa, probably 62 GPa: PIC255; MODEL-NOTES 2),
+                // b_p = 30 mm, z_m = (h_b + h_p) / 2 = (7.4 + 0.5) / 2 mm (Table 5.2).
+                moment_per_volt_n_m_v: 1.8e-10 * 62e9 * 0.030 * (0.0074 + 0.0005) / 2.0,
+                min_voltage_v: -100.0,
+                max_voltage_v: 400.0,
+                capacitance_f: 90e-9,
+                power_freq_hz: modes.omega_rad_s[0] / std::f64::consts::TAU,
+            }),
+        }
+    }
+
+    /// The engine configuration of this scenario (validated).
+    pub fn sim_config(&self) -> Result<SimConfig, ScenarioError> {
+        self.validate()?;
+        let modes = self.modal_points();
+        Ok(SimConfig {
+            actuator: self.actuator_params(&modes),
+            load: self.load_params(),
+            sensor_noise_std_m: self.sensor.noise_std_m,
+            plant_rate_hz: self.rates.plant_hz,
+            control_rate_hz: self.rates.control_hz,
+            schedule: self.schedule,
+            settle_s: self.settle_s,
+            seed: self.seed,
+            modes,
+        })
+    }
+
+    /// The scenario's controller for the engine `sim` (None if the section says off).
+    pub fn controller(
+        &self,
+        sim: &Simulation,
+    ) -> Result<Option<Box<dyn Controller>>, ScenarioError> {
+        match &self.controller {
+            ControllerSection::Off => Ok(None),
+            ControllerSection::VelocityFeedback {
+                added_damping_ratio,
+                filter_hz,
+            } => {
+                let cfg = sim.config();
+                let m = &cfg.modes;
+                // Modal control gain of mode 1 per command unit, times the sensor shape.
+                let b1 = match &cfg.actuator {
+                    ActuatorParams::Electromagnet(e) => m.phi_gap[0] * e.current_gain_n_a(),
+                    ActuatorParams::Pzt(p) => m.phi_actuator[0] * p.moment_per_volt_n_m_v,
+                };
+                let bc = b1 * m.phi_sensor[0];
+                if bc.abs() < 1e-300 || !bc.is_finite() {
+                    return Err(ScenarioError::Invalid(
+                        "controller.velocity_feedback: the actuator has no authority over mode 1 \
+                         (zero bias current or actuator at a node)"
+                            .into(),
+                    ));
+                }
+                // q1'' + (2 zeta w1 + g b1 c1) q1' + ... : g = 2 dzeta w1 / (b1 c1).
+                let gain = 2.0 * added_damping_ratio * m.omega_rad_s[0] / bc;
+                Ok(Some(Box::new(VelocityFeedback::new(
+                    gain,
+                    *filter_hz,
+                    sim.control_dt_s(),
+                ))))
+            }
+        }
+    }
+
+    /// Validates and builds the engine and its initial state (with the controller).
+    pub fn build(&self) -> Result<(Simulation, SimState), ScenarioError> {
+        let sim = Simulation::new(self.sim_config()?)?;
+        let controller = self.controller(&sim)?;
+        let state = sim.initial_state(controller);
+        Ok((sim, state))
+    }
+}

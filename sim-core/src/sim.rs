@@ -1,1 +1,0 @@
-//! Fixed-step, multi-rate simulation engine (thesis chapter 5).

@@ -1,0 +1,198 @@
+//! Recorder: decimated time series and metrics accumulated over every plant step.
+
+use std::collections::VecDeque;
+use std::fmt::Write as _;
+
+use serde::{Deserialize, Serialize};
+
+use super::StepOutput;
+
+/// Summary of a run (every plant step counts, not only the recorded ones).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct Metrics {
+    /// RMS tip displacement of the uncontrolled twin over the metrics window, m.
+    pub rms_uncontrolled_m: f64,
+    /// RMS tip displacement of the controlled plant over the metrics window, m.
+    pub rms_controlled_m: f64,
+    /// `20 log10(rms_uncontrolled / rms_controlled)`, dB (0 if either is zero).
+    pub reduction_db: f64,
+    /// Peak |tip displacement| of the controlled plant over the metrics window, m.
+    pub peak_m: f64,
+    /// Peak |tip displacement| of the twin over the metrics window, m.
+    pub peak_uncontrolled_m: f64,
+    /// Mean actuator power over the whole run, W.
+    pub mean_power_w: f64,
+    /// Actuator energy over the whole run, J.
+    pub energy_j: f64,
+    /// Largest coil current, A.
+    pub max_current_a: f64,
+    /// Largest |PZT voltage|, V.
+    pub max_voltage_v: f64,
+    /// False if the run diverged (it then stopped).
+    pub stable: bool,
+    /// Plant steps taken.
+    pub steps: u64,
+    /// Simulated time, s.
+    pub duration_s: f64,
+    /// Plant steps inside the metrics window.
+    pub window_steps: u64,
+}
+
+/// Decimated time series (the newest `capacity` samples) plus metrics.
+#[derive(Debug, Clone)]
+pub struct Recorder {
+    every: u64,
+    capacity: usize,
+    samples: VecDeque<StepOutput>,
+    count: u64,
+    dt_s: f64,
+    sum_sq_c: f64,
+    sum_sq_u: f64,
+    peak_c: f64,
+    peak_u: f64,
+    window: u64,
+    energy_j: f64,
+    max_current_a: f64,
+    max_voltage_v: f64,
+    stable: bool,
+}
+
+impl Recorder {
+    /// A recorder keeping one sample every `plant_rate / record_rate_hz` plant steps (at least
+    /// every step), at most `capacity` samples (the oldest are dropped).
+    pub fn new(plant_dt_s: f64, record_rate_hz: f64, capacity: usize) -> Self {
+        let every = if record_rate_hz > 0.0 && plant_dt_s > 0.0 {
+            ((1.0 / plant_dt_s) / record_rate_hz).round().max(1.0) as u64
+        } else {
+            1
+        };
+        Self {
+            every,
+            capacity: capacity.max(1),
+            samples: VecDeque::with_capacity(capacity.clamp(1, 1 << 20)),
+            count: 0,
+            dt_s: plant_dt_s,
+            sum_sq_c: 0.0,
+            sum_sq_u: 0.0,
+            peak_c: 0.0,
+            peak_u: 0.0,
+            window: 0,
+            energy_j: 0.0,
+            max_current_a: 0.0,
+            max_voltage_v: 0.0,
+            stable: true,
+        }
+    }
+
+    /// Records one plant step.
+    pub fn push(&mut self, out: &StepOutput) {
+        if self.count.is_multiple_of(self.every) {
+            if self.samples.len() == self.capacity {
+                self.samples.pop_front();
+            }
+            self.samples.push_back(*out);
+        }
+        self.count += 1;
+        if out.in_metrics_window {
+            self.window += 1;
+            self.sum_sq_c += out.tip_m * out.tip_m;
+            self.sum_sq_u += out.tip_uncontrolled_m * out.tip_uncontrolled_m;
+            self.peak_c = self.peak_c.max(out.tip_m.abs());
+            self.peak_u = self.peak_u.max(out.tip_uncontrolled_m.abs());
+        }
+        self.energy_j += out.power_w * self.dt_s;
+        self.max_current_a = self.max_current_a.max(out.coil_current_a);
+        self.max_voltage_v = self.max_voltage_v.max(out.voltage_v.abs());
+    }
+
+    /// Marks the run as unstable (call when the engine's state says so).
+    pub fn mark_unstable(&mut self) {
+        self.stable = false;
+    }
+
+    /// The recorded (decimated) samples, oldest first.
+    pub fn samples(&self) -> impl Iterator<Item = &StepOutput> {
+        self.samples.iter()
+    }
+
+    /// Number of recorded samples.
+    pub fn len(&self) -> usize {
+        self.samples.len()
+    }
+
+    /// Whether nothing is recorded yet.
+    pub fn is_empty(&self) -> bool {
+        self.samples.is_empty()
+    }
+
+    /// Plant steps between two recorded samples.
+    pub fn decimation(&self) -> u64 {
+        self.every
+    }
+
+    /// Metrics over everything pushed so far.
+    pub fn metrics(&self) -> Metrics {
+        let rms = |s: f64| {
+            if self.window > 0 {
+                (s / self.window as f64).sqrt()
+            } else {
+                0.0
+            }
+        };
+        let rc = rms(self.sum_sq_c);
+        let ru = rms(self.sum_sq_u);
+        let reduction_db = if rc > 0.0 && ru > 0.0 {
+            20.0 * (ru / rc).log10()
+        } else {
+            0.0
+        };
+        let duration_s = self.count as f64 * self.dt_s;
+        Metrics {
+            rms_uncontrolled_m: ru,
+            rms_controlled_m: rc,
+            reduction_db,
+            peak_m: self.peak_c,
+            peak_uncontrolled_m: self.peak_u,
+            mean_power_w: if duration_s > 0.0 {
+                self.energy_j / duration_s
+            } else {
+                0.0
+            },
+            energy_j: self.energy_j,
+            max_current_a: self.max_current_a,
+            max_voltage_v: self.max_voltage_v,
+            stable: self.stable,
+            steps: self.count,
+            duration_s,
+            window_steps: self.window,
+        }
+    }
+
+    /// The recorded samples as CSV with a header row.
+    pub fn to_csv(&self) -> String {
+        let mut s = String::from(
+            "t_s,tip_m,sensor_m,tip_uncontrolled_m,sensor_uncontrolled_m,command,coil_current_a,voltage_v,actuator_force_n,load_force_n,power_w,gap_m,control_on,in_contact\n",
+        );
+        for o in &self.samples {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+                o.t_s,
+                o.tip_m,
+                o.sensor_m,
+                o.tip_uncontrolled_m,
+                o.sensor_uncontrolled_m,
+                o.command,
+                o.coil_current_a,
+                o.voltage_v,
+                o.actuator_force_n,
+                o.load_force_n,
+                o.power_w,
+                o.gap_m,
+                u8::from(o.control_on),
+                u8::from(o.in_contact)
+            );
+        }
+        s
+    }
+}
