@@ -115,7 +115,7 @@ pub enum ActuatorSection {
     Electromagnet {
         /// Position of the magnet pole along the blade, m (not given in the thesis; assumed).
         position_m: f64,
-        /// Nominal gap at the static equilibrium, m (thesis: 1 mm).
+        /// Gap at rest with the magnet off, m (thesis: 1 mm).
         #[serde(default = "default_gap_m")]
         gap_m: f64,
         /// Bias current i0, A (0 to 17).

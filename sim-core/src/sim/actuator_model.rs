@@ -12,12 +12,18 @@ pub struct ElectromagnetParams {
     /// Force constant `k = mu0 N^2 A / 4` in `f = k i^2 / g^2`, N m^2/A^2. Default 4.30e-7: fits
     /// the "electromagnet force" column of Table 3.1 at 1 mm within 1 % (MODEL-NOTES 2).
     pub k_n_m2_a2: f64,
-    /// Gap at the static equilibrium (the experimenter sets the magnet there), m. Thesis 5.4:
-    /// 1 mm.
+    /// Gap with the magnet off, at rest under the steady load, m (thesis 5.4: set to 1 mm).
+    /// The bias current pulls the blade closer than this (see `Simulation::equilibrium_gap_m`).
     pub nominal_gap_m: f64,
-    /// Smallest gap used in the force law, m. Assumed 0.1 mm: the force of a real magnet
-    /// saturates (iron saturation, pole coating) instead of growing without bound as g -> 0.
+    /// Smallest gap used in the force law, m. Assumed 0.1 mm (pole coating); below it the
+    /// force stays constant, so nothing is singular when the gap closes.
     pub min_force_gap_m: f64,
+    /// Saturation force, N: the iron saturates, so the force cannot exceed `B_sat^2 A / mu0`.
+    /// Assumed B_sat = 1.5 T (soft iron) and the effective pole area A = 36 mm^2 that makes
+    /// `k = mu0 N^2 A / 4` fit Table 3.1 (MODEL-NOTES 2): 64 N. Applied smoothly as
+    /// `F = F_lin / (1 + (F_lin / F_sat)^4)^(1/4)` (0.02 % below the 1/g^2 law at Table 3.1's
+    /// largest force, 10.7 N).
+    pub saturation_force_n: f64,
     /// Bias current i0, A (3.2). The command of the controller is added to it.
     pub bias_current_a: f64,
     /// Driver limit, A: the MC1XAZ01 driver gives 0 to 17 A and the magnet only pulls (5.2).
@@ -39,6 +45,7 @@ impl Default for ElectromagnetParams {
             k_n_m2_a2: 4.30e-7,
             nominal_gap_m: 1e-3,
             min_force_gap_m: 1e-4,
+            saturation_force_n: 1.5 * 1.5 * 36e-6 / (4e-7 * std::f64::consts::PI),
             bias_current_a: 2.0,
             max_current_a: 17.0,
             resistance_ohm: 0.7,
@@ -63,14 +70,18 @@ impl ElectromagnetParams {
     }
 
     /// Force on the blade (N, towards the magnet) at coil current `i` (A) and gap `g` (m):
-    /// `eta(i) k i^2 / max(g, g_min)^2` (3.1, 3.4); zero for a non-positive current.
+    /// `eta(i) F_sat(k i^2 / max(g, g_min)^2)` (3.1, 3.4, with the saturation of
+    /// `saturation_force_n`); zero for a non-positive current.
     #[inline]
     pub fn force_n(&self, current_a: f64, gap_m: f64) -> f64 {
         if current_a <= 0.0 {
             return 0.0;
         }
         let g = gap_m.max(self.min_force_gap_m);
-        self.transmission(current_a) * self.k_n_m2_a2 * current_a * current_a / (g * g)
+        let f_lin = self.k_n_m2_a2 * current_a * current_a / (g * g);
+        let r = f_lin / self.saturation_force_n;
+        let r2 = r * r;
+        self.transmission(current_a) * f_lin / (1.0 + r2 * r2).sqrt().sqrt()
     }
 
     /// Linearised magnet stiffness K_w = 2 eta k i0^2 / w0^3 (3.2), N/m (a negative stiffness).

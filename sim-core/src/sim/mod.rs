@@ -13,9 +13,12 @@
 //! `plant_rate / control_rate` steps (default 5) the controller is sampled with the noisy
 //! sensor displacement and its command is held until the next sample.
 //!
-//! Displacements are relative to the loaded static equilibrium (steady drag and bias force), at
-//! which the gap equals the nominal gap (the experimenter sets the magnet there, section 5.4:
-//! "in practice the gap is set to 1 mm").
+//! Displacements are relative to the loaded static equilibrium (steady drag and bias force).
+//! The nominal gap (section 5.4: "in practice the gap is set to 1 mm") is the gap at rest under
+//! the steady load with the magnet off, as an experimenter sets it; the bias current then pulls
+//! the blade closer, to the equilibrium gap that the engine finds by a static solve at the
+//! magnet. If the bias is too large for any equilibrium, displacements refer to the rest and the
+//! blade snaps onto the magnet (penalty contact).
 //!
 //! The uncontrolled twin is the same plant with the controller off (coil at the bias current,
 //! no command), driven by the identical load sequence, so "controlled vs uncontrolled" compares
@@ -264,8 +267,12 @@ pub struct Simulation {
     mode_steps: Vec<ModeStep>,
     coil_alpha: f64,
     contact: ContactParams,
-    /// Magnet force at the equilibrium (bias current, nominal gap), N.
+    /// Magnet force at the equilibrium (bias current, equilibrium gap), N.
     magnet_eq_force_n: f64,
+    /// Gap at the equilibrium the deviation coordinates refer to, m.
+    equilibrium_gap_m: f64,
+    /// Whether a static equilibrium with the bias current exists.
+    has_equilibrium: bool,
     buffeting_a: f64,
     buffeting_b: f64,
 }
@@ -298,23 +305,34 @@ impl Simulation {
             .zip(&m.zeta)
             .map(|(&w, &z)| ModeStep::new(w, z, dt_s))
             .collect();
-        // Penalty contact at the gap point: contact frequency omega_c with omega_c dt = 0.3, about
+        // Penalty contact at the gap point: contact frequency omega_c with omega_c dt = 0.5, about
         // critically damped, for the effective mass 1 / sum phi_gap^2 of the gap point.
         let flex: f64 = m.phi_gap.iter().map(|p| p * p).sum();
         let m_eff = if flex > 0.0 { 1.0 / flex } else { 1.0 };
-        let omega_c = 0.3 / dt_s;
+        let omega_c = 0.5 / dt_s;
         let contact = ContactParams {
             stiffness_n_m: m_eff * omega_c * omega_c,
             damping_n_s_m: 2.0 * m_eff * omega_c,
         };
-        let (coil_alpha, magnet_eq_force_n) = match &config.actuator {
-            ActuatorParams::Electromagnet(e) => {
-                let tau = e.inductance_h / e.resistance_ohm;
-                let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
-                (1.0 - (-dt_s / tau).exp(), e.force_n(i0, e.nominal_gap_m))
-            }
-            ActuatorParams::Pzt(_) => (1.0, 0.0),
-        };
+        let compliance_m_n: f64 = m
+            .phi_gap
+            .iter()
+            .zip(&m.omega_rad_s)
+            .map(|(p, w)| p * p / (w * w))
+            .sum();
+        let (coil_alpha, magnet_eq_force_n, equilibrium_gap_m, has_equilibrium) =
+            match &config.actuator {
+                ActuatorParams::Electromagnet(e) => {
+                    let tau = e.inductance_h / e.resistance_ohm;
+                    let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
+                    let alpha = 1.0 - (-dt_s / tau).exp();
+                    match static_equilibrium_gap(e, i0, compliance_m_n) {
+                        Some(g) => (alpha, e.force_n(i0, g), g, true),
+                        None => (alpha, 0.0, e.nominal_gap_m, false),
+                    }
+                }
+                ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0, true),
+            };
         let buffeting_a =
             (-2.0 * std::f64::consts::PI * config.load.buffeting_corner_hz * dt_s).exp();
         let buffeting_b = config.load.buffeting_std_n * (1.0 - buffeting_a * buffeting_a).sqrt();
@@ -325,6 +343,8 @@ impl Simulation {
             coil_alpha,
             contact,
             magnet_eq_force_n,
+            equilibrium_gap_m,
+            has_equilibrium,
             buffeting_a,
             buffeting_b,
             config,
@@ -423,10 +443,20 @@ impl Simulation {
     }
 
     fn nominal_gap_m(&self) -> f64 {
-        match &self.config.actuator {
-            ActuatorParams::Electromagnet(e) => e.nominal_gap_m,
-            ActuatorParams::Pzt(_) => 0.0,
-        }
+        self.equilibrium_gap_m
+    }
+
+    /// Gap at the static equilibrium with the bias current on, m (the nominal gap is set with
+    /// the magnet off; the bias then pulls the blade closer). For a PZT: 0.
+    pub fn equilibrium_gap_m(&self) -> f64 {
+        self.equilibrium_gap_m
+    }
+
+    /// Whether the bias current leaves a static equilibrium. If not (bias above the
+    /// nonlinear critical current), displacements refer to the rest position with the magnet
+    /// off, and the blade snaps onto the magnet.
+    pub fn has_equilibrium(&self) -> bool {
+        self.has_equilibrium
     }
 
     /// Total mechanical energy of the controlled plant's modes, `sum (omega^2 q^2 + v^2) / 2`
@@ -578,7 +608,7 @@ impl Simulation {
                 let i = p.coil_current_a;
                 let w_gap = dot(&modes.phi_gap, &p.q);
                 let wdot_gap = dot(&modes.phi_gap, &p.v);
-                let gap_m = e.nominal_gap_m - w_gap;
+                let gap_m = self.equilibrium_gap_m - w_gap;
                 let f_mag = e.force_n(i, gap_m);
                 let f_contact = if gap_m < 0.0 {
                     (self.contact.stiffness_n_m * gap_m - self.contact.damping_n_s_m * wdot_gap)
@@ -611,6 +641,37 @@ impl Simulation {
         }
         a
     }
+}
+
+/// Gap of the static equilibrium with the bias current `i0`: the smallest root `w` in
+/// `[0, w0 - g_min)` of `w = C F(i0, w0 - w)` (C = static compliance at the magnet), returned as
+/// the gap `w0 - w`; `None` if the magnet force wins everywhere (no equilibrium).
+fn static_equilibrium_gap(e: &ElectromagnetParams, i0: f64, compliance_m_n: f64) -> Option<f64> {
+    let w0 = e.nominal_gap_m;
+    let h = |w: f64| compliance_m_n * e.force_n(i0, w0 - w) - w;
+    if h(0.0) <= 0.0 {
+        return Some(w0);
+    }
+    let w_max = (w0 - e.min_force_gap_m).max(0.0);
+    let n = 400;
+    let mut lo = 0.0;
+    for k in 1..=n {
+        let hi = w_max * k as f64 / n as f64;
+        if h(hi) <= 0.0 {
+            let (mut a, mut b) = (lo, hi);
+            for _ in 0..100 {
+                let mid = 0.5 * (a + b);
+                if h(mid) > 0.0 {
+                    a = mid;
+                } else {
+                    b = mid;
+                }
+            }
+            return Some(w0 - 0.5 * (a + b));
+        }
+        lo = hi;
+    }
+    None
 }
 
 #[derive(Debug, Default, Clone, Copy)]

@@ -1,0 +1,233 @@
+//! Engine tests against closed forms and conservation laws, determinism, robustness.
+#![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
+
+use sim_core::scenario::{ActuatorSection, Scenario};
+use sim_core::sim::{
+    ActuatorParams, LoadParams, ModalPoints, PztParams, Recorder, Schedule, SimConfig, Simulation,
+};
+
+fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
+    let n = omega.len();
+    let ones: Vec<f64> = (0..n).map(|k| 1.0 + 0.1 * k as f64).collect();
+    SimConfig {
+        modes: ModalPoints {
+            omega_rad_s: omega,
+            zeta,
+            phi_actuator: ones.clone(),
+            phi_sensor: ones.clone(),
+            phi_tip: ones.clone(),
+            phi_load: ones.clone(),
+            phi_gap: vec![0.0; n],
+        },
+        actuator: ActuatorParams::Pzt(PztParams {
+            moment_per_volt_n_m_v: 1e-3,
+            min_voltage_v: -100.0,
+            max_voltage_v: 400.0,
+            capacitance_f: 90e-9,
+            power_freq_hz: 10.0,
+        }),
+        load: LoadParams::none(),
+        sensor_noise_std_m: 0.0,
+        plant_rate_hz: 10_000.0,
+        control_rate_hz: 2_000.0,
+        schedule: Schedule::Off,
+        settle_s: 0.0,
+        seed: 0,
+    }
+}
+
+#[test]
+fn undamped_unforced_energy_is_conserved_over_a_million_steps() {
+    // Frequencies of the filled blade's modes below 1 kHz, rad/s.
+    let omega = vec![44.0, 276.0, 773.0, 1515.0, 2505.0, 3741.0, 5226.0];
+    let n = omega.len();
+    let sim = Simulation::new(pzt_idle_config(omega, vec![0.0; n])).unwrap();
+    let mut state = sim.initial_state(None);
+    let q0: Vec<f64> = (0..n).map(|k| 1e-3 / (k + 1) as f64).collect();
+    let v0: Vec<f64> = (0..n).map(|k| 0.05 * (k as f64 - 2.0)).collect();
+    state.set_modal_state(&q0, &v0);
+    let e0 = sim.modal_energy_j(&state);
+    let mut worst: f64 = 0.0;
+    for k in 0..1_000_000u32 {
+        sim.step(&mut state);
+        if k % 1000 == 0 {
+            worst = worst.max((sim.modal_energy_j(&state) - e0).abs() / e0);
+        }
+    }
+    worst = worst.max((sim.modal_energy_j(&state) - e0).abs() / e0);
+    assert!(state.stable());
+    assert_eq!(state.steps(), 1_000_000);
+    assert!(worst < 1e-9, "relative energy drift {worst:e}");
+}
+
+#[test]
+fn free_decay_matches_the_analytic_damped_response() {
+    let w: f64 = std::f64::consts::TAU * 9.5;
+    let z: f64 = 0.02;
+    let sim = Simulation::new(pzt_idle_config(vec![w], vec![z])).unwrap();
+    let mut state = sim.initial_state(None);
+    let q0 = 2e-3;
+    state.set_modal_state(&[q0], &[0.0]);
+    let sigma = z * w;
+    let wd = w * (1.0 - z * z).sqrt();
+    let dt = sim.plant_dt_s();
+    let mut worst: f64 = 0.0;
+    for k in 1..=20_000 {
+        let out = sim.step(&mut state);
+        let t = k as f64 * dt;
+        let exact = q0 * (-sigma * t).exp() * ((wd * t).cos() + sigma / wd * (wd * t).sin());
+        // phi_tip = 1 for the single mode
+        worst = worst.max((out.tip_m - exact).abs());
+        assert!((out.t_s - t).abs() < 1e-12);
+    }
+    assert!(worst < 1e-12, "max error {worst:e} m (amplitude {q0} m)");
+}
+
+fn run(sc: &Scenario, seconds: f64) -> (Vec<f64>, sim_core::sim::Metrics) {
+    let (sim, mut state) = sc.build().unwrap();
+    let n = (seconds / sim.plant_dt_s()) as u64;
+    let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, n as usize + 1);
+    sim.run_steps(&mut state, n, &mut rec);
+    let tips = rec.samples().map(|o| o.tip_m).collect();
+    (tips, rec.metrics())
+}
+
+#[test]
+fn same_seed_is_bit_identical_and_another_seed_differs() {
+    let sc = Scenario::preset("reference").unwrap();
+    let (a, ma) = run(&sc, 1.5);
+    let (b, mb) = run(&sc, 1.5);
+    assert_eq!(a.len(), b.len());
+    assert!(a.iter().zip(&b).all(|(x, y)| x.to_bits() == y.to_bits()));
+    assert_eq!(ma, mb);
+    let mut other = sc.clone();
+    other.seed = sc.seed + 1;
+    let (c, _) = run(&other, 1.5);
+    let differing = a.iter().zip(&c).filter(|(x, y)| x != y).count();
+    assert!(
+        differing > a.len() / 2,
+        "only {differing} of {} samples differ",
+        a.len()
+    );
+}
+
+#[test]
+fn extreme_inputs_never_panic_or_show_nan() {
+    let base = Scenario::preset("mr-filled-h2hinf").unwrap();
+    for &v in &[0.0, 30.0] {
+        for &aoa in &[0.0, 30.0] {
+            for &mass in &[0.0, 0.5] {
+                for &(bias, gap) in &[(0.0, 1e-3), (17.0, 1e-3), (17.0, 1e-4), (5.0, 1e-4)] {
+                    let mut sc = base.clone();
+                    sc.load.air_speed_m_s = v;
+                    sc.load.aoa_deg = aoa;
+                    sc.blade.added_mass_fraction = mass;
+                    sc.schedule = Schedule::Continuous { start_s: 0.1 };
+                    sc.actuator = ActuatorSection::Electromagnet {
+                        position_m: 0.2,
+                        gap_m: gap,
+                        bias_current_a: bias,
+                    };
+                    let built = sc.build();
+                    let Ok((sim, mut state)) = built else {
+                        // zero bias: no authority for the velocity feedback, refused cleanly
+                        assert!(bias == 0.0, "{:?}", built.err());
+                        continue;
+                    };
+                    let mut rec = Recorder::new(sim.plant_dt_s(), 1000.0, 1000);
+                    sim.run_steps(&mut state, 5000, &mut rec);
+                    let m = rec.metrics();
+                    for o in rec.samples() {
+                        for x in [o.tip_m, o.sensor_m, o.coil_current_a, o.gap_m, o.power_w] {
+                            assert!(x.is_finite(), "v {v} aoa {aoa} mass {mass} bias {bias}");
+                        }
+                        assert!(o.coil_current_a >= 0.0 && o.coil_current_a <= 17.0 + 1e-9);
+                        // the blade never goes far through the magnet face (penalty contact)
+                        assert!(o.gap_m > -2e-4, "gap {} m", o.gap_m);
+                    }
+                    let out = state.last_output();
+                    assert!(out.tip_m.is_finite() && m.rms_controlled_m.is_finite());
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn magnet_touching_the_blade_is_held_in_contact() {
+    // Bias far above the critical current: the equilibrium is unstable and the blade snaps to
+    // the magnet; the penalty contact must hold it there without NaN.
+    let mut sc = Scenario::preset("mr-filled-h2hinf").unwrap();
+    sc.schedule = Schedule::Off;
+    sc.actuator = ActuatorSection::Electromagnet {
+        position_m: 0.4,
+        gap_m: 1e-3,
+        bias_current_a: 17.0,
+    };
+    let (sim, mut state) = sc.build().unwrap();
+    assert!(sim.critical_bias_current_a().unwrap() < 17.0);
+    let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, 20_000);
+    sim.run_steps(&mut state, 10_000, &mut rec);
+    let contact = rec.samples().filter(|o| o.in_contact).count();
+    assert!(contact > 100, "expected contact, got {contact} samples");
+    assert!(
+        rec.samples()
+            .all(|o| o.tip_m.is_finite() && o.gap_m > -2e-4)
+    );
+}
+
+#[test]
+fn switching_the_controller_at_run_time_keeps_the_current_continuous() {
+    let sc = Scenario::preset("reference").unwrap();
+    let (sim, mut state) = sc.build().unwrap();
+    let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, 40_000);
+    sim.run_steps(&mut state, 15_000, &mut rec);
+    let new = sc.controller(&sim).unwrap();
+    state.set_controller(new);
+    sim.run_steps(&mut state, 5_000, &mut rec);
+    state.set_override(Some(false));
+    sim.run_steps(&mut state, 5_000, &mut rec);
+    let v: Vec<_> = rec.samples().copied().collect();
+    let max_jump = v
+        .windows(2)
+        .map(|w| (w[1].coil_current_a - w[0].coil_current_a).abs())
+        .fold(0.0, f64::max);
+    // The coil lag (tau = 1.6 ms) limits a step of at most ~17 A to 17 * (1 - e^{-0.1/1.6}).
+    assert!(max_jump < 1.1, "current jumped by {max_jump} A in one step");
+    assert!(v[14_000].control_on && !v[24_000].control_on);
+    assert!(state.stable());
+}
+
+#[test]
+fn multirate_controller_holds_its_command_between_samples() {
+    let sc = Scenario::preset("pzt-patch-h2hinf").unwrap();
+    let (sim, mut state) = sc.build().unwrap();
+    let ratio = (sim.control_dt_s() / sim.plant_dt_s()).round() as usize;
+    assert_eq!(ratio, 5);
+    let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, 30_000);
+    sim.run_steps(&mut state, 20_000, &mut rec);
+    let v: Vec<_> = rec.samples().copied().collect();
+    let start = 10_000; // step index on the controller grid, control on since 1 s
+    for k in (start..start + 500).step_by(ratio) {
+        for j in 1..ratio {
+            assert_eq!(v[k].command.to_bits(), v[k + j].command.to_bits());
+        }
+    }
+    assert!(v[start..start + 500].iter().any(|o| o.command != 0.0));
+}
+
+#[test]
+fn repeated_schedule_switches_control_on_and_off() {
+    let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    sc.schedule = Schedule::Repeated {
+        start_s: 0.5,
+        on_s: 0.5,
+        off_s: 0.5,
+    };
+    let (sim, mut state) = sc.build().unwrap();
+    let mut rec = Recorder::new(sim.plant_dt_s(), 1000.0, 10_000);
+    sim.run_steps(&mut state, 25_000, &mut rec);
+    let v: Vec<_> = rec.samples().copied().collect();
+    let on = |t: f64| v[(t * 1000.0) as usize].control_on;
+    assert!(!on(0.25) && on(0.75) && !on(1.25) && on(1.75) && !on(2.25));
+}

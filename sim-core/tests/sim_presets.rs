@@ -1,0 +1,77 @@
+//! Every shipped preset: builds, stays stable, and its controller reduces the vibration.
+#![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
+
+use sim_core::scenario::Scenario;
+use sim_core::sim::{Metrics, Recorder};
+
+fn metrics(name: &str) -> Metrics {
+    let sc = Scenario::preset(name).unwrap();
+    let (sim, mut state) = sc.build().unwrap();
+    let n = (sc.duration_s / sim.plant_dt_s()).round() as u64;
+    let mut rec = Recorder::new(sim.plant_dt_s(), 100.0, 1000);
+    sim.run_steps(&mut state, n, &mut rec);
+    rec.metrics()
+}
+
+#[test]
+fn controlled_rms_is_below_uncontrolled_for_every_preset() {
+    assert!(Scenario::preset_names().len() >= 14);
+    for name in Scenario::preset_names() {
+        let m = metrics(name);
+        assert!(m.stable, "{name} unstable");
+        assert!(m.window_steps > 10_000, "{name}: metrics window too short");
+        assert!(
+            m.rms_controlled_m < m.rms_uncontrolled_m,
+            "{name}: controlled {} >= uncontrolled {}",
+            m.rms_controlled_m,
+            m.rms_uncontrolled_m
+        );
+        assert!(m.rms_uncontrolled_m > 0.0 && m.reduction_db > 0.0, "{name}");
+    }
+}
+
+#[test]
+fn mr_patch_uses_more_power_than_pzt_patch() {
+    // Table 5.4: MR patch 6.31 W, PZT patch 2.26 W (ordering only).
+    let mr = metrics("mr-patch-h2hinf");
+    let pzt = metrics("pzt-patch-h2hinf");
+    assert!(mr.mean_power_w > pzt.mean_power_w, "{mr:?} vs {pzt:?}");
+    assert!(pzt.mean_power_w > 0.0);
+}
+
+#[test]
+fn presets_round_trip_through_json() {
+    for name in Scenario::preset_names() {
+        let sc = Scenario::preset(name).unwrap();
+        assert_eq!(&sc.name, name);
+        let back = Scenario::from_json_str(&sc.to_json_string()).unwrap();
+        assert_eq!(back, sc);
+    }
+}
+
+#[test]
+fn invalid_scenarios_are_rejected_with_a_clear_message() {
+    let good = Scenario::preset("reference").unwrap().to_json_string();
+    let bad_speed = good.replace("\"air_speed_m_s\": 10.0", "\"air_speed_m_s\": 45.0");
+    assert_ne!(bad_speed, good);
+    let err = Scenario::from_json_str(&bad_speed).unwrap_err().to_string();
+    assert_eq!(
+        err,
+        "load.air_speed_m_s = 45 is out of range: allowed 0 to 30 m/s"
+    );
+    let unknown = good.replacen("\"seed\"", "\"sede\": 1, \"seed\"", 1);
+    let err = Scenario::from_json_str(&unknown).unwrap_err().to_string();
+    assert!(err.contains("unknown field `sede`"), "{err}");
+    let bias = good.replace("\"bias_current_a\": 2.0", "\"bias_current_a\": 20.0");
+    let err = Scenario::from_json_str(&bias).unwrap_err().to_string();
+    assert!(
+        err.contains("actuator.bias_current_a = 20") && err.contains("0 to 17 A"),
+        "{err}"
+    );
+    let rates = good.replace("\"control_hz\": 2000.0", "\"control_hz\": 3000.0");
+    let err = Scenario::from_json_str(&rates).unwrap_err().to_string();
+    assert!(err.contains("integer multiple"), "{err}");
+    assert!(Scenario::from_json_str("{ not json").is_err());
+    let err = Scenario::preset("nope").unwrap_err().to_string();
+    assert!(err.contains("unknown preset `nope`") && err.contains("reference"));
+}
