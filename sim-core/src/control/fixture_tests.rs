@@ -322,6 +322,21 @@ fn discrete_riccati_fixtures() {
     let k = dlqr(&sys.a, &sys.b, &q, &r, None).unwrap();
     assert!(rel(&k.gain, &mat(&fx["dlqr"]["k"])) < 1e-7);
     assert!(k.poles.iter().all(|p| p.norm() < 1.0));
+    // dlqe (python-control convention L = A P C' (C P C' + R)^-1): 1e-7 as the DARE above
+    let kd = dlqe(
+        &sys.a,
+        &mat(&fx["dlqe"]["g"]),
+        &sys.c,
+        &mat(&fx["dlqe"]["qn"]),
+        &mat(&fx["dlqe"]["rn"]),
+        None,
+    )
+    .unwrap();
+    let e = rel(&kd.l, &mat(&fx["dlqe"]["l"]));
+    assert!(e < 1e-7, "dlqe L relative error {e:e}");
+    let e = rel(&kd.p, &mat(&fx["dlqe"]["p"]));
+    assert!(e < 1e-7, "dlqe P relative error {e:e}");
+    assert!(kd.poles.iter().all(|p| p.norm() < 1.0));
     let x = dlyap(&sys.a, &mat(&fx["dlyap"]["q"])).unwrap();
     let e = rel(&x, &mat(&fx["dlyap"]["x"]));
     assert!(e < 1e-9, "dlyap relative error {e:e}");

@@ -568,3 +568,88 @@ mod tests {
         );
     }
 }
+
+#[cfg(test)]
+mod lightly_damped_tests {
+    use super::*;
+
+    /// `modes` modes log-spaced 7 Hz .. 1 kHz, zeta = 0.005, modal mass 0.24 kg; physical
+    /// (q, q_dot) or scaled (omega q, q_dot) states. Returns (A, B, C, T) with x_phys = T x_scaled.
+    fn plant(
+        modes: usize,
+        scaled: bool,
+    ) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let n = 2 * modes;
+        let (mut a, mut b, mut c, mut t) = (
+            DMatrix::zeros(n, n),
+            DMatrix::zeros(n, 2),
+            DMatrix::zeros(1, n),
+            DMatrix::identity(n, n),
+        );
+        for i in 0..modes {
+            let w = 2.0
+                * std::f64::consts::PI
+                * 7.0
+                * (1000.0f64 / 7.0).powf(i as f64 / (modes - 1) as f64);
+            let phi = if i % 2 == 0 { 2.0 } else { -2.0 };
+            t[(2 * i, 2 * i)] = 1.0 / w;
+            if scaled {
+                a[(2 * i, 2 * i + 1)] = w;
+                a[(2 * i + 1, 2 * i)] = -w;
+                c[(0, 2 * i)] = phi / w;
+            } else {
+                a[(2 * i, 2 * i + 1)] = 1.0;
+                a[(2 * i + 1, 2 * i)] = -w * w;
+                c[(0, 2 * i)] = phi;
+            }
+            a[(2 * i + 1, 2 * i + 1)] = -0.01 * w;
+            b[(2 * i + 1, 0)] = phi / 0.24;
+            b[(2 * i + 1, 1)] = (0.3 + 0.1 * i as f64).sin() / 0.24;
+        }
+        (a, b, c, t)
+    }
+
+    #[test]
+    fn forty_state_physical_matches_scaled_lqr_and_hinf_riccati() {
+        let (ap, bp, cp, t) = plant(20, false);
+        let (as_, bs, cs, _) = plant(20, true);
+        let ti = t.clone().try_inverse().unwrap();
+        // LQR-type: Q = 1e6 C'C, R = 1e-2 I
+        let r = DMatrix::identity(2, 2) * 1e-2;
+        let xp = care(&ap, &bp, &(cp.transpose() * &cp * 1e6), &r, None).unwrap();
+        let xs = care(&as_, &bs, &(cs.transpose() * &cs * 1e6), &r, None).unwrap();
+        let x_from_s = ti.transpose() * &xs.x * &ti;
+        let e = (&xp.x - &x_from_s).norm() / x_from_s.norm();
+        assert!(e < 1e-9, "physical vs scaled: {e:e}");
+        assert!(
+            xp.residual < 1e-12 && xs.residual < 1e-12,
+            "{:e} {:e}",
+            xp.residual,
+            xs.residual
+        );
+        assert!(xp.poles.iter().all(|p| p.re < 0.0));
+        // Hinf-type (care_g with indefinite G = B2 B2' - gamma^-2 B1 B1'), gamma = 2
+        let g = |b: &DMatrix<f64>| {
+            let b1 = b.columns(0, 1);
+            let b2 = b.columns(1, 1);
+            &b2 * b2.transpose() - &b1 * b1.transpose() / 4.0
+        };
+        let hp = care_g(&ap, &g(&bp), &(cp.transpose() * &cp)).unwrap();
+        let hs = care_g(&as_, &g(&bs), &(cs.transpose() * &cs)).unwrap();
+        let h_from_s = ti.transpose() * &hs.x * &ti;
+        let e = (&hp.x - &h_from_s).norm() / h_from_s.norm();
+        assert!(e < 1e-9, "care_g physical vs scaled: {e:e}");
+        assert!(hp.poles.iter().all(|p| p.re < 0.0));
+        // care with R = diag(-gamma^2, 1) is the same equation
+        let ci = care(
+            &ap,
+            &bp,
+            &(cp.transpose() * &cp),
+            &DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![-4.0, 1.0])),
+            None,
+        )
+        .unwrap();
+        let e = (&ci.x - &hp.x).norm() / hp.x.norm();
+        assert!(e < 1e-10, "care indefinite vs care_g: {e:e}");
+    }
+}
