@@ -632,7 +632,7 @@ mod lightly_damped_tests {
         let g = |b: &DMatrix<f64>| {
             let b1 = b.columns(0, 1);
             let b2 = b.columns(1, 1);
-            &b2 * b2.transpose() - &b1 * b1.transpose() / 4.0
+            b2 * b2.transpose() - b1 * b1.transpose() / 4.0
         };
         let hp = care_g(&ap, &g(&bp), &(cp.transpose() * &cp)).unwrap();
         let hs = care_g(&as_, &g(&bs), &(cs.transpose() * &cs)).unwrap();
