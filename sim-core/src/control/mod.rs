@@ -1,5 +1,19 @@
 //! Linear-systems toolkit in python-control vocabulary (`ss`, `c2d`, `bode`, `lqr`, `care`, ...)
 //! and controller synthesis ([`synthesis`]).
+//!
+//! - [`StateSpace`]: `poles`, `is_stable`, `dcgain`, `series`, `parallel`, `feedback`, `lft`
+//!   (lower LFT), `subsystem`; state ordering as python-control.
+//! - [`c2d`] (ZOH by the matrix exponential of the augmented matrix, Tustin).
+//! - [`FrequencyEvaluator`], [`frequency_response`], [`bode`]: modal form (O(n) per frequency)
+//!   or Hessenberg form (O(n^2)), prepared once.
+//! - [`care`], [`care_g`], [`dare`]: stabilising solutions (also for an indefinite `R`) by the
+//!   matrix sign function / doubling algorithm with Newton polishing, with a relative residual.
+//! - [`lyap`], [`dlyap`] (Bartels-Stewart), [`lqr`], [`dlqr`], [`lqe`], [`dlqe`].
+//! - [`h2_norm`] (Gramian), [`hinf_norm`] (Bruinsma-Steinbuch, with the peak frequency).
+//!
+//! Checked against python-control 0.10.2 / slycot 0.7.1 / scipy fixtures
+//! (`sim-core/tests/fixtures/control/`), including a lightly damped modal plant (7 Hz to 1 kHz,
+//! zeta = 0.005) in physical units and in scaled `(omega q, q_dot)` states.
 
 mod controller;
 mod discretize;
