@@ -4,12 +4,24 @@ use nalgebra::{DMatrix, SymmetricEigen};
 
 use super::BladeError;
 
-/// Solves K x = lambda M x for symmetric K and symmetric positive definite M.
+/// Eigenvalues and eigenvectors (columns).
+type EigenPairs = (Vec<f64>, DMatrix<f64>);
+
+/// Solves K x = lambda M x for symmetric K and symmetric positive definite M; eigenvalues
+/// ascending, eigenvectors with X^T M X = I and X^T K X = diag(lambda).
 ///
-/// Robust path: symmetric diagonal scaling D = diag(M)^-1/2 (equilibrates elements of very
-/// different mass), Cholesky M' = L L^T, standard symmetric eigenproblem of L^-1 K' L^-T
-/// (explicitly symmetrised), eigenvalues sorted ascending (nalgebra leaves them unsorted),
-/// eigenvectors mapped back x = D L^-T y, so that X^T M X = I and X^T K X = diag(lambda).
+/// Robust path for the low modes: when K is positive definite (a stable blade) the problem is
+/// solved in flexibility form, M x = (1 / lambda) K x. A dense symmetric eigensolver has
+/// absolute errors of about eps times the largest eigenvalue, so in stiffness form the lowest
+/// frequency of a fine lumped model (lambda_max / lambda_1 ~ N^4) loses about eps N^4 in
+/// relative accuracy (1e-4 at N = 1000); in flexibility form the low modes are the large
+/// eigenvalues and keep full relative accuracy. If K is not positive definite (a negative
+/// spring), the stiffness form is used, so a negative lowest eigenvalue is still reported.
+///
+/// Both forms: symmetric diagonal scaling D (equilibrates entries of very different size),
+/// Cholesky of the definite matrix, the standard symmetric eigenproblem (explicitly
+/// symmetrised; nalgebra's SymmetricEigen leaves the eigenvalues unsorted, so they are sorted
+/// here), and back substitution.
 pub(crate) fn generalized_eigen(
     k: &DMatrix<f64>,
     m: &DMatrix<f64>,
@@ -24,41 +36,95 @@ pub(crate) fn generalized_eigen(
             m.ncols()
         )));
     }
+    if let Some((mu, x)) = definite_pencil(m, k)? {
+        // M x = mu K x, X^T K X = I, X^T M X = diag(mu): lambda = 1 / mu, rescale to M-norm.
+        if mu.iter().all(|v| *v > 0.0) {
+            let mut pairs: Vec<(f64, usize)> =
+                mu.iter().enumerate().map(|(i, v)| (1.0 / v, i)).collect();
+            pairs.sort_by(|a, b| a.0.total_cmp(&b.0));
+            let values = pairs.iter().map(|p| p.0).collect();
+            let xs = DMatrix::from_fn(n, n, |r, c| {
+                let (lambda, i) = pairs[c];
+                x[(r, i)] * lambda.sqrt()
+            });
+            return Ok((values, xs));
+        }
+    }
+    let (values, x) = definite_pencil(k, m)?
+        .ok_or_else(|| BladeError::Numerical("mass matrix is not positive definite".to_owned()))?;
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| values[i].total_cmp(&values[j]));
+    Ok((
+        order.iter().map(|&i| values[i]).collect(),
+        DMatrix::from_fn(n, n, |r, c| x[(r, order[c])]),
+    ))
+}
+
+/// Solves K x = lambda M x given the flexibility F = K^-1 directly (better conditioned than
+/// K: its entries are smooth, no cancellation): eigen of L^T F L with M = L L^T gives
+/// mu = 1 / lambda and y = L^T x. Sorted ascending in lambda, X^T M X = I.
+pub(crate) fn eigen_from_flexibility(
+    f: &DMatrix<f64>,
+    m: &DMatrix<f64>,
+) -> Result<(Vec<f64>, DMatrix<f64>), BladeError> {
+    let n = m.nrows();
+    let singular = || BladeError::Numerical("mass matrix is not positive definite".to_owned());
+    let l = m.clone().cholesky().ok_or_else(singular)?.l();
+    let c = l.transpose() * f * &l;
+    let c = 0.5 * (&c + c.transpose());
+    let eig = SymmetricEigen::new(c);
+    if eig.eigenvalues.iter().any(|v| !(v.is_finite() && *v > 0.0)) {
+        return Err(BladeError::Numerical(
+            "flexibility matrix is not positive definite".to_owned(),
+        ));
+    }
+    let mut order: Vec<usize> = (0..n).collect();
+    order.sort_by(|&i, &j| eig.eigenvalues[j].total_cmp(&eig.eigenvalues[i]));
+    let x = l
+        .transpose()
+        .solve_upper_triangular(&eig.eigenvectors)
+        .ok_or_else(singular)?;
+    Ok((
+        order.iter().map(|&i| 1.0 / eig.eigenvalues[i]).collect(),
+        DMatrix::from_fn(n, n, |r, c| x[(r, order[c])]),
+    ))
+}
+
+/// Solves A x = l B x with B symmetric positive definite (`None` if B is not): unsorted
+/// eigenvalues and eigenvectors with X^T B X = I.
+fn definite_pencil(a: &DMatrix<f64>, b: &DMatrix<f64>) -> Result<Option<EigenPairs>, BladeError> {
+    let n = b.nrows();
     let d: Vec<f64> = (0..n)
         .map(|i| {
-            let v = m[(i, i)];
+            let v = b[(i, i)];
             if v > 0.0 { 1.0 / v.sqrt() } else { 1.0 }
         })
         .collect();
-    let ms = DMatrix::from_fn(n, n, |i, j| 0.5 * (m[(i, j)] + m[(j, i)]) * d[i] * d[j]);
-    let ks = DMatrix::from_fn(n, n, |i, j| 0.5 * (k[(i, j)] + k[(j, i)]) * d[i] * d[j]);
-    let chol = ms
-        .cholesky()
-        .ok_or_else(|| BladeError::Numerical("mass matrix is not positive definite".to_owned()))?;
+    let bs = DMatrix::from_fn(n, n, |i, j| 0.5 * (b[(i, j)] + b[(j, i)]) * d[i] * d[j]);
+    let as_ = DMatrix::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]) * d[i] * d[j]);
+    let Some(chol) = bs.cholesky() else {
+        return Ok(None);
+    };
+    let singular = || BladeError::Numerical("singular Cholesky factor".to_owned());
     let l = chol.l();
-    let lk = l
-        .solve_lower_triangular(&ks)
-        .ok_or_else(|| BladeError::Numerical("singular Cholesky factor".to_owned()))?;
-    let a = l
-        .solve_lower_triangular(&lk.transpose())
-        .ok_or_else(|| BladeError::Numerical("singular Cholesky factor".to_owned()))?;
-    let a = 0.5 * (&a + a.transpose());
-    let eig = SymmetricEigen::new(a);
-    let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
-    let values: Vec<f64> = order.iter().map(|&i| eig.eigenvalues[i]).collect();
-    let y = DMatrix::from_fn(n, n, |r, c| eig.eigenvectors[(r, order[c])]);
+    let la = l.solve_lower_triangular(&as_).ok_or_else(singular)?;
+    let c = l
+        .solve_lower_triangular(&la.transpose())
+        .ok_or_else(singular)?;
+    let c = 0.5 * (&c + c.transpose());
+    let eig = SymmetricEigen::new(c);
     let x = l
         .transpose()
-        .solve_upper_triangular(&y)
-        .ok_or_else(|| BladeError::Numerical("singular Cholesky factor".to_owned()))?;
+        .solve_upper_triangular(&eig.eigenvectors)
+        .ok_or_else(singular)?;
     let x = DMatrix::from_fn(n, n, |r, c| x[(r, c)] * d[r]);
+    let values: Vec<f64> = eig.eigenvalues.iter().copied().collect();
     if values.iter().any(|v| !v.is_finite()) || x.iter().any(|v| !v.is_finite()) {
         return Err(BladeError::Numerical(
             "eigenproblem produced non-finite values".to_owned(),
         ));
     }
-    Ok((values, x))
+    Ok(Some((values, x)))
 }
 
 #[cfg(test)]
@@ -78,6 +144,15 @@ mod tests {
         let xtkx = x.transpose() * &k * &x;
         assert!((xtmx - DMatrix::identity(2, 2)).norm() < 1e-14);
         assert!((xtkx[(0, 1)]).abs() < 1e-14 && (xtkx[(1, 1)] - l[1]).abs() < 1e-13);
+    }
+
+    #[test]
+    fn negative_stiffness_is_reported() {
+        let m = DMatrix::identity(2, 2);
+        let k = DMatrix::from_row_slice(2, 2, &[-1.0, 0.0, 0.0, 4.0]);
+        let (l, x) = generalized_eigen(&k, &m).expect("eig");
+        assert!((l[0] + 1.0).abs() < 1e-15 && (l[1] - 4.0).abs() < 1e-15);
+        assert!((x[(0, 0)].abs() - 1.0).abs() < 1e-15);
     }
 
     #[test]

@@ -27,7 +27,7 @@
 
 use nalgebra::DMatrix;
 
-use super::eigen::generalized_eigen;
+use super::eigen::{eigen_from_flexibility, generalized_eigen};
 use super::modal::{ModalModel, ModelKind, Shapes};
 use super::spec::{BladeSpec, Structure};
 use super::{BladeError, MAX_FREQ_HZ};
@@ -45,6 +45,10 @@ pub struct LumpedMatrices {
     pub stiffness: DMatrix<f64>,
     /// Imaginary part of the stiffness from G* (N x N, N/m), if the G* term is on.
     pub loss_stiffness: Option<DMatrix<f64>>,
+    /// The flexibility K^-1 (m/N) in closed form, when the blade has only bending springs
+    /// (no point springs, no G* term): F_ab = sum over hinges j below nodes a and b of
+    /// (x_a - x_j)(x_b - x_j) / K_j (Maxwell-Mohr for the rigid-element chain).
+    pub flexibility: Option<DMatrix<f64>>,
     /// Node positions x_1 .. x_N of the degrees of freedom, m.
     pub node_x_m: Vec<f64>,
     /// Element length dL, m.
@@ -156,9 +160,13 @@ pub fn lumped_matrices(spec: &BladeSpec, n_elements: usize) -> Result<LumpedMatr
         }
     }
     // Bending springs at nodes j = 0 .. n-1 between element j (delta_0 = 0) and element j+1.
-    for j in 0..n {
-        let xj = j as f64 * dx;
-        let kj = 1.0 / flexibility(&s, (xj - 0.5 * dx).max(0.0), xj + 0.5 * dx);
+    let hinge: Vec<f64> = (0..n)
+        .map(|j| {
+            let xj = j as f64 * dx;
+            1.0 / flexibility(&s, (xj - 0.5 * dx).max(0.0), xj + 0.5 * dx)
+        })
+        .collect();
+    for (j, &kj) in hinge.iter().enumerate() {
         // delta_{j+1} - delta_j as coefficients on nodes j-1, j, j+1 (node 0 is fixed).
         let mut v: Vec<(usize, f64)> = Vec::with_capacity(3);
         if j == 0 {
@@ -192,10 +200,32 @@ pub fn lumped_matrices(spec: &BladeSpec, n_elements: usize) -> Result<LumpedMatr
             }
         }
     }
+    let flex = (s.springs.is_empty() && s.tension_segments.is_empty()).then(|| {
+        // DOF a is node a+1; hinges j = 0..=a lie below it. For b >= a:
+        // F_ab = x_b P_a - Q_a, P_a = sum (x_a - x_j) / K_j, Q_a = sum (x_a - x_j) x_j / K_j
+        // (every term non-negative, mild cancellation only), O(N^2) in all.
+        let mut f = DMatrix::zeros(n, n);
+        for a in 0..n {
+            let xa = (a + 1) as f64 * dx;
+            let (mut p, mut q) = (0.0, 0.0);
+            for (j, kj) in hinge.iter().enumerate().take(a + 1) {
+                let xj = j as f64 * dx;
+                p += (xa - xj) / kj;
+                q += (xa - xj) * xj / kj;
+            }
+            for b in a..n {
+                let v = (b + 1) as f64 * dx * p - q;
+                f[(a, b)] = v;
+                f[(b, a)] = v;
+            }
+        }
+        f
+    });
     Ok(LumpedMatrices {
         mass: m,
         stiffness: k,
         loss_stiffness: k_im,
+        flexibility: flex,
         node_x_m: (1..=n).map(|i| i as f64 * dx).collect(),
         element_length_m: dx,
     })
@@ -212,7 +242,10 @@ pub fn lumped_model(
 ) -> Result<ModalModel, BladeError> {
     check_range("max_freq_hz", max_freq_hz, 0.1, MAX_FREQ_HZ, "Hz")?;
     let mats = lumped_matrices(spec, n_elements)?;
-    let (lambda, phi) = generalized_eigen(&mats.stiffness, &mats.mass)?;
+    let (lambda, phi) = match &mats.flexibility {
+        Some(f) => eigen_from_flexibility(f, &mats.mass)?,
+        None => generalized_eigen(&mats.stiffness, &mats.mass)?,
+    };
     if lambda[0] <= 0.0 {
         return Err(BladeError::Unstable {
             eigenvalue_rad2_s2: lambda[0],

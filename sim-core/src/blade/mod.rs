@@ -10,6 +10,7 @@
 //! - [`ModalModel`]: frequencies, damping, mass-normalised mode shapes, deflection, modal
 //!   state space (eqs 2.22 to 2.25 and 2.47 to 2.50), reduction by [`ModalModel::truncate`].
 //! - [`multiplicative_uncertainty`]: Delta_m of eq 4.7.
+//! - [`static_compliance_m_n`], [`critical_negative_stiffness_n_m`]: statics (magnet stability).
 
 mod beam;
 pub mod cantilever;
@@ -18,6 +19,7 @@ mod lumped;
 mod modal;
 mod params;
 mod spec;
+mod statics;
 mod uncertainty;
 
 pub use beam::{beam_model, beam_model_modes, beam_model_with_basis};
@@ -29,6 +31,7 @@ pub use params::{
     PztPatchParams, TABLE52_THICKNESS_M, TABLE52_WIDTH_M,
 };
 pub use spec::{BladeConfig, BladeSpec, MAX_POINT_MASS_RATIO, PointSpring, RayleighDamping};
+pub use statics::{critical_negative_stiffness_n_m, static_compliance_m_n};
 pub use uncertainty::{frequency_response_siso, multiplicative_uncertainty};
 
 use crate::control::ControlError;
@@ -37,7 +40,7 @@ use crate::validate::RangeError;
 /// Full-order bandwidth of the thesis, Hz (section 2.1.1: every mode up to 1 kHz).
 pub const FULL_ORDER_MAX_FREQ_HZ: f64 = 1000.0;
 /// Largest accepted `max_freq_hz`.
-pub const MAX_FREQ_HZ: f64 = 1.0e5;
+pub const MAX_FREQ_HZ: f64 = 1.0e7;
 
 /// What can go wrong when building a blade model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -378,3 +378,287 @@ fn table_2_1_comparison_with_both_models() {
         }
     }
 }
+
+#[test]
+fn statics_closed_form_and_critical_spring() {
+    let spec = BladeSpec::default();
+    let ei = spec.parameters().bending_stiffness_n_m2;
+    let (a, b) = (0.3, 0.8);
+    let c = static_compliance_m_n(&spec, a, b).expect("c");
+    assert!(rel(c, a * a * (3.0 * b - a) / (6.0 * ei)).abs() < 1e-13);
+    assert!((static_compliance_m_n(&spec, b, a).expect("c") - c).abs() < 1e-18); // Maxwell
+    // PZT patch: stiffer root, smaller tip compliance; beam modal sum agrees.
+    let pzt = BladeSpec::new(BladeConfig::PztPatch, ParamSet::Calibrated);
+    let cp = static_compliance_m_n(&pzt, 0.8, 0.8).expect("c");
+    assert!(cp < 0.8f64.powi(3) / (3.0 * ei));
+    // The Ritz basis has continuous curvature while the patch ends make it jump: slow
+    // (about 1 / basis size) convergence, 8e-4 with the default basis.
+    let m = beam_model_modes(&pzt, 40).expect("beam");
+    assert!(rel(m.static_compliance_m_n(0.8, 0.8), cp).abs() < 1e-3);
+    let lm = lumped_model(&pzt, 400, 1e7).expect("lumped");
+    assert!(rel(lm.static_compliance_m_n(0.8, 0.8), cp).abs() < 1e-5);
+    // A negative point spring just below the critical value is stable, just above unstable;
+    // the lowest frequency goes to zero as the critical value is approached.
+    let x = 0.2286;
+    let kc = critical_negative_stiffness_n_m(&pzt, x).expect("kc");
+    for (factor, stable) in [(0.99, true), (1.01, false)] {
+        let mut s = pzt.clone();
+        s.point_springs.push(PointSpring {
+            position_m: x,
+            stiffness_n_m: -factor * kc,
+        });
+        let beam = beam_model_modes(&s, 2);
+        let lumped = lumped_model(&s, 200, 1e5);
+        assert_eq!(beam.is_ok(), stable, "beam {factor}: {beam:?}");
+        assert_eq!(lumped.is_ok(), stable, "lumped {factor}");
+        if stable {
+            let f1 = beam.expect("stable").freq_hz()[0];
+            let f0 = beam_model_modes(&pzt, 1).expect("beam").freq_hz()[0];
+            assert!(f1 < 0.2 * f0, "{f1} {f0}");
+        } else {
+            assert!(matches!(beam, Err(BladeError::Unstable { .. })));
+        }
+    }
+}
+
+#[test]
+fn state_space_scaled_and_unscaled_agree_and_match_statics() {
+    let spec = BladeSpec::new(BladeConfig::MrFilled, ParamSet::Calibrated);
+    let m = beam_model(&spec, FULL_ORDER_MAX_FREQ_HZ).expect("beam");
+    assert_eq!(m.n_modes(), 7); // 6.96 .. 825 Hz
+    let (xa, xs) = (0.2286, 0.8);
+    let s1 = m.state_space(&[xa, 0.8], xs, false).expect("ss");
+    let s2 = m.state_space(&[xa, 0.8], xs, true).expect("ss");
+    assert_eq!((s1.nstates(), s1.ninputs(), s1.noutputs()), (14, 2, 1));
+    for f in [0.0, 3.0, 9.0, 44.0, 300.0] {
+        let g1 = frequency_response_siso(&s1, f).expect("g");
+        let g2 = frequency_response_siso(&s2, f).expect("g");
+        assert!((g1 - g2).norm() < 1e-12 * g1.norm(), "{f}: {g1} {g2}");
+    }
+    // DC gain = modal static compliance, close to the exact one.
+    let g0 = frequency_response_siso(&s2, 0.0).expect("g").re;
+    assert!(rel(g0, m.static_compliance_m_n(xa, xs)).abs() < 1e-12);
+    let exact = static_compliance_m_n(&spec, xa, xs).expect("c");
+    assert!(rel(g0, exact).abs() < 1e-3, "{g0} {exact}");
+    // Poles: -zeta w +- j w sqrt(1 - zeta^2); scaled A is better conditioned.
+    let poles = s2.a.clone().complex_eigenvalues();
+    let w1 = m.omega_rad_s[0];
+    assert!(
+        poles
+            .iter()
+            .any(|p| (p.im - w1 * (1.0f64 - 1e-4).sqrt()).abs() < 1e-9 * w1
+                && (p.re + 0.01 * w1).abs() < 1e-9 * w1)
+    );
+    let cond = |a: &nalgebra::DMatrix<f64>| {
+        let sv = a.clone().svd(false, false).singular_values;
+        sv.max() / sv.min()
+    };
+    assert!(
+        cond(&s2.a) < 1e-2 * cond(&s1.a),
+        "{} {}",
+        cond(&s2.a),
+        cond(&s1.a)
+    );
+    // Modal coordinates and deflection from a state vector.
+    let state: Vec<f64> = (0..14)
+        .map(|i| {
+            if i % 2 == 0 {
+                1e-3 * (i + 1) as f64
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let q = m.modal_coordinates(&state, true);
+    let y = (&s2.c * nalgebra::DVector::from_vec(state.clone()))[0];
+    assert!((m.deflection_m(xs, &q) - y).abs() < 1e-15);
+    // Bad positions are errors, not panics.
+    assert!(matches!(
+        m.state_space(&[0.9], 0.8, true),
+        Err(BladeError::Range(_))
+    ));
+}
+
+#[test]
+fn moment_pair_matches_beam_theory() {
+    // A constant moment M on [x1, x2] of a uniform cantilever bends only that segment:
+    // tip deflection M / EI * int_x1^x2 (L - x) dx.
+    let spec = BladeSpec::default();
+    let ei = spec.parameters().bending_stiffness_n_m2;
+    let (x1, x2, l) = (0.01, 0.06, 0.8);
+    let exact = (l * (x2 - x1) - 0.5 * (x2 * x2 - x1 * x1)) / ei;
+    let m = beam_model_modes(&spec, 80).expect("beam");
+    let g = m.moment_pair_input(x1, x2);
+    let tip: f64 = (0..m.n_modes())
+        .map(|n| g[n] * m.shape(n, l) / m.omega_rad_s[n].powi(2))
+        .sum();
+    assert!(rel(tip, exact).abs() < 1e-3, "{tip} {exact}");
+    let lm = lumped_model(&spec, 400, 1e7).expect("lumped");
+    let g = lm.moment_pair_input(x1, x2);
+    let tip: f64 = (0..lm.n_modes())
+        .map(|n| g[n] * lm.shape(n, l) / lm.omega_rad_s[n].powi(2))
+        .sum();
+    assert!(rel(tip, exact).abs() < 1e-2, "lumped {tip} {exact}");
+    // In the state space: DC gain of the moment input equals the same value.
+    let ss = m
+        .state_space_io(
+            &[BladeInput::MomentPair {
+                start_m: x1,
+                end_m: x2,
+            }],
+            &[l],
+            true,
+        )
+        .expect("ss");
+    let g0 = frequency_response_siso(&ss, 0.0).expect("g").re;
+    assert!(rel(g0, exact).abs() < 1e-3);
+}
+
+#[test]
+fn rayleigh_damping_is_exact_in_modal_coordinates() {
+    // Physical second-order system with C = chi M + gamma K: its eigenvalues must equal
+    // -zeta_n w_n +- j w_n sqrt(1 - zeta_n^2) with zeta_n = chi/(2 w_n) + gamma w_n / 2.
+    let mut spec = BladeSpec::new(BladeConfig::PztPatch, ParamSet::Calibrated);
+    let r = RayleighDamping {
+        chi_1_s: 0.8,
+        gamma_s: 2e-5,
+    };
+    spec.rayleigh = Some(r);
+    let n = 7;
+    let mats = lumped_matrices(&spec, n).expect("mats");
+    let c = mats.rayleigh_damping(r.chi_1_s, r.gamma_s);
+    let minv = mats.mass.clone().try_inverse().expect("inverse");
+    let mut a = nalgebra::DMatrix::zeros(2 * n, 2 * n);
+    a.view_mut((0, n), (n, n))
+        .copy_from(&nalgebra::DMatrix::identity(n, n));
+    a.view_mut((n, 0), (n, n))
+        .copy_from(&(-&minv * &mats.stiffness));
+    a.view_mut((n, n), (n, n)).copy_from(&(-&minv * &c));
+    let poles = a.complex_eigenvalues();
+    let m = lumped_model(&spec, n, 1e5).expect("model");
+    for k in 0..n {
+        let (w, z) = (m.omega_rad_s[k], m.zeta[k]);
+        assert!((z - r.zeta(w)).abs() < 1e-15);
+        let hit = poles.iter().any(|p| {
+            (p.re + z * w).abs() < 1e-7 * w && (p.im - w * (1.0 - z * z).sqrt()).abs() < 1e-7 * w
+        });
+        assert!(hit, "mode {k}: w {w} zeta {z}");
+    }
+}
+
+#[test]
+fn per_mode_damping_override() {
+    let spec = BladeSpec {
+        damping_ratios: Some(vec![0.003, 0.02]),
+        ..BladeSpec::default()
+    };
+    let m = beam_model_modes(&spec, 3).expect("beam");
+    assert_eq!(m.zeta, vec![0.003, 0.02, 0.01]);
+}
+
+#[test]
+fn multiplicative_uncertainty_of_the_reduced_model() {
+    let spec = BladeSpec::new(BladeConfig::MrPatch, ParamSet::Calibrated);
+    let full = beam_model(&spec, FULL_ORDER_MAX_FREQ_HZ).expect("beam");
+    let red = full.truncate(2);
+    assert_eq!(red.n_modes(), 2);
+    assert_eq!(red.freq_hz(), full.freq_hz()[..2].to_vec());
+    let x = spec.parameters().mr_patch.center_m;
+    let pf = full.state_space(&[x], 0.8, true).expect("ss");
+    let pr = red.state_space(&[x], 0.8, true).expect("ss");
+    let f3 = full.freq_hz()[2];
+    let freqs = [1.0, 5.0, f3];
+    let dm = multiplicative_uncertainty(&pf, &pr, &freqs).expect("dm");
+    // Small at low frequency (the neglected modes' static contribution), large at mode 3.
+    assert!(dm[0] < 0.05 && dm[1] < 0.05, "{dm:?}");
+    assert!(dm[2] > 10.0, "{dm:?}");
+    // Independent check at 1 Hz: direct sums of modal transfer functions.
+    let h = |m: &ModalModel, f: f64| -> nalgebra::Complex<f64> {
+        let s = nalgebra::Complex::new(0.0, 2.0 * std::f64::consts::PI * f);
+        (0..m.n_modes())
+            .map(|n| {
+                let (w, z) = (m.omega_rad_s[n], m.zeta[n]);
+                m.shape(n, x) * m.shape(n, 0.8) / (s * s + 2.0 * z * w * s + w * w)
+            })
+            .sum()
+    };
+    let direct = ((h(&full, 1.0) - h(&red, 1.0)) / h(&red, 1.0)).norm();
+    assert!(rel(dm[0], direct).abs() < 1e-9, "{} {direct}", dm[0]);
+}
+
+#[test]
+fn g_star_stiffens_and_damps_the_filled_blade() {
+    let mut spec = BladeSpec::new(BladeConfig::MrFilled, ParamSet::Calibrated);
+    let plain = beam_model_modes(&spec, 3).expect("beam");
+    spec.include_g_star = true;
+    let g = beam_model_modes(&spec, 3).expect("beam");
+    let gl = lumped_model(&spec, 300, 1e5).expect("lumped");
+    for n in 0..3 {
+        assert!(g.omega_rad_s[n] > plain.omega_rad_s[n]);
+        assert!(g.zeta[n] > plain.zeta[n]);
+        assert!(rel(gl.omega_rad_s[n], g.omega_rad_s[n]).abs() < 1e-3);
+        assert!((gl.zeta[n] - g.zeta[n]).abs() < 1e-3 * g.zeta[n]);
+        // Added loss: Im/Re of G* over 2 times the share of the tension term in omega^2.
+        let share = 1.0 - (plain.omega_rad_s[n] / g.omega_rad_s[n]).powi(2);
+        let eta = 63773.5 / 6.125e5;
+        assert!(rel(g.zeta[n] - 0.01, 0.5 * eta * share).abs() < 1e-3 * 0.0 + 0.05);
+    }
+    eprintln!(
+        "G*: f {:?} (without {:?}), zeta {:?}",
+        g.freq_hz(),
+        plain.freq_hz(),
+        g.zeta
+    );
+}
+
+#[test]
+fn ritz_converges_to_the_extrapolated_lumped_model() {
+    // Reference: Richardson extrapolation of the lumped model (error exactly O(1/N^2)),
+    // (4 f(2N) - f(N)) / 3 with N = 300.
+    for (config, tol_default) in [(BladeConfig::MrPatch, 1e-7), (BladeConfig::PztPatch, 1e-3)] {
+        let spec = BladeSpec::new(config, ParamSet::Calibrated);
+        let a = lumped_model(&spec, 300, 1e5).expect("l").freq_hz();
+        let b = lumped_model(&spec, 600, 1e5).expect("l").freq_hz();
+        let reference: Vec<f64> = (0..3).map(|k| (4.0 * b[k] - a[k]) / 3.0).collect();
+        let mut last = [f64::INFINITY; 3];
+        for nb in [10, 20, 40, 80] {
+            let f = beam_model_with_basis(&spec, 3, nb).expect("beam").freq_hz();
+            for k in 0..3 {
+                // Rayleigh-Ritz: from above, monotone in the basis size.
+                assert!(
+                    f[k] <= last[k] + 1e-12 * f[k],
+                    "{config} nb={nb} mode {}",
+                    k + 1
+                );
+                assert!(
+                    rel(f[k], reference[k]) > -1e-6,
+                    "{config} nb={nb} mode {}",
+                    k + 1
+                );
+                last[k] = f[k];
+            }
+        }
+        let f = beam_model_modes(&spec, 3).expect("beam").freq_hz();
+        for k in 0..3 {
+            let e = rel(f[k], reference[k]);
+            assert!(e.abs() < tol_default, "{config} mode {}: {e:e}", k + 1);
+        }
+    }
+}
+
+#[test]
+fn lumped_flexibility_is_the_inverse_stiffness() {
+    let spec = BladeSpec::new(BladeConfig::PztPatch, ParamSet::Calibrated).with_tip_mass_ratio(0.1);
+    let mats = lumped_matrices(&spec, 9).expect("mats");
+    let f = mats.flexibility.clone().expect("closed form");
+    let err = (&mats.stiffness * &f - nalgebra::DMatrix::identity(9, 9)).amax();
+    assert!(err < 1e-10, "{err}");
+    // Both eigen paths agree.
+    let (l1, x1) = eigen::generalized_eigen(&mats.stiffness, &mats.mass).expect("k");
+    let (l2, x2) = eigen::eigen_from_flexibility(&f, &mats.mass).expect("f");
+    for i in 0..9 {
+        assert!(rel(l1[i], l2[i]).abs() < 1e-10, "{i}");
+        let dot = (x1.column(i).transpose() * &mats.mass * x2.column(i))[(0, 0)];
+        assert!((dot.abs() - 1.0).abs() < 1e-9, "{i} {dot}");
+    }
+}
