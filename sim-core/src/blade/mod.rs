@@ -24,7 +24,7 @@ mod uncertainty;
 
 pub use beam::{beam_model, beam_model_modes, beam_model_with_basis};
 pub use lumped::{LumpedMatrices, MAX_ELEMENTS, lumped_matrices, lumped_model};
-pub use modal::{BladeInput, ModalModel, ModelKind};
+pub use modal::{BladeInput, ModalModel, ModelKind, ShapeTable};
 pub use params::{
     ALUMINIUM_DENSITY_KG_M3, ALUMINIUM_YOUNGS_MODULUS_PA, BLADE_LENGTH_M, BladeParams,
     FILL_VOLUME_M3, MRF122EG_DENSITY_KG_M3, MrPatchParams, ParamSet, ParseNameError,

@@ -64,6 +64,26 @@ pub enum BladeInput {
     },
 }
 
+/// Mode shapes sampled at equally spaced points from the clamp to the tip, for drawing the
+/// deflecting blade every frame without re-evaluating the shape functions.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShapeTable {
+    /// Sample positions, m (0 .. L).
+    pub x_m: Vec<f64>,
+    /// psi_n(x_i): one row per point, one column per mode.
+    pub psi: DMatrix<f64>,
+}
+
+impl ShapeTable {
+    /// Deflection w(x_i) = sum_n psi_n(x_i) q_n at every sample point, m.
+    pub fn deflection_m(&self, q: &[f64]) -> Vec<f64> {
+        let k = q.len().min(self.psi.ncols());
+        (0..self.psi.nrows())
+            .map(|i| (0..k).map(|n| self.psi[(i, n)] * q[n]).sum())
+            .collect()
+    }
+}
+
 /// Natural frequencies, damping and mass-normalised mode shapes of the blade.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModalModel {
@@ -162,6 +182,16 @@ impl ModalModel {
             }
             _ => 0.0,
         }
+    }
+
+    /// Every mode sampled at `n_points` (at least 2) equally spaced points on [0, L].
+    pub fn shape_table(&self, n_points: usize) -> ShapeTable {
+        let np = n_points.max(2);
+        let x_m: Vec<f64> = (0..np)
+            .map(|i| self.length_m * i as f64 / (np - 1) as f64)
+            .collect();
+        let psi = DMatrix::from_fn(np, self.n_modes(), |i, n| self.shape(n, x_m[i]));
+        ShapeTable { x_m, psi }
     }
 
     /// Deflection w(x) = sum_n psi_n(x) q_n (eq 2.20), m, for modal coordinates `q`.

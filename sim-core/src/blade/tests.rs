@@ -601,7 +601,8 @@ fn g_star_stiffens_and_damps_the_filled_blade() {
         // Added loss: Im/Re of G* over 2 times the share of the tension term in omega^2.
         let share = 1.0 - (plain.omega_rad_s[n] / g.omega_rad_s[n]).powi(2);
         let eta = 63773.5 / 6.125e5;
-        assert!(rel(g.zeta[n] - 0.01, 0.5 * eta * share).abs() < 1e-3 * 0.0 + 0.05);
+        // (share from the plain mode shape: first order only, hence 5 %.)
+        assert!(rel(g.zeta[n] - 0.01, 0.5 * eta * share).abs() < 0.05);
     }
     eprintln!(
         "G*: f {:?} (without {:?}), zeta {:?}",
@@ -660,5 +661,69 @@ fn lumped_flexibility_is_the_inverse_stiffness() {
         assert!(rel(l1[i], l2[i]).abs() < 1e-10, "{i}");
         let dot = (x1.column(i).transpose() * &mats.mass * x2.column(i))[(0, 0)];
         assert!((dot.abs() - 1.0).abs() < 1e-9, "{i} {dot}");
+    }
+}
+
+#[test]
+fn g_star_first_order_damping_matches_complex_eigenvalues() {
+    // Exact complex eigenvalues lambda = omega^2 (1 + i eta) of M^-1 (K_re + i K_im) for the
+    // lumped model versus the first-order values the model uses (omega^2 = real-part
+    // eigenvalue, zeta = zeta_0 + eta / 2).
+    let mut spec = BladeSpec::new(BladeConfig::MrFilled, ParamSet::Calibrated);
+    spec.include_g_star = true;
+    spec.damping_ratio = 0.0;
+    let n = 30;
+    let mats = lumped_matrices(&spec, n).expect("mats");
+    let ki = mats.loss_stiffness.clone().expect("G* loss");
+    let minv = mats.mass.clone().try_inverse().expect("inverse");
+    let a = nalgebra::DMatrix::from_fn(n, n, |i, j| {
+        nalgebra::Complex::new((&minv * &mats.stiffness)[(i, j)], (&minv * &ki)[(i, j)])
+    });
+    let mut lambda: Vec<nalgebra::Complex<f64>> = a
+        .schur()
+        .eigenvalues()
+        .expect("complex Schur form is triangular")
+        .iter()
+        .copied()
+        .collect();
+    lambda.sort_by(|x, y| x.re.total_cmp(&y.re));
+    let m = lumped_model(&spec, n, 1e5).expect("model");
+    for k in 0..3 {
+        let (w, z) = (m.omega_rad_s[k], m.zeta[k]);
+        let exact_zeta = 0.5 * lambda[k].im / lambda[k].re;
+        assert!(
+            rel(w * w, lambda[k].re).abs() < 1e-3,
+            "mode {}: {} {}",
+            k + 1,
+            w * w,
+            lambda[k].re
+        );
+        assert!(
+            rel(z, exact_zeta).abs() < 1e-2,
+            "mode {}: {z} {exact_zeta}",
+            k + 1
+        );
+    }
+}
+
+#[test]
+fn shape_table_matches_direct_evaluation() {
+    for m in [
+        beam_model(
+            &BladeSpec::new(BladeConfig::PztPatch, ParamSet::Calibrated),
+            1000.0,
+        )
+        .expect("b"),
+        lumped_model(&BladeSpec::default(), 7, 1e5).expect("l"),
+    ] {
+        let t = m.shape_table(33);
+        assert_eq!(t.x_m.len(), 33);
+        assert_eq!(t.x_m[32], m.length_m);
+        let q: Vec<f64> = (0..m.n_modes()).map(|n| 1e-3 / (n + 1) as f64).collect();
+        let w = t.deflection_m(&q);
+        for (i, x) in t.x_m.iter().enumerate() {
+            assert!((w[i] - m.deflection_m(*x, &q)).abs() < 1e-15);
+        }
+        assert!(w[0].abs() < 1e-15);
     }
 }
