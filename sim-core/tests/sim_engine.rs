@@ -3,7 +3,8 @@
 
 use sim_core::scenario::{ActuatorSection, Scenario};
 use sim_core::sim::{
-    ActuatorParams, LoadParams, ModalPoints, PztParams, Recorder, Schedule, SimConfig, Simulation,
+    ActuatorParams, Geometry, LoadParams, ModalPoints, PztParams, Recorder, Schedule, SimConfig,
+    Simulation,
 };
 
 fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
@@ -18,6 +19,12 @@ fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
             phi_tip: ones.clone(),
             phi_load: ones.clone(),
             phi_gap: vec![0.0; n],
+        },
+        blade: None,
+        geometry: Geometry {
+            length_m: 0.8,
+            actuator_span_m: (0.01, 0.06),
+            sensor_position_m: 0.5,
         },
         actuator: ActuatorParams::Pzt(PztParams {
             moment_per_volt_n_m_v: 1e-3,
@@ -230,4 +237,26 @@ fn repeated_schedule_switches_control_on_and_off() {
     let v: Vec<_> = rec.samples().copied().collect();
     let on = |t: f64| v[(t * 1000.0) as usize].control_on;
     assert!(!on(0.25) && on(0.75) && !on(1.25) && on(1.75) && !on(2.25));
+}
+
+#[test]
+fn deflection_along_the_blade_agrees_with_the_recorded_points() {
+    let sc = Scenario::preset("mr-filled-h2hinf").unwrap();
+    let (sim, mut state) = sc.build().unwrap();
+    let mut last = *state.last_output();
+    for _ in 0..3000 {
+        last = sim.step(&mut state);
+    }
+    let tip = sim.deflection_m(&state, sim.length_m()).unwrap();
+    let sensor = sim.deflection_m(&state, sc.sensor.position_m).unwrap();
+    let twin = sim
+        .deflection_uncontrolled_m(&state, sim.length_m())
+        .unwrap();
+    assert!(tip != 0.0);
+    assert!((tip - last.tip_m).abs() <= 1e-12 * tip.abs().max(1e-9));
+    assert!((sensor - last.sensor_m).abs() <= 1e-12 * sensor.abs().max(1e-9));
+    assert!((twin - last.tip_uncontrolled_m).abs() <= 1e-12 * twin.abs().max(1e-9));
+    assert!(sim.deflection_m(&state, 0.0).unwrap().abs() < 1e-15); // clamped
+    assert!((sim.actuator_position_m() - 0.2286).abs() < 1e-12);
+    assert_eq!(sim.nominal_gap_m(), Some(1e-3));
 }

@@ -5,16 +5,16 @@
 //! [`Simulation`] and its initial [`SimState`]. Unknown fields are errors; out-of-range values
 //! are errors naming the field, the value and the allowed range.
 
-pub mod beam;
 pub mod builtin;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::blade::{self, BladeConfig, BladeError, BladeSpec, ModalModel};
 use crate::control::Controller;
 use crate::sim::{
-    ActuatorParams, ElectromagnetParams, LoadParams, ModalPoints, PztParams, Schedule, SimConfig,
-    SimError, SimState, Simulation,
+    ActuatorParams, ElectromagnetParams, Geometry, LoadParams, ModalPoints, PztParams, Schedule,
+    SimConfig, SimError, SimState, Simulation,
 };
 use crate::validate::{RangeError, check_range};
 
@@ -40,6 +40,9 @@ pub enum ScenarioError {
     /// The engine refused the configuration.
     #[error(transparent)]
     Sim(#[from] SimError),
+    /// The blade model refused the blade section.
+    #[error("blade: {0}")]
+    Blade(#[from] BladeError),
     /// Another inconsistency (the message names the fields).
     #[error("{0}")]
     Invalid(String),
@@ -77,7 +80,8 @@ pub struct BladeSection {
     /// Parameter set, default calibrated.
     #[serde(default = "default_parameter_set")]
     pub parameter_set: ParameterSet,
-    /// Added point mass as a fraction of the blade mass (robustness tests: 0.12, 0.06), 0 to 1.
+    /// Added point mass as a fraction of the aluminium blade's own mass (robustness tests:
+    /// 0.12, 0.06), 0 to 1.
     #[serde(default)]
     pub added_mass_fraction: f64,
     /// Position of the added mass, m (default the tip, as in Fig 5.38).
@@ -115,7 +119,7 @@ pub enum ActuatorSection {
     Electromagnet {
         /// Position of the magnet pole along the blade, m (not given in the thesis; assumed).
         position_m: f64,
-        /// Gap at rest with the magnet off, m (thesis: 1 mm).
+        /// Gap at the static equilibrium (bias and steady load on), m (thesis: 1 mm).
         #[serde(default = "default_gap_m")]
         gap_m: f64,
         /// Bias current i0, A (0 to 17).
@@ -460,62 +464,79 @@ impl Scenario {
         Ok(())
     }
 
-    /// The cantilever of the blade section (equivalent beam, section 2.1).
-    pub fn cantilever(&self) -> beam::Cantilever {
-        // MODEL-NOTES 1: calibrated EI and masses per length reproducing Table 2.1.
-        const MU_FLUID_KG_M: f64 = 0.2588;
-        let (ei, mu_h) = match self.blade.parameter_set {
-            ParameterSet::Calibrated => (35.65, 0.3041),
-            // Table 5.2: E = 70 GPa, b = 35 mm, h = 7.4 mm, rho = 2780 kg/m^3.
-            ParameterSet::Table52 => (
-                70e9 * 0.035 * 0.0074_f64.powi(3) / 12.0,
-                2780.0 * 0.035 * 0.0074,
-            ),
+    /// The blade model's description of this scenario's blade (`sim_core::blade`): the hollow
+    /// blade carries the MR patch (electromagnet) or the PZT patch; the filled blade has none.
+    pub fn blade_spec(&self) -> BladeSpec {
+        let config = match (self.blade.configuration, &self.actuator) {
+            (BladeConfiguration::Hollow, ActuatorSection::Electromagnet { .. }) => {
+                BladeConfig::MrPatch
+            }
+            (BladeConfiguration::Hollow, ActuatorSection::Pzt { .. }) => BladeConfig::PztPatch,
+            (BladeConfiguration::MrFilled, _) => BladeConfig::MrFilled,
         };
-        let mu = match self.blade.configuration {
-            BladeConfiguration::Hollow => mu_h,
-            BladeConfiguration::MrFilled => mu_h + MU_FLUID_KG_M,
+        let params = match self.blade.parameter_set {
+            ParameterSet::Calibrated => blade::ParamSet::Calibrated,
+            ParameterSet::Table52 => blade::ParamSet::Table52,
         };
-        beam::Cantilever {
-            length_m: BLADE_LENGTH_M,
-            ei_n_m2: ei,
-            mass_per_length_kg_m: mu,
-        }
+        let mut spec = BladeSpec::new(config, params);
+        spec.point_mass_ratio = self.blade.added_mass_fraction;
+        spec.point_mass_position_m = Some(self.blade.added_mass_position_m);
+        spec.damping_ratio = self.blade.zeta;
+        spec.patch_position_m = match (config, &self.actuator) {
+            (BladeConfig::MrPatch, ActuatorSection::Electromagnet { position_m, .. }) => {
+                Some(*position_m)
+            }
+            (BladeConfig::PztPatch, ActuatorSection::Pzt { start_m, .. }) => Some(*start_m),
+            _ => None,
+        };
+        spec
     }
 
-    /// The engine's modal description of this scenario.
-    pub fn modal_points(&self) -> ModalPoints {
-        let c = self.cantilever();
-        let blade_mass = c.mass_per_length_kg_m * c.length_m;
-        let modes = c.modes(
-            self.blade.max_freq_hz,
-            self.blade.added_mass_fraction * blade_mass,
-            self.blade.added_mass_position_m,
-        );
-        let n = modes.n_modes();
-        let l = BLADE_LENGTH_M;
+    /// The full-order blade model (every mode below `blade.max_freq_hz`, equivalent beam).
+    pub fn blade_model(&self) -> Result<ModalModel, ScenarioError> {
+        let spec = self.blade_spec();
+        spec.validate()?;
+        Ok(blade::beam_model(&spec, self.blade.max_freq_hz)?)
+    }
+
+    /// The engine's modal description of this scenario, from the blade model.
+    pub fn modal_points(&self, model: &ModalModel) -> ModalPoints {
+        let n = model.n_modes();
+        let l = model.length_m;
         let load_start = l - self.load.load_length_m;
-        let at = |x: f64| {
-            (0..n)
-                .map(|k| modes.shape_slope(k, x).0)
-                .collect::<Vec<_>>()
-        };
+        let at = |x: f64| model.force_input(x);
         let (phi_actuator, phi_gap) = match &self.actuator {
             ActuatorSection::Electromagnet { position_m, .. } => (at(*position_m), at(*position_m)),
-            ActuatorSection::Pzt { start_m, end_m } => (
-                (0..n)
-                    .map(|k| modes.shape_slope(k, *end_m).1 - modes.shape_slope(k, *start_m).1)
-                    .collect(),
-                vec![0.0; n],
-            ),
+            ActuatorSection::Pzt { start_m, end_m } => {
+                (model.moment_pair_input(*start_m, *end_m), vec![0.0; n])
+            }
         };
+        // Mean shape over the load length (Simpson, 17 points).
+        let m = 16;
+        let h = (l - load_start) / m as f64;
+        let phi_load = (0..n)
+            .map(|k| {
+                let mut acc = 0.0;
+                for i in 0..=m {
+                    let w = if i == 0 || i == m {
+                        1.0
+                    } else if i % 2 == 1 {
+                        4.0
+                    } else {
+                        2.0
+                    };
+                    acc += w * model.shape(k, load_start + i as f64 * h);
+                }
+                acc * h / 3.0 / (l - load_start)
+            })
+            .collect();
         ModalPoints {
-            zeta: vec![self.blade.zeta; n],
-            omega_rad_s: modes.omega_rad_s.clone(),
+            zeta: model.zeta.clone(),
+            omega_rad_s: model.omega_rad_s.clone(),
             phi_actuator,
             phi_sensor: at(self.sensor.position_m),
             phi_tip: at(l),
-            phi_load: (0..n).map(|k| modes.mean_shape(k, load_start, l)).collect(),
+            phi_load,
             phi_gap,
         }
     }
@@ -570,8 +591,19 @@ impl Scenario {
     /// The engine configuration of this scenario (validated).
     pub fn sim_config(&self) -> Result<SimConfig, ScenarioError> {
         self.validate()?;
-        let modes = self.modal_points();
+        let model = self.blade_model()?;
+        let modes = self.modal_points(&model);
+        let (a, b) = match &self.actuator {
+            ActuatorSection::Electromagnet { position_m, .. } => (*position_m, *position_m),
+            ActuatorSection::Pzt { start_m, end_m } => (*start_m, *end_m),
+        };
         Ok(SimConfig {
+            geometry: Geometry {
+                length_m: model.length_m,
+                actuator_span_m: (a, b),
+                sensor_position_m: self.sensor.position_m,
+            },
+            blade: Some(model),
             actuator: self.actuator_params(&modes),
             load: self.load_params(),
             sensor_noise_std_m: self.sensor.noise_std_m,

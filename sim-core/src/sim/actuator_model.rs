@@ -12,8 +12,8 @@ pub struct ElectromagnetParams {
     /// Force constant `k = mu0 N^2 A / 4` in `f = k i^2 / g^2`, N m^2/A^2. Default 4.30e-7: fits
     /// the "electromagnet force" column of Table 3.1 at 1 mm within 1 % (MODEL-NOTES 2).
     pub k_n_m2_a2: f64,
-    /// Gap with the magnet off, at rest under the steady load, m (thesis 5.4: set to 1 mm).
-    /// The bias current pulls the blade closer than this (see `Simulation::equilibrium_gap_m`).
+    /// Gap at the static equilibrium with the bias current and the steady load on, m (thesis
+    /// 5.4: set to 1 mm; the linearisation point of 3.2).
     pub nominal_gap_m: f64,
     /// Smallest gap used in the force law, m. Assumed 0.1 mm (pole coating); below it the
     /// force stays constant, so nothing is singular when the gap closes.

@@ -14,11 +14,11 @@
 //! sensor displacement and its command is held until the next sample.
 //!
 //! Displacements are relative to the loaded static equilibrium (steady drag and bias force).
-//! The nominal gap (section 5.4: "in practice the gap is set to 1 mm") is the gap at rest under
-//! the steady load with the magnet off, as an experimenter sets it; the bias current then pulls
-//! the blade closer, to the equilibrium gap that the engine finds by a static solve at the
-//! magnet. If the bias is too large for any equilibrium, displacements refer to the rest and the
-//! blade snaps onto the magnet (penalty contact).
+//! The nominal gap (section 5.4: "in practice the gap is set to 1 mm") is the gap at that
+//! equilibrium: the experimenter positions the magnet with the bias current and the air on, and
+//! the thesis linearises the magnet there (3.2, 3.5: K_w = 2 k i0^2 / w0^3). Above the critical
+//! bias current ([`Simulation::critical_bias_current_a`]) that equilibrium is unstable and the
+//! blade snaps onto the magnet (penalty contact) unless the controller holds it.
 //!
 //! The uncontrolled twin is the same plant with the controller off (coil at the bias current,
 //! no command), driven by the identical load sequence, so "controlled vs uncontrolled" compares
@@ -40,6 +40,7 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::blade::ModalModel;
 use crate::control::Controller;
 
 /// Errors of the engine's construction.
@@ -102,12 +103,27 @@ impl Schedule {
     }
 }
 
+/// Where things are along the blade (for display and deflection shapes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Geometry {
+    /// Free length of the blade, m.
+    pub length_m: f64,
+    /// Magnet position (x, x) or PZT patch ends (l1, l2), m.
+    pub actuator_span_m: (f64, f64),
+    /// Sensor position, m.
+    pub sensor_position_m: f64,
+}
+
 /// Everything the engine needs, already in engine units (a [`crate::scenario::Scenario`] builds
 /// one).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
     /// Modal description (every mode to simulate).
     pub modes: ModalPoints,
+    /// The blade model the modes came from (for deflection shapes), if any.
+    pub blade: Option<ModalModel>,
+    /// Positions along the blade.
+    pub geometry: Geometry,
     /// Actuator law.
     pub actuator: ActuatorParams,
     /// Load process.
@@ -271,8 +287,6 @@ pub struct Simulation {
     magnet_eq_force_n: f64,
     /// Gap at the equilibrium the deviation coordinates refer to, m.
     equilibrium_gap_m: f64,
-    /// Whether a static equilibrium with the bias current exists.
-    has_equilibrium: bool,
     buffeting_a: f64,
     buffeting_b: f64,
 }
@@ -314,25 +328,18 @@ impl Simulation {
             stiffness_n_m: m_eff * omega_c * omega_c,
             damping_n_s_m: 2.0 * m_eff * omega_c,
         };
-        let compliance_m_n: f64 = m
-            .phi_gap
-            .iter()
-            .zip(&m.omega_rad_s)
-            .map(|(p, w)| p * p / (w * w))
-            .sum();
-        let (coil_alpha, magnet_eq_force_n, equilibrium_gap_m, has_equilibrium) =
-            match &config.actuator {
-                ActuatorParams::Electromagnet(e) => {
-                    let tau = e.inductance_h / e.resistance_ohm;
-                    let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
-                    let alpha = 1.0 - (-dt_s / tau).exp();
-                    match static_equilibrium_gap(e, i0, compliance_m_n) {
-                        Some(g) => (alpha, e.force_n(i0, g), g, true),
-                        None => (alpha, 0.0, e.nominal_gap_m, false),
-                    }
-                }
-                ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0, true),
-            };
+        let (coil_alpha, magnet_eq_force_n, equilibrium_gap_m) = match &config.actuator {
+            ActuatorParams::Electromagnet(e) => {
+                let tau = e.inductance_h / e.resistance_ohm;
+                let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
+                (
+                    1.0 - (-dt_s / tau).exp(),
+                    e.force_n(i0, e.nominal_gap_m),
+                    e.nominal_gap_m,
+                )
+            }
+            ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0),
+        };
         let buffeting_a =
             (-2.0 * std::f64::consts::PI * config.load.buffeting_corner_hz * dt_s).exp();
         let buffeting_b = config.load.buffeting_std_n * (1.0 - buffeting_a * buffeting_a).sqrt();
@@ -344,7 +351,6 @@ impl Simulation {
             contact,
             magnet_eq_force_n,
             equilibrium_gap_m,
-            has_equilibrium,
             buffeting_a,
             buffeting_b,
             config,
@@ -364,6 +370,47 @@ impl Simulation {
     /// The configuration the engine was built from.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// The blade model (mode shapes), if the configuration has one.
+    pub fn blade_model(&self) -> Option<&ModalModel> {
+        self.config.blade.as_ref()
+    }
+
+    /// Free length of the blade, m.
+    pub fn length_m(&self) -> f64 {
+        self.config.geometry.length_m
+    }
+
+    /// Magnet position or PZT patch centre, m.
+    pub fn actuator_position_m(&self) -> f64 {
+        let (a, b) = self.config.geometry.actuator_span_m;
+        0.5 * (a + b)
+    }
+
+    /// Nominal gap (magnet off, at rest), m; `None` for a PZT.
+    pub fn nominal_gap_m(&self) -> Option<f64> {
+        match &self.config.actuator {
+            ActuatorParams::Electromagnet(e) => Some(e.nominal_gap_m),
+            ActuatorParams::Pzt(_) => None,
+        }
+    }
+
+    /// Deflection of the controlled blade at `x_m` relative to the static equilibrium, m
+    /// (`None` without a blade model). Allocation-free; cost O(modes).
+    pub fn deflection_m(&self, state: &SimState, x_m: f64) -> Option<f64> {
+        self.config
+            .blade
+            .as_ref()
+            .map(|b| b.deflection_m(x_m, &state.controlled.q))
+    }
+
+    /// Deflection of the uncontrolled twin at `x_m`, m (`None` without a blade model).
+    pub fn deflection_uncontrolled_m(&self, state: &SimState, x_m: f64) -> Option<f64> {
+        self.config
+            .blade
+            .as_ref()
+            .map(|b| b.deflection_m(x_m, &state.twin.q))
     }
 
     /// The penalty contact law in use.
@@ -433,7 +480,7 @@ impl Simulation {
             step_index: 0,
             stable: true,
             last: StepOutput {
-                gap_m: self.nominal_gap_m(),
+                gap_m: self.equilibrium_gap_m,
                 coil_current_a: i0,
                 ..StepOutput::default()
             },
@@ -442,21 +489,9 @@ impl Simulation {
         state
     }
 
-    fn nominal_gap_m(&self) -> f64 {
-        self.equilibrium_gap_m
-    }
-
-    /// Gap at the static equilibrium with the bias current on, m (the nominal gap is set with
-    /// the magnet off; the bias then pulls the blade closer). For a PZT: 0.
+    /// Gap at the static equilibrium (= the nominal gap), m; 0 for a PZT.
     pub fn equilibrium_gap_m(&self) -> f64 {
         self.equilibrium_gap_m
-    }
-
-    /// Whether the bias current leaves a static equilibrium. If not (bias above the
-    /// nonlinear critical current), displacements refer to the rest position with the magnet
-    /// off, and the blade snaps onto the magnet.
-    pub fn has_equilibrium(&self) -> bool {
-        self.has_equilibrium
     }
 
     /// Total mechanical energy of the controlled plant's modes, `sum (omega^2 q^2 + v^2) / 2`
@@ -641,37 +676,6 @@ impl Simulation {
         }
         a
     }
-}
-
-/// Gap of the static equilibrium with the bias current `i0`: the smallest root `w` in
-/// `[0, w0 - g_min)` of `w = C F(i0, w0 - w)` (C = static compliance at the magnet), returned as
-/// the gap `w0 - w`; `None` if the magnet force wins everywhere (no equilibrium).
-fn static_equilibrium_gap(e: &ElectromagnetParams, i0: f64, compliance_m_n: f64) -> Option<f64> {
-    let w0 = e.nominal_gap_m;
-    let h = |w: f64| compliance_m_n * e.force_n(i0, w0 - w) - w;
-    if h(0.0) <= 0.0 {
-        return Some(w0);
-    }
-    let w_max = (w0 - e.min_force_gap_m).max(0.0);
-    let n = 400;
-    let mut lo = 0.0;
-    for k in 1..=n {
-        let hi = w_max * k as f64 / n as f64;
-        if h(hi) <= 0.0 {
-            let (mut a, mut b) = (lo, hi);
-            for _ in 0..100 {
-                let mid = 0.5 * (a + b);
-                if h(mid) > 0.0 {
-                    a = mid;
-                } else {
-                    b = mid;
-                }
-            }
-            return Some(w0 - 0.5 * (a + b));
-        }
-        lo = hi;
-    }
-    None
 }
 
 #[derive(Debug, Default, Clone, Copy)]

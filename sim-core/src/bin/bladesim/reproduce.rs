@@ -4,7 +4,8 @@
 
 use serde::Serialize;
 use serde_json::json;
-use sim_core::scenario::{BladeConfiguration, Scenario};
+use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
+use sim_core::scenario::Scenario;
 use sim_core::sim::{ElectromagnetParams, Recorder, Schedule};
 
 use crate::Report;
@@ -75,16 +76,9 @@ const TABLE_3_1: [(f64, f64, f64); 10] = [
     (0.5, 0.10, 0.12),
 ];
 
-fn frequencies_hz(config: BladeConfiguration) -> anyhow::Result<Vec<f64>> {
-    let mut sc = Scenario::preset("mr-filled-h2hinf")?;
-    sc.blade.configuration = config;
-    sc.blade.max_freq_hz = 1000.0;
-    Ok(sc
-        .modal_points()
-        .omega_rad_s
-        .iter()
-        .map(|w| w / std::f64::consts::TAU)
-        .collect())
+fn frequencies_hz(config: BladeConfig) -> anyhow::Result<Vec<f64>> {
+    let spec = BladeSpec::new(config, ParamSet::Calibrated);
+    Ok(blade::beam_model(&spec, blade::FULL_ORDER_MAX_FREQ_HZ)?.freq_hz())
 }
 
 fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
@@ -118,10 +112,10 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let mut rows = Vec::new();
 
     // Table 2.1 (equivalent beam, calibrated parameter set of MODEL-NOTES 1).
-    let hollow = frequencies_hz(BladeConfiguration::Hollow)?;
-    let filled = frequencies_hz(BladeConfiguration::MrFilled)?;
+    let hollow = frequencies_hz(BladeConfig::Hollow)?;
+    let filled = frequencies_hz(BladeConfig::MrFilled)?;
     for (k, (h, f)) in TABLE_2_1_HZ.iter().enumerate() {
-        let note = "equivalent beam, calibrated parameter set (scenario::beam)";
+        let note = "equivalent beam (blade::beam_model), calibrated parameter set";
         rows.push(row(
             "2.1",
             format!("mode {} hollow, experiment", k + 1),
