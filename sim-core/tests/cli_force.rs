@@ -60,7 +60,8 @@ fn force_scales_with_gap_and_filled_blade_works() {
     ]);
     let fa = a["electromagnet_force_n"].as_f64().expect("number");
     let fb = b["electromagnet_force_n"].as_f64().expect("number");
-    assert!((fa / fb - 4.0).abs() < 1e-9);
+    // 1/g^2 (the iron saturation at 65 N changes this by < 1e-6 at 1.7 N).
+    assert!((fa / fb - 4.0).abs() < 1e-5);
     assert!((fa - 1.71).abs() < 0.01 * 1.71);
 }
 

@@ -177,6 +177,13 @@ pub struct Electromagnet {
     pub max_current_a: f64,
     /// Fraction of the force that reaches the blade (Table 3.1).
     pub transmission: Transmission,
+    /// Iron saturation force `F_sat` (N), applied smoothly as
+    /// `f = f_lin / (1 + (f_lin / F_sat)^4)^(1/4)`; `None` for the pure `1/g^2` law. Assumed
+    /// `B_sat^2 A / mu0` with B_sat = 1.5 T (soft iron) and the fitted pole area 36.3 mm^2:
+    /// 65.0 N, 0.02 % below the pure law at Table 3.1's largest force (10.7 N); it matters only
+    /// beyond the table (17 A at 1 mm would give 124 N unsaturated). The bag expansion is
+    /// driven by the unsaturated law (simplification; the bag is 1e7 N/m stiff).
+    pub saturation_force_n: Option<f64>,
 }
 
 impl Default for Electromagnet {
@@ -233,6 +240,23 @@ impl Electromagnet {
             contact_damping_n_s_m: 20.0,
             max_current_a: 17.0,
             transmission: Transmission::default(),
+            saturation_force_n: Some(1.5 * 1.5 * 36.3e-6 / VACUUM_PERMEABILITY),
+        }
+    }
+
+    /// Saturated force `S(f)` and its derivative `dS/df`.
+    fn saturate(&self, f_lin: f64) -> (f64, f64) {
+        match self.saturation_force_n {
+            Some(fs) if fs > 0.0 => {
+                let r = f_lin / fs;
+                let r4 = r * r * r * r;
+                let base = 1.0 + r4;
+                (
+                    f_lin / base.sqrt().sqrt(),
+                    1.0 / (base * base.sqrt().sqrt()),
+                )
+            }
+            _ => (f_lin, 1.0),
         }
     }
 
@@ -335,7 +359,7 @@ impl Electromagnet {
         }
     }
 
-    /// Magnet force `k I^2 / g^2` at total current `current_a` and gap `gap_m`, with the gap
+    /// Bare magnet force `k I^2 / g^2` (no saturation, no loss) at total current `current_a` and gap `gap_m`, with the gap
     /// held at the minimum gap (no singularity). The current is clamped to the driver range.
     pub fn force_at_gap_n(&self, current_a: f64, gap_m: f64) -> f64 {
         let i = self.clamp_current_a(current_a);
@@ -402,7 +426,8 @@ impl Electromagnet {
         } else {
             0.0
         };
-        let (wp, f) = self.expansion_and_force(i, w);
+        let (wp, f_lin) = self.expansion_and_force(i, w);
+        let f = self.saturate(f_lin).0;
         let gap = self.nominal_gap_m - wp - w;
         let in_contact = gap <= self.min_gap_m;
         let contact_n = if in_contact {
@@ -476,8 +501,10 @@ impl Electromagnet {
                 min_gap_m: self.min_gap_m,
             });
         }
-        let f = mf.electromagnet_n;
         let g = mf.gap_m;
+        // Unsaturated force of the law (for the patch it also loads the bag: g includes w_p).
+        let f = self.force_constant_n_m2_a2 * i0 * i0 / (g * g);
+        let (f_sat, ds) = self.saturate(f);
         let soft = match self.target {
             MrTarget::Patch => 2.0 * f / self.patch_stiffness_n_m,
             MrTarget::FilledBlade => 0.0,
@@ -490,33 +517,42 @@ impl Electromagnet {
                 min_gap_m: self.min_gap_m,
             });
         }
-        let df_dw = 2.0 * f / denom;
-        let df_di = 2.0 * self.force_constant_n_m2_a2 * i0 / (g * denom);
+        let df_dw = ds * 2.0 * f / denom;
+        let df_di = ds * 2.0 * self.force_constant_n_m2_a2 * i0 / (g * denom);
         let eta = self.transmission.factor(i0);
         let deta = self.transmission.derivative_per_a(i0);
         Ok(MagnetLinearization {
             bias_current_a: i0,
             bias_displacement_m: w,
-            bias_force_n: eta * f,
+            bias_force_n: eta * f_sat,
             k_w_n_m: eta * df_dw,
-            k_i_n_a: deta * f + eta * df_di,
+            k_i_n_a: deta * f_sat + eta * df_di,
         })
     }
 
     /// The bias current (A) at which the magnet's negative stiffness `K_w(i0)` (exact law,
     /// [`Self::linearize`] at w = 0) equals `critical_stiffness_n_m`, the blade's static
-    /// stiffness at the magnet (see [`crate::plant::critical_stiffness_n_m`]). Bisection;
-    /// `None` if even `max_current_a` stays below it (stable for every bias).
+    /// stiffness at the magnet (see [`crate::plant::critical_stiffness_n_m`]): the first crossing
+    /// on a 400-point grid, refined by bisection; `None` if `K_w` stays below it for every
+    /// current of the driver (stable for every bias).
     pub fn critical_bias_current_a(&self, critical_stiffness_n_m: f64) -> Option<f64> {
         if !(critical_stiffness_n_m.is_finite() && critical_stiffness_n_m > 0.0) {
             return None;
         }
         let kw = |i: f64| self.linearize(i, 0.0).map_or(f64::INFINITY, |l| l.k_w_n_m);
-        let (mut lo, mut hi) = (0.0, self.max_current_a);
-        if kw(hi) < critical_stiffness_n_m {
-            return None;
+        // K_w(i0) is not monotone once the iron saturates: find the first crossing on a grid,
+        // then bisect inside that bracket.
+        let steps = 400;
+        let di = self.max_current_a / steps as f64;
+        let mut bracket = None;
+        for k in 1..=steps {
+            if kw(k as f64 * di) >= critical_stiffness_n_m {
+                bracket = Some(((k - 1) as f64 * di, k as f64 * di));
+                break;
+            }
         }
-        for _ in 0..80 {
+        let (mut lo, mut hi) = bracket?;
+        for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
             if kw(mid) < critical_stiffness_n_m {
                 lo = mid;
@@ -617,6 +653,10 @@ mod tests {
     fn force_scales_as_inverse_gap_squared() {
         let m = Electromagnet::filled_blade();
         let f1 = m.force_at_gap_n(3.0, 1e-3);
+        let m = Electromagnet {
+            saturation_force_n: None,
+            ..m
+        };
         for g in [0.5e-3, 2e-3, 4e-3] {
             let f = m.force_at_gap_n(3.0, g);
             assert!((f / f1 - (1e-3 / g).powi(2)).abs() < 1e-12);
@@ -629,8 +669,8 @@ mod tests {
         assert!(p.patch_expansion_m > 0.0 && p.patch_expansion_m < 1e-6);
         assert!(p.electromagnet_n > f1);
         let g = p.gap_m;
-        assert!((p.electromagnet_n - m.force_constant_n_m2_a2 * 9.0 / (g * g)).abs() < 1e-9);
-        assert!((p.patch_expansion_m * 1e7 - p.electromagnet_n).abs() < 1e-6);
+        assert!((p.electromagnet_n - m.force_constant_n_m2_a2 * 9.0 / (g * g)).abs() < 1e-4);
+        assert!((p.patch_expansion_m * 1e7 - p.electromagnet_n).abs() < 1e-4);
     }
 
     #[test]
@@ -665,6 +705,30 @@ mod tests {
                     .is_finite()
             );
         }
+    }
+
+    #[test]
+    fn saturation_caps_the_force_smoothly() {
+        let m = Electromagnet::filled_blade();
+        let fs = m.saturation_force_n.expect("default saturates");
+        assert!((fs - 65.0).abs() < 0.1, "{fs}");
+        let f17 = m.force(17.0, 0.0, 0.0).electromagnet_n;
+        let lin = m.force_at_gap_n(17.0, 1e-3);
+        assert!(f17 < fs && f17 < lin && f17 > 0.8 * fs, "{f17}");
+        // Negligible inside Table 3.1.
+        let f5 = m.force(5.0, 0.0, 0.0).electromagnet_n;
+        assert!((f5 / m.force_at_gap_n(5.0, 1e-3) - 1.0).abs() < 3e-4);
+        // Linearisation at high current still matches finite differences.
+        let lin = m.linearize(10.0, 0.1e-3).expect("open gap");
+        let h = 1e-8;
+        let fd = (m.force_on_blade_n(10.0, 0.1e-3 + h, 0.0)
+            - m.force_on_blade_n(10.0, 0.1e-3 - h, 0.0))
+            / (2.0 * h);
+        assert!(
+            (fd / lin.k_w_n_m - 1.0).abs() < 1e-5,
+            "{fd} vs {}",
+            lin.k_w_n_m
+        );
     }
 
     #[test]
@@ -705,6 +769,7 @@ mod tests {
         // The thesis's closed form (3.2) is the derivative of the bare law k I^2/(w0-w)^2.
         let bare = Electromagnet {
             transmission: Transmission::lossless(),
+            saturation_force_n: None,
             ..Electromagnet::filled_blade()
         };
         let th = bare.linearize_thesis(3.0);
@@ -733,6 +798,7 @@ mod tests {
     fn critical_bias_closed_form_and_bisection() {
         let bare = Electromagnet {
             transmission: Transmission::lossless(),
+            saturation_force_n: None,
             ..Electromagnet::filled_blade()
         };
         let kc = 13_369.0;
