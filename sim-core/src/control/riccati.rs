@@ -263,20 +263,19 @@ fn sign_solve(
     let mut prev_change = f64::INFINITY;
     for _iter in 0..100 {
         let lu = z.clone().lu();
-        let Some(zinv) = lu.try_inverse() else {
-            return Err(no_solution());
-        };
-        if zinv.iter().any(|v| !v.is_finite()) {
-            return Err(no_solution());
-        }
         let c = if scaling {
-            let lu = z.clone().lu();
             let logdet: f64 = lu.u().diagonal().iter().map(|v| v.abs().ln()).sum();
             let c = (logdet / nn as f64).exp();
             if c.is_finite() && c > 0.0 { c } else { 1.0 }
         } else {
             1.0
         };
+        let Some(zinv) = lu.try_inverse() else {
+            return Err(no_solution());
+        };
+        if zinv.iter().any(|v| !v.is_finite()) {
+            return Err(no_solution());
+        }
         let zn = (&z / c + &zinv * c) * 0.5;
         let change = (&zn - &z).norm() / zn.norm();
         z = zn;
