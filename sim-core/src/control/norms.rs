@@ -277,3 +277,68 @@ mod tests {
         ));
     }
 }
+
+#[cfg(test)]
+mod modal_tests {
+    use super::*;
+    use crate::control::FrequencyEvaluator;
+
+    /// 40 states, 7 Hz..1 kHz, zeta = 0.005, physical or scaled (omega q, q_dot) states.
+    fn modal(scaled: bool) -> StateSpace {
+        let modes = 20;
+        let n = 2 * modes;
+        let (mut a, mut b, mut c) = (
+            DMatrix::zeros(n, n),
+            DMatrix::zeros(n, 1),
+            DMatrix::zeros(1, n),
+        );
+        for i in 0..modes {
+            let w = 2.0
+                * std::f64::consts::PI
+                * 7.0
+                * (1000.0f64 / 7.0).powf(i as f64 / (modes - 1) as f64);
+            let phi = (1.3 * i as f64 + 0.4).sin() * 2.0;
+            if scaled {
+                a[(2 * i, 2 * i + 1)] = w;
+                a[(2 * i + 1, 2 * i)] = -w;
+                c[(0, 2 * i)] = phi / w;
+            } else {
+                a[(2 * i, 2 * i + 1)] = 1.0;
+                a[(2 * i + 1, 2 * i)] = -w * w;
+                c[(0, 2 * i)] = phi;
+            }
+            a[(2 * i + 1, 2 * i + 1)] = -0.01 * w;
+            b[(2 * i + 1, 0)] = phi / 0.24;
+        }
+        StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap()
+    }
+
+    #[test]
+    fn forty_state_hinf_physical_equals_scaled_and_bounds_a_fine_grid() {
+        let (np, wp) = hinf_norm(&modal(false)).unwrap();
+        let (ns, ws) = hinf_norm(&modal(true)).unwrap();
+        assert!((np - ns).abs() < 1e-9 * ns, "{np} vs {ns}");
+        assert!((wp - ws).abs() < 1e-6 * ws);
+        // a fine grid around every resonance never exceeds the norm and comes close to it
+        let sys = modal(false);
+        let ev = FrequencyEvaluator::new(&sys).unwrap();
+        let mut grid_max: f64 = 0.0;
+        for p in sys.poles().unwrap().iter().filter(|p| p.im > 0.0) {
+            for k in -200..=200 {
+                let w = p.im * (1.0 + 1e-6 * k as f64);
+                grid_max = grid_max.max(ev.response_siso(w, 0, 0).norm());
+            }
+        }
+        assert!(
+            grid_max <= np * (1.0 + 1e-12),
+            "grid {grid_max} above norm {np}"
+        );
+        assert!(
+            grid_max >= np * (1.0 - 1e-6),
+            "grid {grid_max} far below norm {np}"
+        );
+        let h2p = h2_norm(&sys).unwrap();
+        let h2s = h2_norm(&modal(true)).unwrap();
+        assert!((h2p - h2s).abs() < 1e-10 * h2s);
+    }
+}

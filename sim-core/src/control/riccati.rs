@@ -652,3 +652,75 @@ mod lightly_damped_tests {
         assert!(e < 1e-10, "care indefinite vs care_g: {e:e}");
     }
 }
+
+#[cfg(test)]
+mod robustness_tests {
+    use super::*;
+    use crate::control::{Method, StateSpace, c2d};
+
+    fn modal(modes: usize, zeta: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
+        let n = 2 * modes;
+        let (mut a, mut b, mut c) = (
+            DMatrix::zeros(n, n),
+            DMatrix::zeros(n, 1),
+            DMatrix::zeros(1, n),
+        );
+        for i in 0..modes {
+            let w = 2.0
+                * std::f64::consts::PI
+                * 7.0
+                * (1000.0f64 / 7.0).powf(i as f64 / (modes - 1) as f64);
+            let phi = if i % 2 == 0 { 2.0 } else { -2.0 };
+            a[(2 * i, 2 * i + 1)] = 1.0;
+            a[(2 * i + 1, 2 * i)] = -w * w;
+            a[(2 * i + 1, 2 * i + 1)] = -2.0 * zeta * w;
+            b[(2 * i + 1, 0)] = phi / 0.24;
+            c[(0, 2 * i)] = phi;
+        }
+        (a, b, c)
+    }
+
+    #[test]
+    fn expensive_control_on_very_lightly_damped_plant() {
+        // closed-loop poles stay within a hair of the open-loop ones (Re = -zeta w)
+        for (zeta, qscale) in [(0.005, 1e-6), (1e-4, 1e-3), (0.005, 1e9)] {
+            let (a, b, c) = modal(20, zeta);
+            let sol = care(
+                &a,
+                &b,
+                &(c.transpose() * &c * qscale),
+                &DMatrix::from_element(1, 1, 1.0),
+                None,
+            )
+            .unwrap();
+            assert!(
+                sol.residual < 1e-12,
+                "zeta {zeta} q {qscale}: residual {:e}",
+                sol.residual
+            );
+            assert!(sol.poles.iter().all(|p| p.re < 0.0));
+            // the solution is positive semidefinite: the optimal cost x'Xx >= 0
+            let e = nalgebra::SymmetricEigen::new(sol.x.clone()).eigenvalues;
+            assert!(e.iter().all(|l| *l >= -1e-9 * e.amax()), "zeta {zeta}: {e}");
+        }
+    }
+
+    #[test]
+    fn dare_on_discretised_physical_plant() {
+        let (a, b, c) = modal(20, 0.005);
+        let sys = StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap();
+        for dt in [1e-4, 5e-4] {
+            let d = c2d(&sys, dt, Method::Zoh).unwrap();
+            let sol = dare(
+                &d.a,
+                &d.b,
+                &(d.c.transpose() * &d.c * 1e6),
+                &DMatrix::from_element(1, 1, 1e-2),
+                None,
+            )
+            .unwrap();
+            assert!(sol.residual < 1e-10, "dt {dt}: residual {:e}", sol.residual);
+            assert!(sol.poles.iter().all(|p| p.norm() < 1.0));
+        }
+    }
+}
