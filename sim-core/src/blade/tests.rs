@@ -615,11 +615,11 @@ fn g_star_stiffens_and_damps_the_filled_blade() {
 #[test]
 fn ritz_converges_to_the_extrapolated_lumped_model() {
     // Reference: Richardson extrapolation of the lumped model (error exactly O(1/N^2)),
-    // (4 f(2N) - f(N)) / 3 with N = 300.
+    // (4 f(2N) - f(N)) / 3 with N = 150.
     for (config, tol_default) in [(BladeConfig::MrPatch, 1e-7), (BladeConfig::PztPatch, 1e-3)] {
         let spec = BladeSpec::new(config, ParamSet::Calibrated);
-        let a = lumped_model(&spec, 300, 1e5).expect("l").freq_hz();
-        let b = lumped_model(&spec, 600, 1e5).expect("l").freq_hz();
+        let a = lumped_model(&spec, 150, 1e5).expect("l").freq_hz();
+        let b = lumped_model(&spec, 300, 1e5).expect("l").freq_hz();
         let reference: Vec<f64> = (0..3).map(|k| (4.0 * b[k] - a[k]) / 3.0).collect();
         let mut last = [f64::INFINITY; 3];
         for nb in [10, 20, 40, 80] {
@@ -725,5 +725,57 @@ fn shape_table_matches_direct_evaluation() {
             assert!((w[i] - m.deflection_m(*x, &q)).abs() < 1e-15);
         }
         assert!(w[0].abs() < 1e-15);
+    }
+}
+
+#[test]
+fn transfer_matrix_fixture() {
+    // Exact frequencies of the piecewise-uniform blade by the transfer-matrix method (scipy),
+    // sim-core/tests/fixtures/blade/make_fixtures.py.
+    let text = include_str!("../../tests/fixtures/blade/transfer_matrix.json");
+    let v: serde_json::Value = serde_json::from_str(text).expect("fixture");
+    let cases = v["cases"].as_object().expect("cases");
+    assert_eq!(cases.len(), 5);
+    for (name, freqs) in cases {
+        let reference: Vec<f64> = freqs
+            .as_array()
+            .expect("list")
+            .iter()
+            .map(|f| f.as_f64().expect("number"))
+            .collect();
+        let (config, ratio) = match name.as_str() {
+            "mr-patch-tip-mass-0.12" => (BladeConfig::MrPatch, 0.12),
+            other => (other.parse::<BladeConfig>().expect("config"), 0.0),
+        };
+        let spec = BladeSpec::new(config, ParamSet::Calibrated).with_tip_mass_ratio(ratio);
+        let beam = beam_model_modes(&spec, 5).expect("beam").freq_hz();
+        let lumped = lumped_model(&spec, 200, 1e5).expect("lumped").freq_hz();
+        // Rayleigh-Ritz converges slowly across the PZT patch's stiffness step (see
+        // ritz_converges_to_the_extrapolated_lumped_model) and, less so, with a tip mass.
+        let tol_beam = if config == BladeConfig::PztPatch {
+            1e-3
+        } else if ratio > 0.0 {
+            1e-5
+        } else {
+            1e-6
+        };
+        for n in 0..5 {
+            let (eb, el) = (rel(beam[n], reference[n]), rel(lumped[n], reference[n]));
+            eprintln!(
+                "{name} mode {}: reference {:.4} beam {eb:+.1e} lumped(200) {el:+.1e}",
+                n + 1,
+                reference[n]
+            );
+            assert!(
+                eb.abs() < tol_beam && eb > -1e-9,
+                "{name} beam mode {}: {eb:e}",
+                n + 1
+            );
+            assert!(
+                el.abs() < 3e-4 && el < 0.0,
+                "{name} lumped mode {}: {el:e}",
+                n + 1
+            );
+        }
     }
 }
