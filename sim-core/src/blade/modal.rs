@@ -119,7 +119,8 @@ impl ModalModel {
             .collect()
     }
 
-    /// Mass-normalised mode shape psi_n at `x_m` (`mode` 0-based; x clamped to [0, L]; tip
+    /// Mass-normalised mode shape psi_n at `x_m` (`mode` 0-based, 0.0 beyond the last mode;
+    /// x clamped to [0, L]; tip
     /// value positive). Lumped model: linear between nodes (the rigid elements' kinematics).
     pub fn shape(&self, mode: usize, x_m: f64) -> f64 {
         self.eval(mode, x_m).0
