@@ -21,6 +21,12 @@
 //!   nozzle load, Figure 5.14's a1..a2): `d_n` = mean of `psi_n` over the span.
 //!
 //! Inputs `[u, F_d]`, output `[y]`: what `control::synthesis::DesignPlant` expects.
+//!
+//! Linearisation point: `w = 0` at the nominal gap `w0`, as the thesis linearises about
+//! `(i0, w0)`; read as "the 1 mm gap is set with the bias current and the steady load on", so
+//! `w` is measured from that static equilibrium (the simulation's convention too).
+//! [`Plant::bias_static_deflection_m`] reports how far the bias force would pull a blade whose
+//! gap was set with the magnet off.
 
 use nalgebra::{DMatrix, SymmetricEigen};
 use serde::{Deserialize, Serialize};
