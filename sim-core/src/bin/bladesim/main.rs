@@ -12,6 +12,7 @@ mod plant;
 mod reproduce;
 mod simulate;
 
+use std::io::Write;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
@@ -84,12 +85,22 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(report) => {
-            if cli.json {
-                println!("{}", report.json);
+            let out = if cli.json {
+                report.json.to_string()
             } else {
-                println!("{}", report.text);
+                report.text
+            };
+            // `writeln!` instead of `println!`: a closed pipe (`bladesim ... | head`) is not a
+            // panic; it ends the program quietly with a failure status.
+            let mut stdout = std::io::stdout().lock();
+            match writeln!(stdout, "{out}").and_then(|()| stdout.flush()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(err) if err.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::FAILURE,
+                Err(err) => {
+                    eprintln!("error: writing the result: {err}");
+                    ExitCode::FAILURE
+                }
             }
-            ExitCode::SUCCESS
         }
         Err(err) => {
             eprintln!("error: {err:#}");
