@@ -1,2 +1,57 @@
-//! Controller synthesis: mixed H2/Hinf output feedback via LMIs (thesis chapter 4), Hinf by
-//! Riccati equations (Glover-Doyle), switching LQG (section 5.6), weighting designs.
+//! Controller synthesis: mixed H2/Hinf output feedback via LMIs (thesis chapter 4, MATLAB
+//! `hinfmix`), Hinf by Riccati equations (Glover-Doyle), switching LQG (section 5.6), the
+//! weighting designs 1 to 3 (section 4.2) and discretisation for the run-time controller.
+//!
+//! The LMI solver (Clarabel with PSD cones, BLAS/LAPACK from the system OpenBLAS) exists only on
+//! native targets: on `wasm32` [`lmi`] is absent and `method: "mixed"` asks for a shipped design
+//! (`assets/controllers/`); Riccati Hinf and LQG work everywhere.
+
+pub mod design;
+pub mod genplant;
+pub mod linalg;
+#[cfg(not(target_arch = "wasm32"))]
+pub mod lmi;
+pub mod lqg;
+pub mod presets;
+pub mod riccati;
+pub mod spec;
+pub mod standin;
+
+pub use design::{Design, DesignPlant, design_controller, generalized_for};
+pub use genplant::{GeneralizedPlant, GeneralizedPlantJson, build_generalized, weight_ss};
+pub use lqg::SwitchingLqg;
+pub use spec::{ControllerSpec, LqgSpec, Method, WeightFilter, WeightSpec};
+
+use thiserror::Error;
+
+use crate::control::ControlError;
+
+/// Everything that can go wrong in a synthesis. No synthesis returns an unstable controller as
+/// a success.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SynthesisError {
+    /// The problem is ill-posed (rank conditions, dimensions, impossible weights).
+    #[error("ill-posed synthesis problem: {0}")]
+    IllPosed(String),
+    /// No controller meets the constraints.
+    #[error("infeasible: {0}")]
+    Infeasible(String),
+    /// The conic solver failed.
+    #[error("SDP solver: {0}")]
+    Solver(String),
+    /// A numerical step failed (Riccati, reconstruction, ...).
+    #[error("numerical failure: {0}")]
+    Numerical(String),
+    /// A controller or closed loop turned out unstable.
+    #[error("unstable: {0}")]
+    Unstable(String),
+    /// The method is not available on this target.
+    #[error("not available: {0}")]
+    Unavailable(String),
+    /// Bad input value.
+    #[error(transparent)]
+    Range(#[from] crate::validate::RangeError),
+    /// Error of the control toolkit.
+    #[error(transparent)]
+    Control(#[from] ControlError),
+}

@@ -1,0 +1,356 @@
+//! From a design plant and a [`ControllerSpec`] to a checked, discretised controller: weights
+//! from the modes (section 4.2), synthesis, independent recomputation of the achieved norms,
+//! continuous and discrete closed-loop stability, per-mode gain reduction on the full-order
+//! model.
+
+use std::time::Instant;
+
+use nalgebra::DMatrix;
+
+use super::SynthesisError;
+use super::genplant::{GeneralizedPlant, build_generalized, weight_ss};
+use super::linalg::{
+    eigenvalues, feedback_u_first, freqresp, h2_norm, hinf_norm, lft_lower, spectral_abscissa,
+    spectral_radius, tustin, zoh,
+};
+use super::lqg::{SwitchingLqg, lqg_design};
+use super::riccati::hinf_riccati;
+use super::spec::{ControllerSpec, Method, WeightFilter, WeightSpec};
+use crate::control::{Controller, LtiController, StateSpace};
+
+/// The plant a controller is designed on and evaluated on. Both systems: inputs
+/// `[u (actuator command), d (disturbance force, N)]`, one output `y` (measured displacement, m).
+#[derive(Debug, Clone)]
+pub struct DesignPlant {
+    /// Reduced (design) model, usually 2 modes.
+    pub reduced: StateSpace,
+    /// Full-order (evaluation) model.
+    pub full: StateSpace,
+    /// Indices of reduced-model states that are velocities (switching LQG split, 5.21).
+    pub velocity_states: Vec<usize>,
+}
+
+/// A finished design with its checks.
+#[derive(Debug, Clone)]
+pub struct Design {
+    /// Method used.
+    pub method: Method,
+    /// Continuous controller `u = K y`.
+    pub continuous: StateSpace,
+    /// Discretised controller (Tustin) at the spec's rate.
+    pub discrete: StateSpace,
+    /// Guaranteed Hinf bound (NaN when the method gives none).
+    pub gamma_bound: f64,
+    /// Guaranteed H2 bound (NaN when the method gives none).
+    pub h2_bound: f64,
+    /// Achieved closed-loop Hinf norm of `T_inf` on the generalised plant (recomputed).
+    pub achieved_hinf: f64,
+    /// Achieved closed-loop H2 norm of `T_2` on the generalised plant (recomputed).
+    pub achieved_h2: f64,
+    /// `alpha achieved_hinf^2 + beta achieved_h2^2` (4.2).
+    pub objective: f64,
+    /// Continuous closed loop with the full-order plant stable, and the discrete one too.
+    pub closed_loop_stable: bool,
+    /// Discrete closed-loop spectral radius (full-order plant, ZOH).
+    pub discrete_spectral_radius: f64,
+    /// Open-loop resonance frequencies of the full-order model, Hz.
+    pub mode_freqs_hz: Vec<f64>,
+    /// Reduction of the disturbance-to-displacement peak at each mode, dB (positive = less).
+    pub gain_reduction_db: Vec<f64>,
+    /// Synthesis wall time, ms.
+    pub solve_ms: f64,
+    /// The generalised plant (None for LQG).
+    pub generalized: Option<GeneralizedPlant>,
+    /// Switching LQG parts (method lqg).
+    pub lqg: Option<SwitchingLqg>,
+}
+
+impl Design {
+    /// The run-time controller: the discrete LTI controller, or the switching LQG.
+    pub fn runtime_controller(&self) -> Result<Box<dyn Controller>, SynthesisError> {
+        if let Some(l) = &self.lqg {
+            return Ok(Box::new(l.clone()));
+        }
+        Ok(Box::new(LtiController::new(self.discrete.clone())?))
+    }
+}
+
+fn natural_freqs(a: &DMatrix<f64>) -> Vec<f64> {
+    let mut w: Vec<f64> = eigenvalues(a)
+        .iter()
+        .filter(|l| l.im > 0.0)
+        .map(|l| l.norm())
+        .collect();
+    w.sort_by(f64::total_cmp);
+    w
+}
+
+/// Default weights of a design (normalised plant), placed at `w_last` (last controlled mode) and
+/// `w_next` (first neglected mode), rad/s. Gains and dampings are assumed (the thesis gives no
+/// numbers) and were tuned so that modes 1, 2 are attenuated without spillover.
+pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
+    let modal = |gain: f64| WeightFilter::Modal {
+        gain,
+        zeta_num: 0.5,
+        zeta_den: 0.05,
+        omega_num_rad_s: Some(w_last),
+        omega_den_rad_s: Some(w_next),
+    };
+    let lowpass = |gain: f64, w: f64| WeightFilter::LowPass {
+        gain,
+        sigma: w,
+        omega_rad_s: w,
+    };
+    let _ = w_first;
+    match design {
+        2 => WeightSpec {
+            epsilon: 0.05,
+            w1: lowpass(2.0, w_last * 1.3),
+            w2: lowpass(1.0, w_last * 1.3),
+            we: modal(0.5),
+        },
+        3 => WeightSpec {
+            epsilon: 0.05,
+            w1: lowpass(2.0, w_last * 1.3),
+            w2: modal(0.5),
+            we: lowpass(2.0, w_last * 1.3),
+        },
+        _ => WeightSpec {
+            epsilon: 0.05,
+            w1: modal(0.5),
+            w2: modal(0.5),
+            we: lowpass(2.0, w_last * 1.3),
+        },
+    }
+}
+
+/// Scales the u -> y channel of `p` by `1/g0` (output), returning the normalised SISO plant.
+fn siso_u(p: &StateSpace, scale: f64) -> Result<StateSpace, SynthesisError> {
+    Ok(StateSpace::new(
+        p.a.clone(),
+        p.b.columns(0, 1).into_owned(),
+        &p.c / scale,
+        DMatrix::zeros(1, 1),
+        None,
+    )?)
+}
+
+/// Builds the generalised plant of `spec` for `plant` (normalised plant, static gain 1) and
+/// returns it with the normalisation gain `g0` (m per unit command).
+pub fn generalized_for(
+    plant: &DesignPlant,
+    spec: &ControllerSpec,
+) -> Result<(GeneralizedPlant, f64), SynthesisError> {
+    let g0 = freqresp(&plant.reduced, 0.0)[(0, 0)].norm();
+    if !(g0.is_finite() && g0 > 0.0) {
+        return Err(SynthesisError::IllPosed(
+            "design plant has no finite non-zero static gain u -> y".into(),
+        ));
+    }
+    let pr = super::linalg::balance(&siso_u(&plant.reduced, g0)?);
+    let wr = natural_freqs(&plant.reduced.a);
+    let wf = natural_freqs(&plant.full.a);
+    let (Some(&w_first), Some(&w_last)) = (wr.first(), wr.last()) else {
+        return Err(SynthesisError::IllPosed(
+            "reduced plant has no lightly damped mode".into(),
+        ));
+    };
+    let w_next = wf
+        .iter()
+        .copied()
+        .find(|w| *w > 1.2 * w_last)
+        .unwrap_or(3.0 * w_last);
+    let ws = spec
+        .weights
+        .unwrap_or_else(|| default_weights(spec.design, w_first, w_last, w_next));
+    let w1 = weight_ss(&ws.w1, w_last, w_next)?;
+    let w2 = weight_ss(&ws.w2, w_last, w_next)?;
+    let we = weight_ss(&ws.we, w_last, w_next)?;
+    let g = build_generalized(
+        spec.design,
+        &pr,
+        &w1,
+        &w2,
+        &we,
+        ws.epsilon,
+        spec.alpha,
+        spec.beta,
+    )?;
+    Ok((g, g0))
+}
+
+/// Reduction (dB) of the d -> y peak near each open-loop resonance of the full-order model.
+pub fn gain_reduction(
+    full: &StateSpace,
+    k: &StateSpace,
+) -> Result<(Vec<f64>, Vec<f64>), SynthesisError> {
+    let cl = feedback_u_first(full, k)?;
+    let ol = StateSpace::new(
+        full.a.clone(),
+        full.b.columns(1, 1).into_owned(),
+        full.c.clone(),
+        full.d.columns(1, 1).into_owned(),
+        None,
+    )?;
+    let clz = StateSpace::new(
+        cl.a,
+        cl.b,
+        cl.c.rows(0, 1).into_owned(),
+        cl.d.rows(0, 1).into_owned(),
+        None,
+    )?;
+    let wf = natural_freqs(&full.a);
+    let mut freqs = Vec::new();
+    let mut red = Vec::new();
+    for w in wf {
+        // open-loop peak: search around the natural frequency
+        let mut ol_peak: f64 = 0.0;
+        let mut cl_peak: f64 = 0.0;
+        for k in 0..=200 {
+            let wk = w * (0.85 + 0.3 * k as f64 / 200.0);
+            ol_peak = ol_peak.max(freqresp(&ol, wk)[(0, 0)].norm());
+            cl_peak = cl_peak.max(freqresp(&clz, wk)[(0, 0)].norm());
+        }
+        freqs.push(w / (2.0 * std::f64::consts::PI));
+        red.push(20.0 * (ol_peak / cl_peak).log10());
+    }
+    Ok((freqs, red))
+}
+
+/// Designs a controller for `plant` as `spec` says, and checks it.
+pub fn design_controller(
+    plant: &DesignPlant,
+    spec: &ControllerSpec,
+) -> Result<Design, SynthesisError> {
+    spec.validate()?;
+    let t0 = Instant::now();
+    let dt = 1.0 / spec.sample_rate_hz;
+    let (k, gamma_bound, h2_bound, generalized, lqg) = match spec.method {
+        Method::Off => {
+            return Err(SynthesisError::IllPosed(
+                "method \"off\" designs no controller".into(),
+            ));
+        }
+        Method::Lqg => {
+            let l = lqg_design(plant, spec)?;
+            (
+                l.continuous_equivalent()?,
+                f64::NAN,
+                f64::NAN,
+                None,
+                Some(l),
+            )
+        }
+        Method::Hinf => {
+            let (g, g0) = generalized_for(plant, spec)?;
+            let sol = hinf_riccati(&g, 1e-3, spec.backoff)?;
+            let k = unnormalise(&sol.controller, g0)?;
+            (k, sol.gamma, f64::NAN, Some((g, sol.controller)), None)
+        }
+        Method::Mixed => {
+            #[cfg(not(target_arch = "wasm32"))]
+            {
+                let (g, g0) = generalized_for(plant, spec)?;
+                let sol = super::lmi::mixed_h2_hinf(
+                    &g,
+                    &super::lmi::LmiOptions {
+                        backoff: spec.backoff,
+                        ..Default::default()
+                    },
+                )?;
+                let k = unnormalise(&sol.controller, g0)?;
+                (
+                    k,
+                    sol.gamma_bound,
+                    sol.h2_bound,
+                    Some((g, sol.controller)),
+                    None,
+                )
+            }
+            #[cfg(target_arch = "wasm32")]
+            {
+                return Err(SynthesisError::Unavailable(
+                    "LMI synthesis needs BLAS/LAPACK and is not built for wasm32: use a shipped design (assets/controllers/) or method \"hinf\"".into(),
+                ));
+            }
+        }
+    };
+    let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
+    // Achieved norms on the generalised plant (normalised controller).
+    let (mut achieved_hinf, mut achieved_h2) = (f64::NAN, f64::NAN);
+    if let Some((g, kn)) = &generalized {
+        let cl_inf = lft_lower(&g.hinf_plant()?, kn, 1, 1)?;
+        let cl_2 = lft_lower(&g.h2_plant()?, kn, 1, 1)?;
+        if spectral_abscissa(&cl_inf.a) >= 0.0 {
+            return Err(SynthesisError::Unstable(
+                "controller does not stabilise the generalised plant".into(),
+            ));
+        }
+        achieved_hinf = hinf_norm(&cl_inf)?;
+        achieved_h2 = h2_norm(&cl_2)?;
+        if gamma_bound.is_finite() && achieved_hinf > gamma_bound * (1.0 + 1e-3) {
+            return Err(SynthesisError::Numerical(format!(
+                "achieved Hinf norm {achieved_hinf:.4} exceeds the bound {gamma_bound:.4}"
+            )));
+        }
+        if h2_bound.is_finite() && achieved_h2 > h2_bound * (1.0 + 1e-3) {
+            return Err(SynthesisError::Numerical(format!(
+                "achieved H2 norm {achieved_h2:.4} exceeds the bound {h2_bound:.4}"
+            )));
+        }
+    }
+    // Continuous closed loop on the reduced and full models.
+    for (name, p) in [("reduced", &plant.reduced), ("full-order", &plant.full)] {
+        let cl = feedback_u_first(p, &k)?;
+        if spectral_abscissa(&cl.a) >= 0.0 {
+            return Err(SynthesisError::Unstable(format!(
+                "continuous closed loop with the {name} plant is unstable"
+            )));
+        }
+    }
+    // Discrete.
+    let kd = tustin(&k, dt)?;
+    let pd = zoh(&plant.full, dt)?;
+    let cld = feedback_u_first(&pd, &kd)?;
+    let rho = spectral_radius(&cld.a);
+    if rho >= 1.0 {
+        return Err(SynthesisError::Unstable(format!(
+            "discrete closed loop at {} Hz is unstable (spectral radius {rho:.6})",
+            spec.sample_rate_hz
+        )));
+    }
+    let (mode_freqs_hz, gain_reduction_db) = gain_reduction(&plant.full, &k)?;
+    let objective = spec.alpha * achieved_hinf.powi(2) + spec.beta * achieved_h2.powi(2);
+    let lqg = lqg.map(|mut l| {
+        l.set_dt(dt);
+        l
+    });
+    Ok(Design {
+        method: spec.method,
+        continuous: k,
+        discrete: kd,
+        gamma_bound,
+        h2_bound,
+        achieved_hinf,
+        achieved_h2,
+        objective,
+        closed_loop_stable: true,
+        discrete_spectral_radius: rho,
+        mode_freqs_hz,
+        gain_reduction_db,
+        solve_ms,
+        generalized: generalized.map(|(g, _)| g),
+        lqg,
+    })
+}
+
+/// `u = K~ (y / g0)`: scales the controller input by `1/g0`.
+fn unnormalise(k: &StateSpace, g0: f64) -> Result<StateSpace, SynthesisError> {
+    Ok(StateSpace::new(
+        k.a.clone(),
+        &k.b / g0,
+        k.c.clone(),
+        &k.d / g0,
+        None,
+    )?)
+}

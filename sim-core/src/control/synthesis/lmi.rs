@@ -1,0 +1,591 @@
+//! Mixed H2/Hinf output-feedback synthesis by LMIs (Scherer, Gahinet and Chilali 1997,
+//! "Multiobjective output-feedback control via LMI optimization"; MATLAB `hinfmix`), solved
+//! with Clarabel's PSD cones. Native targets only (Clarabel's SDP path needs BLAS/LAPACK).
+//!
+//! Change of variables: X, Y (symmetric), A_hat, B_hat, C_hat, D_hat. Minimises
+//! `alpha gamma^2 + beta trace(Q)` (4.2) subject to the Hinf LMI (bound gamma on `T_inf`), the
+//! H2 LMIs (`||T_2||_2^2 < trace(Q)`, with `D21 + D22 D_hat Dy1 = 0` so the H2 channel has no
+//! feedthrough) and `[Y I; I X] > 0` (4.3). Then backs the objective off by `backoff` and
+//! re-solves as a feasibility problem (an interior-point method returns a well-centred point,
+//! away from `XY = I`), checks `cond(I - XY)` and reconstructs the controller from
+//! `N M^T = I - XY` (SVD).
+
+use std::collections::BTreeMap;
+
+use clarabel::algebra::CscMatrix;
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
+use nalgebra::DMatrix;
+
+use super::SynthesisError;
+use super::genplant::GeneralizedPlant;
+use super::linalg::{block, sym};
+use crate::control::StateSpace;
+
+/// Result of an LMI synthesis.
+#[derive(Debug, Clone)]
+pub struct LmiSolution {
+    /// The controller `u = K y` (continuous).
+    pub controller: StateSpace,
+    /// Guaranteed Hinf bound gamma of the reconstructed controller (after back-off).
+    pub gamma_bound: f64,
+    /// Guaranteed H2 bound `sqrt(trace(Q))` (after back-off).
+    pub h2_bound: f64,
+    /// Optimal objective `alpha gamma^2 + beta trace(Q)` before back-off.
+    pub objective: f64,
+    /// Condition number of `I - XY` used in the reconstruction.
+    pub cond_i_minus_xy: f64,
+    /// Clarabel iterations (both solves).
+    pub iterations: u32,
+}
+
+/// An affine matrix expression `C0 + sum_k x_k T_k`.
+#[derive(Debug, Clone)]
+struct Aff {
+    c0: DMatrix<f64>,
+    t: BTreeMap<usize, DMatrix<f64>>,
+}
+
+impl Aff {
+    fn constant(m: DMatrix<f64>) -> Self {
+        Self {
+            c0: m,
+            t: BTreeMap::new(),
+        }
+    }
+    fn zeros(r: usize, c: usize) -> Self {
+        Self::constant(DMatrix::zeros(r, c))
+    }
+    fn nrows(&self) -> usize {
+        self.c0.nrows()
+    }
+    fn ncols(&self) -> usize {
+        self.c0.ncols()
+    }
+    fn lmul(&self, m: &DMatrix<f64>) -> Self {
+        Self {
+            c0: m * &self.c0,
+            t: self.t.iter().map(|(k, v)| (*k, m * v)).collect(),
+        }
+    }
+    fn rmul(&self, m: &DMatrix<f64>) -> Self {
+        Self {
+            c0: &self.c0 * m,
+            t: self.t.iter().map(|(k, v)| (*k, v * m)).collect(),
+        }
+    }
+    fn tr(&self) -> Self {
+        Self {
+            c0: self.c0.transpose(),
+            t: self.t.iter().map(|(k, v)| (*k, v.transpose())).collect(),
+        }
+    }
+    fn add(&self, o: &Self) -> Self {
+        let mut r = self.clone();
+        r.c0 += &o.c0;
+        for (k, v) in &o.t {
+            r.t.entry(*k)
+                .and_modify(|x| *x += v)
+                .or_insert_with(|| v.clone());
+        }
+        r
+    }
+    fn neg(&self) -> Self {
+        Self {
+            c0: -&self.c0,
+            t: self.t.iter().map(|(k, v)| (*k, -v)).collect(),
+        }
+    }
+    fn plus_const(&self, m: &DMatrix<f64>) -> Self {
+        let mut r = self.clone();
+        r.c0 += m;
+        r
+    }
+    /// Symmetric block matrix from the lower triangle (`lower[i][j]`, j <= i).
+    fn sym_blocks(lower: &[Vec<Aff>]) -> Self {
+        let sizes: Vec<usize> = lower.iter().map(|r| r[r.len() - 1].nrows()).collect();
+        let n: usize = sizes.iter().sum();
+        let mut out = Aff::zeros(n, n);
+        let offs: Vec<usize> = sizes
+            .iter()
+            .scan(0, |s, &x| {
+                let o = *s;
+                *s += x;
+                Some(o)
+            })
+            .collect();
+        for (i, row) in lower.iter().enumerate() {
+            for (j, b) in row.iter().enumerate() {
+                out.place(b, offs[i], offs[j]);
+                if i != j {
+                    out.place(&b.tr(), offs[j], offs[i]);
+                }
+            }
+        }
+        out
+    }
+    fn place(&mut self, b: &Aff, r0: usize, c0: usize) {
+        let (r, c) = (b.nrows(), b.ncols());
+        let (nr, nc) = (self.nrows(), self.ncols());
+        let mut v = self.c0.view_mut((r0, c0), (r, c)).into_owned();
+        v += &b.c0;
+        self.c0.view_mut((r0, c0), (r, c)).copy_from(&v);
+        for (k, m) in &b.t {
+            let e = self.t.entry(*k).or_insert_with(|| DMatrix::zeros(nr, nc));
+            let mut v = e.view_mut((r0, c0), (r, c)).into_owned();
+            v += m;
+            e.view_mut((r0, c0), (r, c)).copy_from(&v);
+        }
+    }
+}
+
+/// Scalar variables of the SDP.
+#[derive(Debug, Default)]
+struct Vars {
+    n: usize,
+}
+
+impl Vars {
+    fn scalar(&mut self) -> (usize, Aff) {
+        let k = self.n;
+        self.n += 1;
+        let mut a = Aff::zeros(1, 1);
+        a.t.insert(k, DMatrix::from_element(1, 1, 1.0));
+        (k, a)
+    }
+    fn full(&mut self, r: usize, c: usize) -> (Vec<usize>, Aff) {
+        let mut a = Aff::zeros(r, c);
+        let mut idx = Vec::new();
+        for j in 0..c {
+            for i in 0..r {
+                let k = self.n;
+                self.n += 1;
+                let mut e = DMatrix::zeros(r, c);
+                e[(i, j)] = 1.0;
+                a.t.insert(k, e);
+                idx.push(k);
+            }
+        }
+        (idx, a)
+    }
+    fn sym(&mut self, n: usize) -> (Vec<(usize, usize, usize)>, Aff) {
+        let mut a = Aff::zeros(n, n);
+        let mut idx = Vec::new();
+        for j in 0..n {
+            for i in 0..=j {
+                let k = self.n;
+                self.n += 1;
+                let mut e = DMatrix::zeros(n, n);
+                e[(i, j)] = 1.0;
+                e[(j, i)] = 1.0;
+                a.t.insert(k, e);
+                idx.push((i, j, k));
+            }
+        }
+        (idx, a)
+    }
+}
+
+/// Collects cone constraints in Clarabel's form `A x + s = b`, `s` in the cone.
+#[derive(Debug, Default)]
+struct Problem {
+    rows: Vec<(usize, usize, f64)>,
+    b: Vec<f64>,
+    cones: Vec<SupportedConeT<f64>>,
+}
+
+impl Problem {
+    /// `M(x) >= 0` (symmetric expression).
+    fn psd(&mut self, m: &Aff) {
+        let n = m.nrows();
+        let s2 = std::f64::consts::SQRT_2;
+        let base = self.b.len();
+        let mut r = base;
+        for j in 0..n {
+            for i in 0..=j {
+                let f = if i == j { 1.0 } else { s2 };
+                self.b.push(f * m.c0[(i, j)]);
+                for (k, t) in &m.t {
+                    let v = t[(i, j)];
+                    if v != 0.0 {
+                        self.rows.push((r, *k, -f * v));
+                    }
+                }
+                r += 1;
+            }
+        }
+        self.cones.push(SupportedConeT::PSDTriangleConeT(n));
+    }
+    /// Every entry of `M(x)` equal to zero.
+    fn zero(&mut self, m: &Aff) {
+        let base = self.b.len();
+        let mut count = 0;
+        for j in 0..m.ncols() {
+            for i in 0..m.nrows() {
+                let r = base + count;
+                self.b.push(-m.c0[(i, j)]);
+                for (k, t) in &m.t {
+                    let v = t[(i, j)];
+                    if v != 0.0 {
+                        self.rows.push((r, *k, v));
+                    }
+                }
+                count += 1;
+            }
+        }
+        if count > 0 {
+            self.cones.push(SupportedConeT::ZeroConeT(count));
+        }
+    }
+    /// Scalar `a(x) >= 0`.
+    fn nonneg(&mut self, m: &Aff) {
+        let r = self.b.len();
+        self.b.push(m.c0[(0, 0)]);
+        for (k, t) in &m.t {
+            self.rows.push((r, *k, -t[(0, 0)]));
+        }
+        self.cones.push(SupportedConeT::NonnegativeConeT(1));
+    }
+
+    fn solve(
+        &self,
+        nvars: usize,
+        q: &[f64],
+    ) -> Result<(Vec<f64>, SolverStatus, u32), SynthesisError> {
+        let m = self.b.len();
+        let (i, (j, v)): (Vec<usize>, (Vec<usize>, Vec<f64>)) =
+            self.rows.iter().map(|&(r, c, v)| (r, (c, v))).unzip();
+        let a = CscMatrix::new_from_triplets(m, nvars, i, j, v);
+        let p = CscMatrix::zeros((nvars, nvars));
+        let settings = DefaultSettings {
+            verbose: false,
+            max_iter: 400,
+            ..DefaultSettings::default()
+        };
+        let mut solver = DefaultSolver::new(&p, q, &a, &self.b, &self.cones, settings)
+            .map_err(|e| SynthesisError::Solver(format!("Clarabel setup: {e:?}")))?;
+        solver.solve();
+        let sol = &solver.solution;
+        Ok((sol.x.clone(), sol.status, sol.iterations))
+    }
+}
+
+fn value(a: &Aff, x: &[f64]) -> DMatrix<f64> {
+    let mut m = a.c0.clone();
+    for (k, t) in &a.t {
+        m += t * x[*k];
+    }
+    m
+}
+
+/// Options of the LMI synthesis.
+#[derive(Debug, Clone, Copy)]
+pub struct LmiOptions {
+    /// Relative back-off of the optimal objective before reconstruction (e.g. 0.05).
+    pub backoff: f64,
+    /// Strictness margin of the LMIs (on the frequency-normalised problem).
+    pub margin: f64,
+    /// Upper bound on the eigenvalues of X and Y (keeps the SDP bounded).
+    pub bound: f64,
+}
+
+impl Default for LmiOptions {
+    fn default() -> Self {
+        Self {
+            backoff: 0.05,
+            margin: 1e-7,
+            bound: 1e6,
+        }
+    }
+}
+
+/// Mixed H2/Hinf synthesis on the generalised plant `g` (alpha, beta taken from `g`; alpha = 0
+/// drops the Hinf constraint, beta = 0 the H2 constraints).
+pub fn mixed_h2_hinf(
+    g: &GeneralizedPlant,
+    opts: &LmiOptions,
+) -> Result<LmiSolution, SynthesisError> {
+    g.validate()?;
+    let n = g.n();
+    let nw = g.nw();
+    let nu = g.b2.ncols();
+    let ny = g.cy.nrows();
+    let nz1 = g.c1.nrows();
+    let nz2 = g.c2.nrows();
+    let use_inf = g.alpha > 0.0;
+    let use_h2 = g.beta > 0.0;
+    // Frequency normalisation s = w0 s~ (Hinf invariant, H2^2 scales by 1/w0).
+    let w0 = super::linalg::eigenvalues(&g.a)
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0_f64, f64::max)
+        .max(1e-9)
+        .sqrt()
+        * super::linalg::eigenvalues(&g.a)
+            .iter()
+            .map(|l| l.norm())
+            .filter(|v| *v > 1e-9)
+            .fold(f64::INFINITY, f64::min)
+            .min(1e12)
+            .sqrt();
+    let w0 = if w0.is_finite() && w0 > 0.0 { w0 } else { 1.0 };
+    let a = &g.a / w0;
+    let b1 = &g.b1 / w0;
+    let b2 = &g.b2 / w0;
+    let beta_eff = g.beta * w0;
+    let (c1, d11, d12) = (&g.c1, &g.d11, &g.d12);
+    let (c2, d21, d22) = (&g.c2, &g.d21, &g.d22);
+    let (cy, dy1) = (&g.cy, &g.dy1);
+
+    if use_h2 {
+        // The H2 channel needs D21 + D22 D_hat Dy1 = 0 for some D_hat: check solvability
+        // later via the solver; refuse obviously impossible D21 when D22 or Dy1 vanish.
+        if d21.norm() > 0.0 && (d22.norm() == 0.0 || dy1.norm() == 0.0) {
+            return Err(SynthesisError::IllPosed(
+                "H2 channel has a direct feedthrough D21 that no controller can cancel: its H2 norm is infinite".into(),
+            ));
+        }
+    }
+
+    let build =
+        |stage2: Option<(f64, f64, f64)>| -> Result<(Problem, Vars, Vec<Aff>), SynthesisError> {
+            let mut v = Vars::default();
+            let (_, x) = v.sym(n);
+            let (_, y) = v.sym(n);
+            let (_, ah) = v.full(n, n);
+            let (_, bh) = v.full(n, ny);
+            let (_, ch) = v.full(nu, n);
+            let (_, dh) = v.full(nu, ny);
+            let (_, gg) = v.scalar();
+            let (_, q) = v.sym(nz2.max(1));
+        let (_, tt) = v.scalar();
+        let mut p = Problem::default();
+            let eye = |k: usize| DMatrix::<f64>::identity(k, k);
+            let mrg = opts.margin;
+
+            let m11 = y
+                .lmul(&a)
+                .add(&y.rmul(&a.transpose()))
+                .add(&ch.lmul(&b2))
+                .add(&ch.lmul(&b2).tr());
+            let acl = dh.lmul(&b2).rmul(cy).plus_const(&a); // A + B2 Dh Cy
+            let m21 = ah.add(&acl.tr());
+            let m22 = x
+                .rmul(&a)
+                .add(&x.lmul(&a.transpose()))
+                .add(&bh.rmul(cy))
+                .add(&bh.rmul(cy).tr());
+            let b1cl = dh.lmul(&b2).rmul(dy1).plus_const(&b1); // B1 + B2 Dh Dy1
+            let xb1 = x.rmul(&b1).add(&bh.rmul(dy1)); // X B1 + Bh Dy1
+            // coupling [Y I; I X] > 0
+            // In stage 2, [Y I; I X - t I] >= 0 with t maximised keeps X - Y^-1 (and so I - XY)
+        // away from singular.
+        let tn = {
+            let mut m = Aff::zeros(n, n);
+            for (k, e) in &tt.t {
+                m.t.insert(*k, e[(0, 0)] * eye(n));
+            }
+            m
+        };
+        let x_shift = if stage2.is_some() { x.add(&tn.neg()) } else { x.clone() };
+        let cpl = Aff::sym_blocks(&[vec![y.clone()], vec![Aff::constant(eye(n)), x_shift]]);
+        p.psd(&cpl.plus_const(&(-eye(2 * n) * mrg)));
+
+            if use_inf {
+                let m41 = y.lmul(c1).add(&ch.lmul(d12));
+                let m42 = dh.lmul(d12).rmul(cy).plus_const(c1);
+                let m43 = dh.lmul(d12).rmul(dy1).plus_const(d11);
+                let gi = {
+                    let mut t = Aff::zeros(nw, nw);
+                    for (k, m) in &gg.t {
+                        t.t.insert(*k, m[(0, 0)] * eye(nw));
+                    }
+                    t.neg()
+                };
+                let lmi = Aff::sym_blocks(&[
+                    vec![m11.clone()],
+                    vec![m21.clone(), m22.clone()],
+                    vec![b1cl.tr(), xb1.tr(), gi],
+                    vec![m41, m42, m43, Aff::constant(-eye(nz1))],
+                ]);
+                p.psd(&lmi.neg().plus_const(&(-eye(lmi.nrows()) * mrg)));
+            }
+            if use_h2 {
+                let lmi = Aff::sym_blocks(&[
+                    vec![m11.clone()],
+                    vec![m21.clone(), m22.clone()],
+                    vec![b1cl.tr(), xb1.tr(), Aff::constant(-eye(nw))],
+                ]);
+                p.psd(&lmi.neg().plus_const(&(-eye(lmi.nrows()) * mrg)));
+                let r1 = y.lmul(c2).add(&ch.lmul(d22));
+                let r2 = dh.lmul(d22).rmul(cy).plus_const(c2);
+                let lmi2 = Aff::sym_blocks(&[
+                    vec![q.clone()],
+                    vec![r1.tr(), y.clone()],
+                    vec![r2.tr(), Aff::constant(eye(n)), x.clone()],
+                ]);
+                p.psd(&lmi2.plus_const(&(-eye(lmi2.nrows()) * mrg)));
+                p.zero(&dh.lmul(d22).rmul(dy1).plus_const(d21));
+            }
+            // objective expression alpha g + beta_eff trace(Q)
+            let mut obj = Aff::zeros(1, 1);
+            if use_inf {
+                obj = obj.add(&Aff {
+                    c0: DMatrix::zeros(1, 1),
+                    t: gg.t.iter().map(|(k, m)| (*k, m * g.alpha)).collect(),
+                });
+            } else {
+                // g unused: pin it to zero.
+                p.zero(&gg);
+            }
+            if use_h2 {
+                let mut tr = Aff::zeros(1, 1);
+                for i in 0..nz2 {
+                    let mut e = DMatrix::zeros(nz2, 1);
+                    e[(i, 0)] = 1.0;
+                    tr = tr.add(&q.lmul(&e.transpose()).rmul(&e));
+                }
+                obj = obj.add(&Aff {
+                    c0: DMatrix::zeros(1, 1),
+                    t: tr.t.iter().map(|(k, m)| (*k, m * beta_eff)).collect(),
+                });
+            } else {
+                p.zero(&q);
+            }
+            let (rx, ry) = match stage2 {
+            Some((bound, rx, ry)) => {
+                // alpha g + beta trQ <= bound
+                p.nonneg(&obj.neg().plus_const(&DMatrix::from_element(1, 1, bound)));
+                (rx, ry)
+            }
+            None => {
+                p.zero(&tt);
+                (opts.bound, opts.bound)
+            }
+        };
+        // X <= rx I, Y <= ry I: keeps the SDP bounded (states the channels do not see leave
+        // X or Y free otherwise).
+        p.psd(&x.neg().plus_const(&(eye(n) * rx)));
+        p.psd(&y.neg().plus_const(&(eye(n) * ry)));
+        Ok((p, v, vec![x, y, ah, bh, ch, dh, gg, q, obj, tt]))
+        };
+
+    // Stage 1: optimise.
+    let (p1, v1, e1) = build(None)?;
+    let mut qv = vec![0.0; v1.n];
+    for (k, m) in &e1[8].t {
+        qv[*k] += m[(0, 0)];
+    }
+    let (x1, st1, it1) = p1.solve(v1.n, &qv)?;
+    match st1 {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => {}
+        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+            return Err(SynthesisError::Infeasible(
+                "the LMIs of (4.3) have no solution for this generalised plant (no stabilising controller meets the constraints)".into(),
+            ));
+        }
+        other => {
+            return Err(SynthesisError::Solver(format!(
+                "Clarabel stopped with status {other:?} in the optimisation stage"
+            )));
+        }
+    }
+    let obj1 = value(&e1[8], &x1)[(0, 0)];
+    if !obj1.is_finite() {
+        return Err(SynthesisError::Solver(
+            "non-finite optimal objective".into(),
+        ));
+    }
+    let xs = value(&e1[0], &x1);
+    let ys = value(&e1[1], &x1);
+    let lmax = |m: &DMatrix<f64>| m.clone().symmetric_eigen().eigenvalues.max();
+    let rx = (10.0 * lmax(&xs)).clamp(1e-6, opts.bound);
+    let ry = (10.0 * lmax(&ys)).clamp(1e-6, opts.bound);
+
+    // Stage 2: feasibility with the objective backed off.
+    let bound = obj1 * (1.0 + opts.backoff.max(1e-4)) + 1e-9;
+    let (p2, v2, e2) = build(Some((bound, rx, ry)))?;
+    let mut q2 = vec![0.0; v2.n];
+    for (k, m) in &e2[9].t {
+        q2[*k] -= m[(0, 0)];
+    }
+    let (x2, st2, it2) = p2.solve(v2.n, &q2)?;
+    let xsol = match st2 {
+        SolverStatus::Solved | SolverStatus::AlmostSolved => x2,
+        _ => x1.clone(),
+    };
+    let es = if matches!(st2, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        &e2
+    } else {
+        &e1
+    };
+    let xm = sym(&value(&es[0], &xsol));
+    let ym = sym(&value(&es[1], &xsol));
+    let ah = value(&es[2], &xsol);
+    let bh = value(&es[3], &xsol);
+    let ch = value(&es[4], &xsol);
+    let dh = value(&es[5], &xsol);
+    let gval = value(&es[6], &xsol)[(0, 0)];
+    let qval = value(&es[7], &xsol);
+
+    // Reconstruction: N M^T = I - X Y.
+    let eye = DMatrix::<f64>::identity(n, n);
+    let ixy = &eye - &xm * &ym;
+    let svd = ixy.clone().svd(true, true);
+    let sv = &svd.singular_values;
+    let smax = sv.max();
+    let smin = sv.min();
+    let cond = if smin > 0.0 {
+        smax / smin
+    } else {
+        f64::INFINITY
+    };
+    if cond.is_nan() || cond >= 1e12 {
+        return Err(SynthesisError::Numerical(format!(
+            "cond(I - XY) = {cond:.2e}: controller reconstruction is ill-conditioned"
+        )));
+    }
+    let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
+        return Err(SynthesisError::Numerical("SVD of I - XY failed".into()));
+    };
+    let sq = DMatrix::from_diagonal(&sv.map(f64::sqrt));
+    // With the closed-loop Lyapunov matrix [X N; N^T *] and its inverse [Y M; M^T *]:
+    // N M^T = I - X Y (so M N^T = I - Y X).
+    let nn = &u * &sq; // N
+    let mm = vt.transpose() * &sq; // M, so N M^T = U S V^T
+    let mt_inv = mm
+        .transpose()
+        .try_inverse()
+        .ok_or_else(|| SynthesisError::Numerical("M is singular".into()))?;
+    let n_inv = nn
+        .clone()
+        .try_inverse()
+        .ok_or_else(|| SynthesisError::Numerical("N is singular".into()))?;
+    let dk = dh.clone();
+    let ck = (&ch - &dk * cy * &ym) * &mt_inv;
+    let bk = &n_inv * (&bh - &xm * &b2 * &dk);
+    let ak = &n_inv
+        * (&ah
+            - &nn * &bk * cy * &ym
+            - &xm * &b2 * &ck * mm.transpose()
+            - &xm * (&a + &b2 * &dk * cy) * &ym)
+        * &mt_inv;
+    // Undo the frequency normalisation.
+    let k = StateSpace::new(ak * w0, bk * w0, ck, dk, None)?;
+    let _ = block(&[&[&eye]]);
+    Ok(LmiSolution {
+        controller: k,
+        gamma_bound: if use_inf {
+            gval.max(0.0).sqrt()
+        } else {
+            f64::NAN
+        },
+        h2_bound: if use_h2 {
+            (qval.trace() * w0).max(0.0).sqrt()
+        } else {
+            f64::NAN
+        },
+        objective: obj1,
+        cond_i_minus_xy: cond,
+        iterations: it1 + it2,
+    })
+}

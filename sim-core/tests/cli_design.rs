@@ -1,0 +1,122 @@
+//! `bladesim design` and `bladesim bode` end to end.
+
+#![allow(clippy::unwrap_used)] // test helpers
+
+use std::process::Command;
+
+fn bladesim(args: &[&str]) -> (bool, String, String) {
+    let out = Command::new(env!("CARGO_BIN_EXE_bladesim"))
+        .args(args)
+        .output()
+        .expect("bladesim runs");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn design_mixed_reports_bounds_norms_and_reductions() {
+    let dir = std::env::temp_dir().join(format!("bladesim-gp-{}.json", std::process::id()));
+    let path = dir.to_string_lossy().into_owned();
+    let (ok, out, err) = bladesim(&[
+        "--json",
+        "design",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--export-generalized",
+        &path,
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let gamma = v["gamma_bound"].as_f64().unwrap();
+    let hinf = v["achieved_hinf"].as_f64().unwrap();
+    let nu = v["h2_bound"].as_f64().unwrap();
+    let h2 = v["achieved_h2"].as_f64().unwrap();
+    assert!(hinf <= gamma * 1.001, "{hinf} > {gamma}");
+    assert!(h2 <= nu * 1.001, "{h2} > {nu}");
+    assert_eq!(v["closed_loop_stable"], true);
+    let red: Vec<f64> = v["gain_reduction_db"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    assert!(red.len() >= 3);
+    assert!(red[0] > 3.0 && red[1] > 1.0, "{red:?}");
+    for r in &red[2..] {
+        assert!(r.abs() < 1.0, "spillover: {red:?}");
+    }
+    assert!(v["controller"]["a"].is_array());
+    assert!(v["plant"]["a"].is_array());
+    let g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&dir).unwrap()).unwrap();
+    for key in [
+        "A", "B1", "B2", "C1", "D11", "D12", "C2", "D21", "D22", "Cy", "Dy1", "alpha", "beta",
+    ] {
+        assert!(!g[key].is_null(), "{key} missing");
+    }
+    let _ = std::fs::remove_file(&dir);
+}
+
+#[test]
+fn design_unknown_preset_is_a_clear_error() {
+    let (ok, _, err) = bladesim(&["design", "--preset", "nope"]);
+    assert!(!ok);
+    assert!(
+        err.contains("unknown preset") && err.contains("mr-patch-h2hinf"),
+        "{err}"
+    );
+}
+
+#[test]
+fn bode_closed_loop_is_below_open_loop_at_mode_one() {
+    let args = |l: &'static str| {
+        vec![
+            "--json",
+            "bode",
+            "--preset",
+            "mr-filled-h2hinf",
+            "--loop",
+            l,
+            "--fmin-hz",
+            "1",
+            "--fmax-hz",
+            "100",
+            "--points",
+            "300",
+        ]
+    };
+    let (ok, open, err) = bladesim(&args("open"));
+    assert!(ok, "{err}");
+    let (ok, closed, err) = bladesim(&args("closed"));
+    assert!(ok, "{err}");
+    let o: serde_json::Value = serde_json::from_str(&open).unwrap();
+    let c: serde_json::Value = serde_json::from_str(&closed).unwrap();
+    let peak = |v: &serde_json::Value| {
+        v["mag_db"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    assert_eq!(o["freq_hz"].as_array().unwrap().len(), 300);
+    assert!(peak(&c) < peak(&o) - 3.0);
+}
+
+#[test]
+fn bode_rejects_bad_range() {
+    let (ok, _, err) = bladesim(&[
+        "bode",
+        "--preset",
+        "mr-filled-h2hinf",
+        "--fmin-hz",
+        "100",
+        "--fmax-hz",
+        "10",
+    ]);
+    assert!(!ok);
+    assert!(err.contains("fmax_hz"), "{err}");
+}
