@@ -92,7 +92,7 @@ pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> We
     let modal = |gain: f64| WeightFilter::Modal {
         gain,
         zeta_num: 0.5,
-        zeta_den: 0.05,
+        zeta_den: 0.015,
         omega_num_rad_s: Some(w_last),
         omega_den_rad_s: Some(w_next),
     };
@@ -353,4 +353,25 @@ fn unnormalise(k: &StateSpace, g0: f64) -> Result<StateSpace, SynthesisError> {
         &k.d / g0,
         None,
     )?)
+}
+
+/// Reads the discrete controller of a shipped design (a file of `assets/controllers/`, the
+/// output of `bladesim --json design`): `controller_discrete` as SYS.json. Used where the LMI
+/// solver is absent (wasm32).
+pub fn shipped_controller(json: &str) -> Result<StateSpace, SynthesisError> {
+    let v: serde_json::Value = serde_json::from_str(json)
+        .map_err(|e| SynthesisError::IllPosed(format!("shipped design is not JSON: {e}")))?;
+    let sys: crate::control::SysJson = serde_json::from_value(v["controller_discrete"].clone())
+        .map_err(|e| {
+            SynthesisError::IllPosed(format!(
+                "shipped design has no valid controller_discrete: {e}"
+            ))
+        })?;
+    let k = sys.to_state_space()?;
+    if k.dt.is_none() {
+        return Err(SynthesisError::IllPosed(
+            "shipped controller_discrete has no sample time".into(),
+        ));
+    }
+    Ok(k)
 }

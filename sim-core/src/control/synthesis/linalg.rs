@@ -405,7 +405,14 @@ pub fn balance(sys: &StateSpace) -> StateSpace {
         // x = T z, T = Lc V S^-1/2, T^-1 = S^-1/2 U^T Lo^T
         let t = &lc * vt.transpose() * &sinv_half;
         let ti = &sinv_half * u.transpose() * lo.transpose();
-        StateSpace::new(&ti * &sys.a * &t, &ti * &sys.b, &sys.c * &t, sys.d.clone(), sys.dt).ok()
+        StateSpace::new(
+            &ti * &sys.a * &t,
+            &ti * &sys.b,
+            &sys.c * &t,
+            sys.d.clone(),
+            sys.dt,
+        )
+        .ok()
     };
     attempt().unwrap_or_else(|| sys.clone())
 }

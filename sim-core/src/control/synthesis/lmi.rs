@@ -292,18 +292,50 @@ impl Default for LmiOptions {
     fn default() -> Self {
         Self {
             backoff: 0.05,
-            margin: 1e-7,
+            margin: 1e-5,
             bound: 1e6,
         }
     }
 }
 
 /// Mixed H2/Hinf synthesis on the generalised plant `g` (alpha, beta taken from `g`; alpha = 0
-/// drops the Hinf constraint, beta = 0 the H2 constraints).
+/// drops the Hinf constraint, beta = 0 the H2 constraints). When Clarabel stops with a numerical
+/// error or the reconstruction is ill-conditioned, retries with other strictness margins and
+/// variable bounds (the lightly damped blade problems are badly conditioned); infeasibility is
+/// reported at once.
 pub fn mixed_h2_hinf(
     g: &GeneralizedPlant,
     opts: &LmiOptions,
 ) -> Result<LmiSolution, SynthesisError> {
+    let tries = [
+        *opts,
+        LmiOptions {
+            margin: opts.margin * 10.0,
+            ..*opts
+        },
+        LmiOptions {
+            margin: opts.margin * 0.1,
+            bound: opts.bound * 0.1,
+            ..*opts
+        },
+        LmiOptions {
+            margin: opts.margin * 10.0,
+            bound: opts.bound * 0.1,
+            backoff: opts.backoff * 2.0,
+        },
+    ];
+    let mut last = None;
+    for t in &tries {
+        match mixed_once(g, t) {
+            Ok(s) => return Ok(s),
+            Err(e @ (SynthesisError::Solver(_) | SynthesisError::Numerical(_))) => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
+    Err(last.unwrap_or_else(|| SynthesisError::Solver("no attempt made".into())))
+}
+
+fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, SynthesisError> {
     g.validate()?;
     let n = g.n();
     let nw = g.nw();
@@ -357,8 +389,8 @@ pub fn mixed_h2_hinf(
             let (_, dh) = v.full(nu, ny);
             let (_, gg) = v.scalar();
             let (_, q) = v.sym(nz2.max(1));
-        let (_, tt) = v.scalar();
-        let mut p = Problem::default();
+            let (_, tt) = v.scalar();
+            let mut p = Problem::default();
             let eye = |k: usize| DMatrix::<f64>::identity(k, k);
             let mrg = opts.margin;
 
@@ -378,17 +410,21 @@ pub fn mixed_h2_hinf(
             let xb1 = x.rmul(&b1).add(&bh.rmul(dy1)); // X B1 + Bh Dy1
             // coupling [Y I; I X] > 0
             // In stage 2, [Y I; I X - t I] >= 0 with t maximised keeps X - Y^-1 (and so I - XY)
-        // away from singular.
-        let tn = {
-            let mut m = Aff::zeros(n, n);
-            for (k, e) in &tt.t {
-                m.t.insert(*k, e[(0, 0)] * eye(n));
-            }
-            m
-        };
-        let x_shift = if stage2.is_some() { x.add(&tn.neg()) } else { x.clone() };
-        let cpl = Aff::sym_blocks(&[vec![y.clone()], vec![Aff::constant(eye(n)), x_shift]]);
-        p.psd(&cpl.plus_const(&(-eye(2 * n) * mrg)));
+            // away from singular.
+            let tn = {
+                let mut m = Aff::zeros(n, n);
+                for (k, e) in &tt.t {
+                    m.t.insert(*k, e[(0, 0)] * eye(n));
+                }
+                m
+            };
+            let x_shift = if stage2.is_some() {
+                x.add(&tn.neg())
+            } else {
+                x.clone()
+            };
+            let cpl = Aff::sym_blocks(&[vec![y.clone()], vec![Aff::constant(eye(n)), x_shift]]);
+            p.psd(&cpl.plus_const(&(-eye(2 * n) * mrg)));
 
             if use_inf {
                 let m41 = y.lmul(c1).add(&ch.lmul(d12));
@@ -452,21 +488,21 @@ pub fn mixed_h2_hinf(
                 p.zero(&q);
             }
             let (rx, ry) = match stage2 {
-            Some((bound, rx, ry)) => {
-                // alpha g + beta trQ <= bound
-                p.nonneg(&obj.neg().plus_const(&DMatrix::from_element(1, 1, bound)));
-                (rx, ry)
-            }
-            None => {
-                p.zero(&tt);
-                (opts.bound, opts.bound)
-            }
-        };
-        // X <= rx I, Y <= ry I: keeps the SDP bounded (states the channels do not see leave
-        // X or Y free otherwise).
-        p.psd(&x.neg().plus_const(&(eye(n) * rx)));
-        p.psd(&y.neg().plus_const(&(eye(n) * ry)));
-        Ok((p, v, vec![x, y, ah, bh, ch, dh, gg, q, obj, tt]))
+                Some((bound, rx, ry)) => {
+                    // alpha g + beta trQ <= bound
+                    p.nonneg(&obj.neg().plus_const(&DMatrix::from_element(1, 1, bound)));
+                    (rx, ry)
+                }
+                None => {
+                    p.zero(&tt);
+                    (opts.bound, opts.bound)
+                }
+            };
+            // X <= rx I, Y <= ry I: keeps the SDP bounded (states the channels do not see leave
+            // X or Y free otherwise).
+            p.psd(&x.neg().plus_const(&(eye(n) * rx)));
+            p.psd(&y.neg().plus_const(&(eye(n) * ry)));
+            Ok((p, v, vec![x, y, ah, bh, ch, dh, gg, q, obj, tt]))
         };
 
     // Stage 1: optimise.

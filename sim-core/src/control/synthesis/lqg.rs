@@ -20,11 +20,11 @@ use crate::control::{Controller, StateSpace};
 /// Default LQG weights (on the plant normalised to unit static gain; assumed, tuned for a strong
 /// first-mode reduction without spillover).
 pub const DEFAULT_LQG: LqgSpec = LqgSpec {
-    q_output: 1e3,
+    q_output: 10.0,
     q_velocity: 0.0,
     r: 1.0,
     process_noise: 1.0,
-    measurement_noise: 1e-3,
+    measurement_noise: 0.1,
 };
 
 /// The switching LQG controller (run-time object, discrete).

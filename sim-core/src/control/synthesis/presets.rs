@@ -2,7 +2,7 @@
 //! carry blade, actuator and controller sections): name -> (stand-in plant, controller spec),
 //! with the thesis's measured reductions.
 
-use super::spec::{ControllerSpec, Method};
+use super::spec::{ControllerSpec, Method, WeightFilter, WeightSpec};
 use super::standin::StandinKind;
 
 /// A design preset.
@@ -40,10 +40,36 @@ pub fn design_preset(name: &str) -> Option<DesignPreset> {
         _ => return None,
     };
     let name = PRESET_NAMES.iter().find(|n| **n == name)?;
+    let mut spec = ControllerSpec::new(method);
+    // alpha, beta of (4.2) are not given in the thesis (assumed): the Hinf part (robustness and
+    // disturbance rejection) dominates, the H2 control-cost part regularises.
+    spec.beta = 0.01;
+    if kind == StandinKind::PztPatch {
+        // The root PZT moment drives the higher modes strongly (slope difference grows with the
+        // mode number): a 10x larger W1 keeps the full-order loop stable (assumed, tuned).
+        let modal = |gain: f64| WeightFilter::Modal {
+            gain,
+            zeta_num: 0.5,
+            zeta_den: 0.015,
+            omega_num_rad_s: None,
+            omega_den_rad_s: None,
+        };
+        spec.weights = Some(WeightSpec {
+            epsilon: 0.05,
+            w1: modal(5.0),
+            w2: modal(0.5),
+            // 1.3 x the second mode of the hollow stand-in blade (58 Hz), rad/s.
+            we: WeightFilter::LowPass {
+                gain: 2.0,
+                sigma: 474.0,
+                omega_rad_s: 474.0,
+            },
+        });
+    }
     Some(DesignPreset {
         name,
         kind,
-        spec: ControllerSpec::new(method),
+        spec,
         thesis_reduction_db: thesis,
     })
 }
