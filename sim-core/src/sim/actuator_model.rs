@@ -80,8 +80,15 @@ impl ElectromagnetParams {
         let g = gap_m.max(self.min_force_gap_m);
         let f_lin = self.k_n_m2_a2 * current_a * current_a / (g * g);
         let r = f_lin / self.saturation_force_n;
-        let r2 = r * r;
-        self.transmission(current_a) * f_lin / (1.0 + r2 * r2).sqrt().sqrt()
+        let r4 = (r * r) * (r * r);
+        // (1 + r^4)^(-1/4) = 1 - r^4 / 4 + O(r^8): below r^4 = 1e-4 the series is exact to
+        // 1e-8 relative and saves two square roots in the hot loop.
+        let sat = if r4 < 1e-4 {
+            1.0 - 0.25 * r4
+        } else {
+            1.0 / (1.0 + r4).sqrt().sqrt()
+        };
+        self.transmission(current_a) * f_lin * sat
     }
 
     /// Linearised magnet stiffness K_w = 2 eta k i0^2 / w0^3 (3.2), N/m (a negative stiffness).

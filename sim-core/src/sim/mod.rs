@@ -184,6 +184,20 @@ struct PlantState {
     q: Vec<f64>,
     v: Vec<f64>,
     coil_current_a: f64,
+    /// Point values of the current modal state, accumulated in the same loop that advances
+    /// the modes (one pass over the modes per step instead of one per point).
+    points: Points,
+    /// The modal state was set from outside: `points` must be recomputed.
+    dirty: bool,
+}
+
+/// Displacements (and the gap-point velocity) of one plant's current modal state.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Points {
+    gap_m: f64,
+    gap_velocity_m_s: f64,
+    tip_m: f64,
+    sensor_m: f64,
 }
 
 impl PlantState {
@@ -192,7 +206,19 @@ impl PlantState {
             q: vec![0.0; n],
             v: vec![0.0; n],
             coil_current_a: i0,
+            points: Points::default(),
+            dirty: false,
         }
+    }
+
+    fn refresh_points(&mut self, m: &ModalPoints) {
+        self.points = Points {
+            gap_m: dot(&m.phi_gap, &self.q),
+            gap_velocity_m_s: dot(&m.phi_gap, &self.v),
+            tip_m: dot(&m.phi_tip, &self.q),
+            sensor_m: dot(&m.phi_sensor, &self.q),
+        };
+        self.dirty = false;
     }
 }
 
@@ -267,6 +293,7 @@ impl SimState {
             for (dst, src) in p.v.iter_mut().zip(v) {
                 *dst = *src;
             }
+            p.dirty = true;
         }
     }
 }
@@ -548,8 +575,13 @@ impl Simulation {
         state.was_on = on;
 
         // Controller sample (multi-rate): noisy sensor displacement, command held.
+        for p in [&mut state.controlled, &mut state.twin] {
+            if p.dirty {
+                p.refresh_points(modes);
+            }
+        }
         if on && state.step_index.is_multiple_of(self.steps_per_control) {
-            let y: f64 = dot(&modes.phi_sensor, &state.controlled.q);
+            let y: f64 = state.controlled.points.sensor_m;
             let noise: f64 = if cfg.sensor_noise_std_m > 0.0 {
                 state.noise_rng.sample::<f64, _>(StandardNormal) * cfg.sensor_noise_std_m
             } else {
@@ -569,10 +601,13 @@ impl Simulation {
         // Slow random phase drift (about 5 % frequency jitter) keeps the shedding line broad.
         state.shedding_phase_drift_rad = 0.999 * state.shedding_phase_drift_rad
             + 0.05 * std::f64::consts::TAU * load.shedding_freq_hz * self.dt_s * xi2;
-        state.shedding_phase_rad = (state.shedding_phase_rad
+        let mut phase = state.shedding_phase_rad
             + std::f64::consts::TAU * load.shedding_freq_hz * self.dt_s
-            + state.shedding_phase_drift_rad)
-            .rem_euclid(std::f64::consts::TAU);
+            + state.shedding_phase_drift_rad;
+        if !(0.0..std::f64::consts::TAU).contains(&phase) {
+            phase = phase.rem_euclid(std::f64::consts::TAU);
+        }
+        state.shedding_phase_rad = phase;
         let fluct_n =
             state.buffeting_n + load.shedding_amplitude_n * state.shedding_phase_rad.sin();
         let load_force_n = load.steady_force_n + fluct_n;
@@ -602,10 +637,10 @@ impl Simulation {
         out.in_contact = a.contact;
         self.advance_plant(&mut state.twin, 0.0, fluct_n);
 
-        out.tip_m = dot(&modes.phi_tip, &state.controlled.q);
-        out.sensor_m = dot(&modes.phi_sensor, &state.controlled.q);
-        out.tip_uncontrolled_m = dot(&modes.phi_tip, &state.twin.q);
-        out.sensor_uncontrolled_m = dot(&modes.phi_sensor, &state.twin.q);
+        out.tip_m = state.controlled.points.tip_m;
+        out.sensor_m = state.controlled.points.sensor_m;
+        out.tip_uncontrolled_m = state.twin.points.tip_m;
+        out.sensor_uncontrolled_m = state.twin.points.sensor_m;
 
         state.step_index += 1;
         let ok = [
@@ -641,8 +676,8 @@ impl Simulation {
             ActuatorParams::Electromagnet(e) => {
                 let cmd = (e.bias_current_a + command).clamp(0.0, e.max_current_a);
                 let i = p.coil_current_a;
-                let w_gap = dot(&modes.phi_gap, &p.q);
-                let wdot_gap = dot(&modes.phi_gap, &p.v);
+                let w_gap = p.points.gap_m;
+                let wdot_gap = p.points.gap_velocity_m_s;
                 let gap_m = self.equilibrium_gap_m - w_gap;
                 let f_mag = e.force_n(i, gap_m);
                 let f_contact = if gap_m < 0.0 {
@@ -668,12 +703,24 @@ impl Simulation {
                 (0.0, a.force_n)
             }
         };
-        for n in 0..self.mode_steps.len() {
-            let f = modes.phi_load[n] * fluct_load_n
-                + modes.phi_gap[n] * force_gap_n
-                + modes.phi_actuator[n] * moment_n_m;
-            self.mode_steps[n].advance(&mut p.q[n], &mut p.v[n], f);
+        let mut pts = Points::default();
+        let n = self.mode_steps.len();
+        let (q, v) = (&mut p.q[..n], &mut p.v[..n]);
+        let (pl, pg, pa) = (
+            &modes.phi_load[..n],
+            &modes.phi_gap[..n],
+            &modes.phi_actuator[..n],
+        );
+        let (pt, ps) = (&modes.phi_tip[..n], &modes.phi_sensor[..n]);
+        for k in 0..n {
+            let f = pl[k] * fluct_load_n + pg[k] * force_gap_n + pa[k] * moment_n_m;
+            self.mode_steps[k].advance(&mut q[k], &mut v[k], f);
+            pts.gap_m += pg[k] * q[k];
+            pts.gap_velocity_m_s += pg[k] * v[k];
+            pts.tip_m += pt[k] * q[k];
+            pts.sensor_m += ps[k] * q[k];
         }
+        p.points = pts;
         a
     }
 }
