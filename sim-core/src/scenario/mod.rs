@@ -572,19 +572,25 @@ impl Scenario {
             } => ActuatorParams::Electromagnet(ElectromagnetParams {
                 nominal_gap_m: *gap_m,
                 bias_current_a: *bias_current_a,
-                patch_transmission_loss: self.blade.configuration == BladeConfiguration::Hollow,
+                transmission: if self.blade.configuration == BladeConfiguration::Hollow {
+                    crate::actuator::Electromagnet::patch().transmission
+                } else {
+                    crate::actuator::Transmission::lossless()
+                },
                 ..ElectromagnetParams::default()
             }),
-            ActuatorSection::Pzt { .. } => ActuatorParams::Pzt(PztParams {
-                // -e31 b_p z_m (5.2) with e31 = d31 E_p, d31 = -1.8e-10 C/N, E_p = 62 GPa
-                // (Table 5.2 prints 6.2 GPa, probably 62 GPa: PIC255; MODEL-NOTES 2),
-                // b_p = 30 mm, z_m = (h_b + h_p) / 2 = (7.4 + 0.5) / 2 mm (Table 5.2).
-                moment_per_volt_n_m_v: 1.8e-10 * 62e9 * 0.030 * (0.0074 + 0.0005) / 2.0,
-                min_voltage_v: -100.0,
-                max_voltage_v: 400.0,
-                capacitance_f: 90e-9,
-                power_freq_hz: modes.omega_rad_s[0] / std::f64::consts::TAU,
-            }),
+            ActuatorSection::Pzt { .. } => {
+                // -e31 b_p z_m (5.2) with E_p = 62 GPa (Table 5.2 prints 6.2 GPa; MODEL-NOTES 2),
+                // capacitance 90 nF and the -100..400 V driver, from `actuator::PztPatch`.
+                let patch = crate::actuator::PztPatch::default();
+                ActuatorParams::Pzt(PztParams {
+                    moment_per_volt_n_m_v: patch.moment_per_volt_n_m_v(),
+                    min_voltage_v: patch.min_voltage_v,
+                    max_voltage_v: patch.max_voltage_v,
+                    capacitance_f: patch.capacitance_f,
+                    power_freq_hz: modes.omega_rad_s[0] / std::f64::consts::TAU,
+                })
+            }
         }
     }
 

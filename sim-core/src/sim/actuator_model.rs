@@ -1,16 +1,18 @@
 //! The engine's actuator and load laws (evaluated every plant step).
 //!
-//! These are the engine's own implementations of the laws of thesis chapter 3 and section 5.1,
-//! written so that the engine could be built and tested before `sim_core::actuator` and
-//! `sim_core::aero` existed; every constant carries its source.
+//! The engine keeps its own flat, allocation-free copies of the laws of thesis chapter 3 and
+//! section 5.1 for the hot loop; their constants come from `sim_core::actuator` (force
+//! constant, Table 3.1 transmission fit, coil, PZT patch), so both agree.
 
 use serde::{Deserialize, Serialize};
+
+use crate::actuator::{Coil, Electromagnet, Transmission};
 
 /// Electromagnet acting on the MR patch or the MR-filled blade (thesis 3.1, 3.4, section 5.2).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ElectromagnetParams {
-    /// Force constant `k = mu0 N^2 A / 4` in `f = k i^2 / g^2`, N m^2/A^2. Default 4.30e-7: fits
-    /// the "electromagnet force" column of Table 3.1 at 1 mm within 1 % (MODEL-NOTES 2).
+    /// Force constant `k = mu0 N^2 A / 4` in `f = k i^2 / g^2`, N m^2/A^2. Default from
+    /// `actuator::Electromagnet` (4.295e-7, fit to the "electromagnet force" column of Table 3.1).
     pub k_n_m2_a2: f64,
     /// Gap at the static equilibrium with the bias current and the steady load on, m (thesis
     /// 5.4: set to 1 mm; the linearisation point of 3.2).
@@ -33,40 +35,35 @@ pub struct ElectromagnetParams {
     /// Coil inductance, H (section 5.2: 1.12 mH). The driver current follows its command with
     /// the coil time constant L/R = 1.6 ms (assumed: the driver bandwidth is not given).
     pub inductance_h: f64,
-    /// Whether the force reaching the blade suffers the MR-patch transmission loss of Table 3.1
-    /// (17 % at small currents, 35 % at large ones). True for the MR patch; false for the
-    /// MR-filled blade, whose fluid the magnet attracts directly (assumed: no loss measured).
-    pub patch_transmission_loss: bool,
+    /// Fraction of the force that reaches the blade (`actuator::Transmission`, the Table 3.1 fit,
+    /// loss 17 % to 35 %) for the MR patch; lossless for the MR-filled blade, whose fluid the
+    /// magnet attracts directly (assumed: no loss measured).
+    pub transmission: Transmission,
 }
 
 impl Default for ElectromagnetParams {
     fn default() -> Self {
+        let magnet = Electromagnet::patch();
+        let coil = Coil::default();
         Self {
-            k_n_m2_a2: 4.30e-7,
-            nominal_gap_m: 1e-3,
+            k_n_m2_a2: magnet.force_constant_n_m2_a2,
+            nominal_gap_m: magnet.nominal_gap_m,
             min_force_gap_m: 1e-4,
             saturation_force_n: 1.5 * 1.5 * 36e-6 / (4e-7 * std::f64::consts::PI),
             bias_current_a: 2.0,
-            max_current_a: 17.0,
-            resistance_ohm: 0.7,
-            inductance_h: 1.12e-3,
-            patch_transmission_loss: true,
+            max_current_a: coil.max_current_a,
+            resistance_ohm: coil.resistance_ohm,
+            inductance_h: coil.inductance_h,
+            transmission: magnet.transmission,
         }
     }
 }
 
 impl ElectromagnetParams {
     /// Fraction of the electromagnet force that reaches the blade at coil current `i` (A).
-    /// Logistic fit to the "Loss %" column of Table 3.1: loss = 0.175 + 0.172 / (1 +
-    /// exp(-(i - 2 A) / 0.35 A)); within 3 percentage points of every row (16.6 % at 0.5 A to
-    /// 35.4 % at 5 A), 1 if `patch_transmission_loss` is false.
     #[inline]
     pub fn transmission(&self, current_a: f64) -> f64 {
-        if self.patch_transmission_loss {
-            1.0 - (0.175 + 0.172 / (1.0 + (-(current_a - 2.0) / 0.35).exp()))
-        } else {
-            1.0
-        }
+        self.transmission.factor(current_a)
     }
 
     /// Force on the blade (N, towards the magnet) at coil current `i` (A) and gap `g` (m):

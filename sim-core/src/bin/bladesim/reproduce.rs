@@ -62,20 +62,6 @@ const TABLE_2_1_HZ: [(f64, f64); 5] = [
     (531.5, 394.50),
 ];
 
-/// Table 3.1: current (A), force at the MR patch side (load cell, N), electromagnet force (N).
-const TABLE_3_1: [(f64, f64, f64); 10] = [
-    (5.0, 6.91, 10.71),
-    (4.5, 5.73, 8.70),
-    (4.0, 4.52, 6.89),
-    (3.5, 3.43, 5.28),
-    (3.0, 2.58, 3.88),
-    (2.5, 1.87, 2.69),
-    (2.0, 1.29, 1.71),
-    (1.5, 0.78, 0.96),
-    (1.0, 0.34, 0.43),
-    (0.5, 0.10, 0.12),
-];
-
 fn frequencies_hz(config: BladeConfig) -> anyhow::Result<Vec<f64>> {
     let spec = BladeSpec::new(config, ParamSet::Calibrated);
     Ok(blade::beam_model(&spec, blade::FULL_ORDER_MAX_FREQ_HZ)?.freq_hz())
@@ -136,14 +122,14 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
 
     // Table 3.1 (quasi-static magnet force at the 1 mm gap).
     let magnet = ElectromagnetParams::default();
-    for (i, load_cell, em) in TABLE_3_1 {
+    for (i, load_cell, em) in sim_core::actuator::TABLE_3_1 {
         rows.push(row(
             "3.1",
             format!("electromagnet force at {i} A, 1 mm"),
             "N",
             em,
             Some(magnet.force_n(i, 1e-3) / magnet.transmission(i)),
-            "k i^2 / g^2, k = 4.30e-7 N m^2/A^2 (saturation at 64 N)",
+            "k i^2 / g^2 with the engine's k (actuator::Electromagnet fit), saturation at 64 N",
         ));
         rows.push(row(
             "3.1",
@@ -151,7 +137,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             "N",
             load_cell,
             Some(magnet.force_n(i, 1e-3)),
-            "with the fitted transmission loss",
+            "with the Table 3.1 transmission fit (actuator::Transmission)",
         ));
     }
 
