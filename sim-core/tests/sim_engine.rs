@@ -260,3 +260,28 @@ fn deflection_along_the_blade_agrees_with_the_recorded_points() {
     assert!((sim.actuator_position_m() - 0.2286).abs() < 1e-12);
     assert_eq!(sim.nominal_gap_m(), Some(1e-3));
 }
+
+#[test]
+fn pzt_extremes_stay_finite_and_within_the_driver_limits() {
+    let base = Scenario::preset("pzt-patch-h2hinf").unwrap();
+    for &(v, aoa, mass) in &[
+        (0.0, 0.0, 0.0),
+        (30.0, 30.0, 0.5),
+        (30.0, 14.0, 0.0),
+        (15.0, 30.0, 0.5),
+    ] {
+        let mut sc = base.clone();
+        sc.load.air_speed_m_s = v;
+        sc.load.aoa_deg = aoa;
+        sc.blade.added_mass_fraction = mass;
+        sc.schedule = Schedule::Continuous { start_s: 0.05 };
+        let (sim, mut state) = sc.build().unwrap();
+        let mut rec = Recorder::new(sim.plant_dt_s(), 2000.0, 2000);
+        sim.run_steps(&mut state, 5000, &mut rec);
+        for o in rec.samples() {
+            assert!(o.tip_m.is_finite() && o.power_w.is_finite() && o.voltage_v.is_finite());
+            assert!((-100.0..=400.0).contains(&o.voltage_v), "{}", o.voltage_v);
+        }
+        assert!(rec.metrics().stable, "v {v} aoa {aoa} mass {mass}");
+    }
+}
