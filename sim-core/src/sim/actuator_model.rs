@@ -63,7 +63,13 @@ impl ElectromagnetParams {
     /// Fraction of the electromagnet force that reaches the blade at coil current `i` (A).
     #[inline]
     pub fn transmission(&self, current_a: f64) -> f64 {
-        self.transmission.factor(current_a)
+        let t = &self.transmission;
+        if t.eta_low == t.eta_high {
+            // constant (lossless for the filled blade): skip the exponential in the hot loop
+            t.eta_low
+        } else {
+            t.factor(current_a)
+        }
     }
 
     /// Force on the blade (N, towards the magnet) at coil current `i` (A) and gap `g` (m):
