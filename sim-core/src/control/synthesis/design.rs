@@ -30,6 +30,19 @@ pub struct DesignPlant {
     pub velocity_states: Vec<usize>,
 }
 
+impl DesignPlant {
+    /// The reduced and full-order plants of the plant assembly (`sim_core::plant`).
+    pub fn from_plant_spec(spec: &crate::plant::PlantSpec) -> Result<Self, SynthesisError> {
+        let (r, f) = crate::plant::design_plants(spec)
+            .map_err(|e| SynthesisError::IllPosed(format!("plant assembly: {e}")))?;
+        Ok(Self {
+            reduced: r.ss,
+            full: f.ss,
+            velocity_states: r.velocity_states,
+        })
+    }
+}
+
 /// A finished design with its checks.
 #[derive(Debug, Clone)]
 pub struct Design {
