@@ -1,0 +1,435 @@
+//! The app: frame layout, keyboard shortcuts, persistence, the shared state, the debug
+//! overlay.
+
+use crate::model::Model;
+use crate::panels::controls::ControlsPanel;
+use crate::panels::{Panel, PanelContext, all_panels};
+use crate::settings::Settings;
+use crate::shared::{Command, Shared, StateSnapshot};
+
+/// eframe storage key of the settings.
+pub const APP_KEY: &str = "bladesim-settings";
+/// Wall-clock budget for the simulation steps of one frame [s] (half of a 60 fps frame).
+pub const SIM_BUDGET_S: f64 = 0.008;
+/// Width below which the layout switches to the phone layout [points].
+pub const NARROW_WIDTH: f32 = 720.0;
+
+/// Frame-time statistics for the debug overlay and the JS API.
+#[derive(Clone, Debug, Default)]
+pub struct FrameStats {
+    /// Wall-clock time between the last two frames [ms].
+    pub frame_time_ms: f64,
+    /// Exponential mean of the frame time [ms].
+    pub mean_frame_time_ms: f64,
+    /// eframe's CPU time estimate of the previous frame [ms].
+    pub cpu_ms: f64,
+    /// Frames drawn.
+    pub frames: u64,
+    /// Simulated seconds per wall-clock second, exponential mean.
+    pub realtime_factor: f64,
+}
+
+/// The bladesim app.
+pub struct BladeApp {
+    /// Current settings.
+    pub settings: Settings,
+    /// Simulation runs.
+    pub model: Model,
+    controls: ControlsPanel,
+    panels: Vec<Box<dyn Panel>>,
+    open: Vec<bool>,
+    help: Vec<bool>,
+    shared: Shared,
+    /// Frame statistics.
+    pub stats: FrameStats,
+    /// Wall-clock budget for the simulation steps of one frame [s] (default [`SIM_BUDGET_S`]).
+    pub sim_budget_s: f64,
+    message: Option<String>,
+    settings_error: Option<String>,
+    last_time_s: Option<f64>,
+    last_fragment: String,
+    show_controls_narrow: bool,
+    show_controls_help: bool,
+    renderer: String,
+}
+
+impl std::fmt::Debug for BladeApp {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("BladeApp")
+            .field("settings", &self.settings)
+            .field("model", &self.model)
+            .finish_non_exhaustive()
+    }
+}
+
+impl BladeApp {
+    /// Creates the app from eframe's creation context: settings from the URL fragment (web),
+    /// else from storage, else defaults. Publishes to [`crate::shared::global`].
+    pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
+        let stored: Option<Settings> = cc
+            .storage
+            .and_then(|s| eframe::get_value(s, APP_KEY))
+            .filter(|s: &Settings| s.validate().is_ok());
+        let mut error = None;
+        let settings =
+            match crate::platform::initial_fragment().map(|f| Settings::from_fragment(&f)) {
+                Some(Ok(s)) => s,
+                Some(Err(e)) => {
+                    error = Some(e);
+                    stored.unwrap_or_default()
+                }
+                None => stored.unwrap_or_default(),
+            };
+        let gpu = crate::panels::blade_gpu::init(cc.wgpu_render_state.as_ref());
+        crate::panels::blade_gpu::set_available(&cc.egui_ctx, gpu);
+        let mut app = Self::with_settings(settings, crate::shared::global().clone());
+        app.settings_error = error;
+        if let Some(rs) = cc.wgpu_render_state.as_ref() {
+            app.renderer = match rs.adapter.get_info().backend {
+                eframe::egui_wgpu::wgpu::Backend::BrowserWebGpu => "webgpu".to_owned(),
+                eframe::egui_wgpu::wgpu::Backend::Gl if cfg!(target_arch = "wasm32") => {
+                    "webgl2".to_owned()
+                }
+                other => other.to_string().to_lowercase(),
+            };
+        }
+        app
+    }
+
+    /// Creates the app with given settings, publishing to `shared` (tests use their own).
+    pub fn with_settings(settings: Settings, shared: Shared) -> Self {
+        let panels = all_panels();
+        let open = panels.iter().enumerate().map(|(i, _)| i < 2).collect();
+        let help = vec![false; panels.len()];
+        Self {
+            model: Model::new(&settings),
+            settings,
+            controls: ControlsPanel,
+            panels,
+            open,
+            help,
+            shared,
+            stats: FrameStats::default(),
+            sim_budget_s: SIM_BUDGET_S,
+            message: None,
+            settings_error: None,
+            last_time_s: None,
+            last_fragment: String::new(),
+            show_controls_narrow: false,
+            show_controls_help: false,
+            renderer: "none".to_owned(),
+        }
+    }
+
+    /// The shared handle this app publishes to.
+    pub fn shared(&self) -> &Shared {
+        &self.shared
+    }
+
+    /// Opens or closes a panel by name; returns false if there is no such panel.
+    pub fn set_panel_open(&mut self, name: &str, open: bool) -> bool {
+        match self.panels.iter().position(|p| p.name() == name) {
+            Some(i) => {
+                self.open[i] = open;
+                true
+            }
+            None => false,
+        }
+    }
+
+    /// Names of all panels.
+    pub fn panel_names(&self) -> Vec<&'static str> {
+        self.panels.iter().map(|p| p.name()).collect()
+    }
+
+    fn apply_commands(&mut self) {
+        for c in self.shared.take_commands() {
+            match c {
+                Command::SetSettings(s) => {
+                    let rebuild = self.settings.needs_rebuild(&s);
+                    let controller_changed = self.settings.controller != s.controller;
+                    self.settings = *s;
+                    self.settings_error = None;
+                    if rebuild {
+                        self.model.rebuild(&self.settings);
+                    } else if controller_changed {
+                        self.model.set_controller(&self.settings);
+                    }
+                }
+                Command::Reset => self.model.rebuild(&self.settings),
+                Command::Step => {
+                    self.settings.paused = true;
+                    self.model.single_step();
+                }
+            }
+        }
+    }
+
+    fn shortcuts(&mut self, ctx: &egui::Context) -> (bool, bool) {
+        if ctx.egui_wants_keyboard_input() {
+            return (false, false);
+        }
+        let (mut step, mut reset) = (false, false);
+        ctx.input(|i| {
+            if i.key_pressed(egui::Key::Space) {
+                self.settings.paused = !self.settings.paused;
+            }
+            if i.key_pressed(egui::Key::S) {
+                self.settings.paused = true;
+                step = true;
+            }
+            if i.key_pressed(egui::Key::R) {
+                reset = true;
+            }
+        });
+        (step, reset)
+    }
+
+    /// One frame of the UI and the simulation, inside `ui` (eframe's root ui or a test
+    /// harness's). `cpu_ms` is eframe's CPU time of the previous frame, if known.
+    pub fn show(&mut self, ui: &mut egui::Ui, cpu_ms: Option<f32>) {
+        let ctx = ui.ctx().clone();
+        self.apply_commands();
+        let (mut step, mut rebuild) = self.shortcuts(&ctx);
+
+        // Frame timing.
+        let now = ctx.input(|i| i.time);
+        let frame_dt_s = self.last_time_s.map_or(0.0, |t| (now - t).max(0.0));
+        self.last_time_s = Some(now);
+        self.stats.frames += 1;
+        self.stats.frame_time_ms = frame_dt_s * 1e3;
+        self.stats.mean_frame_time_ms = if self.stats.mean_frame_time_ms == 0.0 {
+            self.stats.frame_time_ms
+        } else {
+            0.95 * self.stats.mean_frame_time_ms + 0.05 * self.stats.frame_time_ms
+        };
+        self.stats.cpu_ms = cpu_ms.map_or(0.0, |c| f64::from(c) * 1e3);
+
+        // Simulation first, then draw what it computed.
+        if !self.settings.paused {
+            self.model
+                .advance(frame_dt_s, self.settings.sim_speed, self.sim_budget_s);
+        } else {
+            self.model.steps_last_frame = 0;
+            self.model.sim_advance_last_frame_s = 0.0;
+        }
+        if frame_dt_s > 0.0 {
+            let rtf = self.model.sim_advance_last_frame_s / frame_dt_s;
+            self.stats.realtime_factor = 0.9 * self.stats.realtime_factor + 0.1 * rtf;
+        }
+
+        let narrow = ui.available_width() < NARROW_WIDTH;
+        let mut cx_rebuild = false;
+        let mut cx_step = false;
+
+        egui::Panel::top("top_bar").show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                ui.heading("bladesim");
+                ui.label("active vibration control of an MR-fluid blade");
+                if narrow {
+                    ui.toggle_value(&mut self.show_controls_narrow, "Controls");
+                }
+                ui.menu_button("Panels", |ui| {
+                    for (i, p) in self.panels.iter().enumerate() {
+                        ui.checkbox(&mut self.open[i], p.name());
+                    }
+                });
+                let status = if self.settings.paused {
+                    "paused"
+                } else {
+                    "running"
+                };
+                ui.label(format!("t = {:.2} s ({status})", self.model.time_s()));
+            });
+            if let Some(e) = &self.settings_error {
+                ui.colored_label(ui.visuals().error_fg_color, e);
+            }
+            if let Some(m) = self.message.clone() {
+                ui.horizontal(|ui| {
+                    ui.label(m);
+                    if ui.small_button("x").clicked() {
+                        self.message = None;
+                    }
+                });
+            }
+        });
+
+        let controls_ui = |ui: &mut egui::Ui, this: &mut Self| {
+            let mut cx = PanelContext {
+                settings: &mut this.settings,
+                model: &mut this.model,
+                rebuild: false,
+                step: false,
+                message: &mut this.message,
+            };
+            this.controls.ui(ui, &mut cx);
+            if ui.small_button("? help").clicked() {
+                this.show_controls_help = !this.show_controls_help;
+            }
+            if this.show_controls_help {
+                ui.label(this.controls.help());
+            }
+            (cx.rebuild, cx.step)
+        };
+
+        if !narrow {
+            egui::Panel::left("controls")
+                .resizable(true)
+                .default_size(270.0)
+                .show(ui, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        let (r, s) = controls_ui(ui, self);
+                        cx_rebuild |= r;
+                        cx_step |= s;
+                    });
+                });
+        }
+
+        egui::CentralPanel::default().show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                if narrow && self.show_controls_narrow {
+                    let (r, s) = controls_ui(ui, self);
+                    cx_rebuild |= r;
+                    cx_step |= s;
+                    ui.separator();
+                }
+                if self.settings.all_panels {
+                    self.open.iter_mut().for_each(|o| *o = true);
+                }
+                for i in 0..self.panels.len() {
+                    let name = self.panels[i].name();
+                    let header = egui::CollapsingHeader::new(name)
+                        .id_salt(name)
+                        .open(Some(self.open[i]));
+                    let resp = header.show(ui, |ui| {
+                        if ui.small_button("? what am I looking at").clicked() {
+                            self.help[i] = !self.help[i];
+                        }
+                        if self.help[i] {
+                            ui.label(self.panels[i].help());
+                        }
+                        let mut cx = PanelContext {
+                            settings: &mut self.settings,
+                            model: &mut self.model,
+                            rebuild: false,
+                            step: false,
+                            message: &mut self.message,
+                        };
+                        self.panels[i].ui(ui, &mut cx);
+                        (cx.rebuild, cx.step)
+                    });
+                    if resp.header_response.clicked() {
+                        self.open[i] = !self.open[i];
+                    }
+                    if let Some((r, s)) = resp.body_returned {
+                        cx_rebuild |= r;
+                        cx_step |= s;
+                    }
+                }
+            });
+        });
+
+        rebuild |= cx_rebuild;
+        step |= cx_step;
+        if rebuild {
+            self.model.rebuild(&self.settings);
+        }
+        if step {
+            self.model.single_step();
+        }
+
+        if self.settings.debug_overlay {
+            self.debug_overlay(&ctx);
+        }
+
+        let fragment = self.settings.to_fragment();
+        if fragment != self.last_fragment {
+            crate::platform::set_fragment(&fragment);
+            self.last_fragment = fragment;
+        }
+        self.shared.publish(self.snapshot(), &self.settings);
+        if !self.settings.paused {
+            ctx.request_repaint();
+        }
+    }
+
+    fn debug_overlay(&self, ctx: &egui::Context) {
+        egui::Area::new(egui::Id::unique("debug_overlay"))
+            .anchor(egui::Align2::RIGHT_BOTTOM, egui::Vec2::new(-8.0, -8.0))
+            .show(ctx, |ui| {
+                egui::Frame::popup(ui.style()).show(ui, |ui| {
+                    ui.monospace(format!(
+                        "frame {:6.2} ms (mean {:6.2}), cpu {:5.2} ms\nsteps/frame {:5}, real-time x{:.2}{}\nframes {}",
+                        self.stats.frame_time_ms,
+                        self.stats.mean_frame_time_ms,
+                        self.stats.cpu_ms,
+                        self.model.steps_last_frame,
+                        self.stats.realtime_factor,
+                        if self.model.budget_hit { " (budget hit)" } else { "" },
+                        self.stats.frames
+                    ));
+                });
+            });
+    }
+
+    /// The state as published to the JS API.
+    pub fn snapshot(&self) -> StateSnapshot {
+        let run = self.model.runs.first();
+        let name = |v: serde_json::Value| v.as_str().unwrap_or_default().to_owned();
+        StateSnapshot {
+            version: crate::VERSION.to_owned(),
+            engine_available: self.model.available(),
+            sim_time_s: self.model.time_s(),
+            tip_displacement_m: run.map_or(0.0, |r| r.last().tip_m),
+            tip_rms_1s_m: run.map_or(0.0, |r| r.history.tip_rms_m(1.0)),
+            tip_rms_1s_uncontrolled_m: run.map_or(0.0, |r| r.twin.tip_rms_m(1.0)),
+            control_input: run.map_or(0.0, |r| r.last().u),
+            blade: name(serde_json::to_value(self.settings.blade).unwrap_or_default()),
+            actuator: self.settings.blade.actuator_label().to_owned(),
+            controller: name(serde_json::to_value(self.settings.controller).unwrap_or_default()),
+            air_speed_m_s: self.settings.air_speed_m_s,
+            paused: self.settings.paused,
+            frame_time_ms: self.stats.frame_time_ms,
+            frame_cpu_ms: self.stats.cpu_ms,
+            steps_last_frame: self.model.steps_last_frame,
+            realtime_factor: self.stats.realtime_factor,
+            frames: self.stats.frames,
+            error: self
+                .settings_error
+                .clone()
+                .or_else(|| self.model.error.clone()),
+            fragment: self.last_fragment.clone(),
+            controllers: ids(&crate::settings::ControllerChoice::ALL),
+            blades: ids(&crate::settings::BladeConfig::ALL),
+            presets: ids(&crate::settings::Preset::ALL),
+            renderer: self.renderer.clone(),
+        }
+    }
+}
+
+fn ids<T: serde::Serialize>(items: &[T]) -> Vec<String> {
+    items
+        .iter()
+        .filter_map(|i| serde_json::to_value(i).ok()?.as_str().map(str::to_owned))
+        .collect()
+}
+
+impl eframe::App for BladeApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let cpu = frame.info().cpu_usage;
+        self.show(ui, cpu);
+    }
+
+    fn save(&mut self, storage: &mut dyn eframe::Storage) {
+        eframe::set_value(storage, APP_KEY, &self.settings);
+    }
+
+    fn auto_save_interval(&self) -> std::time::Duration {
+        std::time::Duration::from_secs(2)
+    }
+
+    #[cfg(target_arch = "wasm32")]
+    fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
+        Some(&mut *self)
+    }
+}

@@ -1,0 +1,484 @@
+//! The blade as a 3-D body, deflecting from the modal state.
+//!
+//! The mesh is built on the CPU every frame from the deflection w(x). It is drawn by the app's
+//! own wgpu pipeline ([`super::blade_gpu`]: depth test, shading on the GPU) when the wgpu
+//! renderer is active, else projected on the CPU and drawn with egui's painter (painter's
+//! algorithm depth sort, Lambert shading).
+//!
+//! Geometry: span 0.8 m (Table 5.2). The cross-section is a NACA 4415 profile with an
+//! assumed chord of 80 mm: the thesis's SH3055 coordinates are not available here, so the
+//! shape is illustrative; the dynamics use the equivalent beam of sim-core, not this shape.
+
+use egui::{Color32, Pos2, Rect, Sense, Shape, Stroke, Vec2, epaint::Mesh};
+
+use super::{Panel, PanelContext};
+use crate::settings::BladeConfig;
+
+/// Blade free length [m] (thesis Table 5.2), used when no engine run gives it.
+const LENGTH_M: f64 = 0.8;
+/// Chord of the drawn profile [m] (assumed, illustrative).
+const CHORD_M: f64 = 0.08;
+/// Nominal magnet gap [m] (MODEL-NOTES section 2: w0 = 1 mm), used when no run gives it.
+const GAP_M: f64 = 1e-3;
+/// Magnet position along the blade [m] when no run gives it (assumed; not in the thesis).
+const MAGNET_X_M: f64 = 0.6;
+const N_SPAN: usize = 32;
+const N_PROFILE: usize = 20;
+
+/// Blade view panel.
+#[derive(Debug)]
+pub struct BladeView {
+    yaw_rad: f32,
+    pitch_rad: f32,
+    xs: Vec<f64>,
+    w: Vec<f64>,
+    use_gpu: bool,
+}
+
+impl Default for BladeView {
+    fn default() -> Self {
+        Self {
+            yaw_rad: -0.5,
+            pitch_rad: 0.35,
+            xs: Vec::new(),
+            w: Vec::new(),
+            use_gpu: true,
+        }
+    }
+}
+
+/// NACA 4-digit profile (m camber, p position, t thickness) at `n` points around the
+/// section, chord 1, leading edge at 0: returns (chordwise, normal) pairs.
+pub fn naca4(m: f64, p: f64, t: f64, n: usize) -> Vec<(f64, f64)> {
+    let thick = |x: f64| {
+        5.0 * t
+            * (0.2969 * x.sqrt() - 0.1260 * x - 0.3516 * x * x + 0.2843 * x.powi(3)
+                - 0.1036 * x.powi(4))
+    };
+    let camber = |x: f64| {
+        if x < p {
+            m / (p * p) * (2.0 * p * x - x * x)
+        } else {
+            m / ((1.0 - p).powi(2)) * ((1.0 - 2.0 * p) + 2.0 * p * x - x * x)
+        }
+    };
+    let half = n / 2;
+    let mut pts = Vec::with_capacity(n);
+    for i in 0..half {
+        // upper surface from trailing edge to leading edge (cosine spacing)
+        let x = 0.5 * (1.0 + (std::f64::consts::PI * i as f64 / half as f64).cos());
+        pts.push((x, camber(x) + thick(x)));
+    }
+    for i in 0..half {
+        let x = 0.5 * (1.0 - (std::f64::consts::PI * i as f64 / half as f64).cos());
+        pts.push((x, camber(x) - thick(x)));
+    }
+    pts
+}
+
+struct Camera {
+    yaw: f32,
+    pitch: f32,
+    center: [f32; 3],
+    scale: f32,
+    origin: Pos2,
+    dist: f32,
+}
+
+impl Camera {
+    /// World (x span, y up, z chord) to camera space (x right, y up, z depth away).
+    fn to_cam(&self, p: [f32; 3]) -> [f32; 3] {
+        let (x, y, z) = (
+            p[0] - self.center[0],
+            p[1] - self.center[1],
+            p[2] - self.center[2],
+        );
+        let (sy, cy) = self.yaw.sin_cos();
+        let (x1, z1) = (cy * x + sy * z, -sy * x + cy * z);
+        let (sp, cp) = self.pitch.sin_cos();
+        let (y2, z2) = (cp * y - sp * z1, sp * y + cp * z1);
+        [x1, y2, z2]
+    }
+
+    fn project(&self, c: [f32; 3]) -> Pos2 {
+        let f = self.dist / (self.dist + c[2]).max(0.05);
+        self.origin + Vec2::new(c[0], -c[1]) * self.scale * f
+    }
+}
+
+/// A coloured quad in world coordinates (x span, y up, z chord) [m].
+#[derive(Clone, Copy, Debug)]
+struct Quad {
+    p: [[f32; 3]; 4],
+    color: Color32,
+}
+
+fn sub(a: [f32; 3], b: [f32; 3]) -> [f32; 3] {
+    [a[0] - b[0], a[1] - b[1], a[2] - b[2]]
+}
+
+fn cross(u: [f32; 3], v: [f32; 3]) -> [f32; 3] {
+    [
+        u[1] * v[2] - u[2] * v[1],
+        u[2] * v[0] - u[0] * v[2],
+        u[0] * v[1] - u[1] * v[0],
+    ]
+}
+
+fn normal(q: &Quad) -> [f32; 3] {
+    let n = cross(sub(q.p[1], q.p[0]), sub(q.p[3], q.p[0]));
+    let len = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt().max(1e-12);
+    [n[0] / len, n[1] / len, n[2] / len]
+}
+
+/// Light direction (world), from the upper front.
+const LIGHT: [f32; 3] = [-0.4, 0.7, -0.6];
+
+fn add_box(quads: &mut Vec<Quad>, lo: [f32; 3], hi: [f32; 3], color: Color32) {
+    let p = |i: usize| {
+        [
+            if i & 1 == 0 { lo[0] } else { hi[0] },
+            if i & 2 == 0 { lo[1] } else { hi[1] },
+            if i & 4 == 0 { lo[2] } else { hi[2] },
+        ]
+    };
+    for quad in [
+        [0, 1, 3, 2],
+        [4, 5, 7, 6],
+        [0, 1, 5, 4],
+        [2, 3, 7, 6],
+        [0, 2, 6, 4],
+        [1, 3, 7, 5],
+    ] {
+        quads.push(Quad {
+            p: quad.map(p),
+            color,
+        });
+    }
+}
+
+/// CPU path: project, sort back to front, shade, one egui mesh.
+fn cpu_mesh(quads: &[Quad], cam: &Camera) -> Mesh {
+    let light_len = (LIGHT[0] * LIGHT[0] + LIGHT[1] * LIGHT[1] + LIGHT[2] * LIGHT[2]).sqrt();
+    let mut faces: Vec<(f32, [Pos2; 4], Color32)> = quads
+        .iter()
+        .map(|q| {
+            let n = normal(q);
+            let lambert = ((n[0] * LIGHT[0] + n[1] * LIGHT[1] + n[2] * LIGHT[2]) / light_len).abs();
+            let color = shade(q.color, 0.35 + 0.65 * lambert);
+            let c = q.p.map(|p| cam.to_cam(p));
+            let depth = c.iter().map(|p| p[2]).sum::<f32>() / 4.0;
+            (depth, c.map(|p| cam.project(p)), color)
+        })
+        .collect();
+    faces.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let mut mesh = Mesh::default();
+    for (_, pts, color) in &faces {
+        let base = mesh.vertices.len() as u32;
+        for p in pts {
+            mesh.colored_vertex(*p, *color);
+        }
+        mesh.add_triangle(base, base + 1, base + 2);
+        mesh.add_triangle(base, base + 2, base + 3);
+    }
+    mesh
+}
+
+fn shade(c: Color32, k: f32) -> Color32 {
+    Color32::from_rgba_unmultiplied(
+        (c.r() as f32 * k) as u8,
+        (c.g() as f32 * k) as u8,
+        (c.b() as f32 * k) as u8,
+        c.a(),
+    )
+}
+
+/// GPU path: triangle-list vertices and the view-projection matrix matching [`Camera`].
+fn gpu_callback(quads: &[Quad], cam: &Camera, rect: Rect) -> super::blade_gpu::BladeCallback {
+    let mut vertices = Vec::with_capacity(quads.len() * 6 * super::blade_gpu::FLOATS_PER_VERTEX);
+    for q in quads {
+        let n = normal(q);
+        let rgba = egui::Rgba::from(q.color);
+        let col = [rgba.r(), rgba.g(), rgba.b(), rgba.a()];
+        for i in [0, 1, 2, 0, 2, 3] {
+            vertices.extend_from_slice(&q.p[i]);
+            vertices.extend_from_slice(&n);
+            vertices.extend_from_slice(&col);
+        }
+    }
+    super::blade_gpu::BladeCallback {
+        view_proj: cam.view_proj(rect),
+        light_dir: [LIGHT[0], LIGHT[1], LIGHT[2], 0.0],
+        vertices,
+    }
+}
+
+impl Camera {
+    /// Column-major world-to-clip matrix reproducing [`Camera::project`] inside `rect`, with
+    /// depth mapped to 0..1 between w = 0.05 and w = 10 dist.
+    fn view_proj(&self, rect: Rect) -> [f32; 16] {
+        let (sy, cy) = self.yaw.sin_cos();
+        let (sp, cp) = self.pitch.sin_cos();
+        // Rows of the rotation: x1 = cy x + sy z; y2 = cp y - sp (-sy x + cy z); z2 = sp y + cp (-sy x + cy z).
+        let r = [
+            [cy, 0.0, sy],
+            [sp * sy, cp, -sp * cy],
+            [-cp * sy, sp, cp * cy],
+        ];
+        let c = self.center;
+        let t: Vec<f32> = r
+            .iter()
+            .map(|row| -(row[0] * c[0] + row[1] * c[1] + row[2] * c[2]))
+            .collect();
+        let sx = self.scale * self.dist / (rect.width() * 0.5);
+        let syy = self.scale * self.dist / (rect.height() * 0.5);
+        let (wn, wf) = (0.05f32, 10.0 * self.dist);
+        let b = wn * wf / (wn - wf);
+        let a = wf / (wf - wn);
+        // Clip rows as functions of camera coords (cx, cy, cz, 1); the offset of rect.center
+        // from origin is zero (origin = rect.center()).
+        let p = [
+            [sx, 0.0, 0.0, 0.0],
+            [0.0, syy, 0.0, 0.0],
+            [0.0, 0.0, a, a * self.dist + b],
+            [0.0, 0.0, 1.0, self.dist],
+        ];
+        // M = P * [R t; 0 1]
+        let mut m = [[0f32; 4]; 4];
+        for (i, prow) in p.iter().enumerate() {
+            for j in 0..3 {
+                m[i][j] = (0..3).map(|k| prow[k] * r[k][j]).sum();
+            }
+            m[i][3] = (0..3).map(|k| prow[k] * t[k]).sum::<f32>() + prow[3];
+        }
+        let mut out = [0f32; 16];
+        for col in 0..4 {
+            for row in 0..4 {
+                out[col * 4 + row] = m[row][col];
+            }
+        }
+        out
+    }
+}
+
+impl Panel for BladeView {
+    fn name(&self) -> &'static str {
+        "Blade view"
+    }
+
+    fn help(&self) -> &'static str {
+        "The 0.8 m aluminium blade element clamped at the left, the air jet at the tip, and \
+         the actuator: the electromagnet below the MR patch or the MR-filled blade (1 mm \
+         nominal gap), or the PZT patch near the clamp. Deflection is exaggerated (the factor \
+         is shown; 1x is true scale), the gap is drawn with the same factor. The red arrow is \
+         the actuator force. Drag to rotate. The profile is NACA 4415 with an assumed 80 mm \
+         chord: the thesis's SH3055 section coordinates are not available."
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        let settings = &*cx.settings;
+        let exaggeration = settings.exaggeration as f32;
+        let run = cx.model.runs.first();
+        let length_m = run.map_or(LENGTH_M, |r| r.engine.length_m());
+        let gap_m = run.and_then(|r| r.engine.gap_m()).unwrap_or(GAP_M);
+        let actuator_x = run
+            .and_then(|r| r.engine.actuator_position_m())
+            .unwrap_or(MAGNET_X_M);
+        self.xs = (0..=N_SPAN)
+            .map(|i| length_m * i as f64 / N_SPAN as f64)
+            .collect();
+        self.w.resize(self.xs.len(), 0.0);
+        match run {
+            Some(r) => r.engine.deflection_m(&self.xs, &mut self.w),
+            None => self.w.iter_mut().for_each(|w| *w = 0.0),
+        }
+        let sample = run.map(|r| r.last()).unwrap_or_default();
+
+        let tip_m = self.w.last().copied().unwrap_or(0.0);
+        ui.horizontal_wrapped(|ui| {
+            ui.label(format!(
+                "tip {:+.3} mm (true scale), drawn x{:.0}; gap {:.2} mm",
+                tip_m * 1e3,
+                exaggeration,
+                gap_m * 1e3
+            ));
+            if super::blade_gpu::available(ui.ctx()) {
+                ui.checkbox(&mut self.use_gpu, "wgpu pipeline");
+            } else {
+                ui.small("(egui painter; wgpu pipeline not available)");
+            }
+            if run.is_none() {
+                ui.colored_label(
+                    ui.visuals().warn_fg_color,
+                    "engine not available: blade at rest",
+                );
+            }
+        });
+        let width = ui.available_width().max(200.0);
+        let height = (width * 0.45).clamp(160.0, 360.0);
+        let (rect, response) = ui.allocate_exact_size(Vec2::new(width, height), Sense::drag());
+        if response.dragged() {
+            let d = response.drag_delta();
+            self.yaw_rad += d.x * 0.01;
+            self.pitch_rad = (self.pitch_rad + d.y * 0.01).clamp(-1.4, 1.4);
+        }
+        let painter = ui.painter_at(rect);
+        painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
+        let l = length_m as f32;
+        let cam = Camera {
+            yaw: self.yaw_rad,
+            pitch: self.pitch_rad,
+            center: [l * 0.5, 0.0, CHORD_M as f32 * 0.5],
+            scale: rect.width() * 0.85 / (l * 1.1),
+            origin: rect.center(),
+            dist: 2.0 * l,
+        };
+        let profile = naca4(0.04, 0.4, 0.15, N_PROFILE);
+        let c = CHORD_M as f32;
+        let deflect = |i: usize| -(self.w[i] as f32) * exaggeration; // positive w: towards the magnet (down)
+        let blade_color = match settings.blade {
+            BladeConfig::MrFilled => Color32::from_rgb(150, 120, 90),
+            _ => Color32::from_rgb(190, 195, 205),
+        };
+        let mut quads = Vec::with_capacity(N_SPAN * N_PROFILE + 64);
+        for i in 0..N_SPAN {
+            let (x0, x1) = (self.xs[i] as f32, self.xs[i + 1] as f32);
+            let (d0, d1) = (deflect(i), deflect(i + 1));
+            for j in 0..profile.len() {
+                let a = profile[j];
+                let b = profile[(j + 1) % profile.len()];
+                let (za, ya) = (a.0 as f32 * c, a.1 as f32 * c);
+                let (zb, yb) = (b.0 as f32 * c, b.1 as f32 * c);
+                let mid = 0.5 * (x0 + x1);
+                let lower = ya < 0.0 && yb < 0.0;
+                let color = match settings.blade {
+                    BladeConfig::MrPatch if lower && (mid - actuator_x as f32).abs() < 0.03 => {
+                        Color32::from_rgb(120, 70, 30)
+                    }
+                    BladeConfig::PztPatch if !lower && (0.01..0.06).contains(&mid) => {
+                        Color32::from_rgb(60, 80, 170)
+                    }
+                    _ => blade_color,
+                };
+                quads.push(Quad {
+                    p: [
+                        [x0, ya + d0, za],
+                        [x1, ya + d1, za],
+                        [x1, yb + d1, zb],
+                        [x0, yb + d0, zb],
+                    ],
+                    color,
+                });
+            }
+        }
+        // Clamp.
+        add_box(
+            &mut quads,
+            [-0.05, -0.03, -0.02],
+            [0.0, 0.03, c + 0.02],
+            Color32::from_rgb(90, 90, 95),
+        );
+        // Electromagnet below the blade, gap drawn with the same exaggeration.
+        let magnet = matches!(settings.blade, BladeConfig::MrPatch | BladeConfig::MrFilled);
+        let ax = actuator_x as f32;
+        let bottom_y = -0.06 * c; // lower surface of the section, roughly
+        let magnet_top = bottom_y - gap_m as f32 * exaggeration;
+        if magnet {
+            add_box(
+                &mut quads,
+                [ax - 0.015, magnet_top - 0.05, c * 0.3],
+                [ax + 0.015, magnet_top, c * 0.7],
+                Color32::from_rgb(170, 90, 40),
+            );
+        }
+        // Air nozzle ahead of the leading edge at the tip.
+        let nozzle_z = -0.12;
+        add_box(
+            &mut quads,
+            [l - 0.05, -0.02, nozzle_z - 0.04],
+            [l, 0.02, nozzle_z],
+            Color32::from_rgb(80, 110, 80),
+        );
+
+        if self.use_gpu && super::blade_gpu::available(ui.ctx()) {
+            painter.add(super::blade_gpu::paint_callback(
+                rect,
+                gpu_callback(&quads, &cam, rect),
+            ));
+        } else {
+            painter.add(Shape::mesh(cpu_mesh(&quads, &cam)));
+        }
+
+        // Air jet: streaks from the nozzle to the leading edge, longer with air speed.
+        let jet = (settings.air_speed_m_s / 20.0) as f32;
+        let tip_d = deflect(N_SPAN);
+        for k in 0..4 {
+            let x = l - 0.045 + 0.012 * k as f32;
+            let from = cam.project(cam.to_cam([x, 0.0, nozzle_z]));
+            let to = cam.project(cam.to_cam([x, tip_d, nozzle_z + (0.12 - 0.005) * jet.max(0.05)]));
+            painter.arrow(
+                from,
+                to - from,
+                Stroke::new(1.5, Color32::from_rgb(80, 170, 230)),
+            );
+        }
+        // Actuator force arrow, length and colour by magnitude (10 N full scale).
+        let f_n = sample.actuator_force_n as f32;
+        if magnet && f_n.abs() > 1e-6 {
+            let strength = (f_n.abs() / 10.0).clamp(0.0, 1.0);
+            let i = (ax / l * N_SPAN as f32).round() as usize;
+            let from = cam.project(cam.to_cam([ax, bottom_y + deflect(i.min(N_SPAN)), c * 0.5]));
+            let to = cam.project(cam.to_cam([
+                ax,
+                bottom_y + deflect(i.min(N_SPAN)) - 0.02 - 0.08 * strength,
+                c * 0.5,
+            ]));
+            let color = Color32::from_rgb(
+                200 + (55.0 * strength) as u8,
+                (160.0 * (1.0 - strength)) as u8,
+                40,
+            );
+            painter.arrow(from, to - from, Stroke::new(3.0, color));
+            painter.text(
+                to,
+                egui::Align2::LEFT_TOP,
+                format!("{f_n:.2} N"),
+                egui::FontId::proportional(12.0),
+                color,
+            );
+        }
+        // Scale bar: 10 mm of true deflection at the drawn exaggeration.
+        let bar = Rect::from_min_size(
+            rect.left_bottom() + Vec2::new(10.0, -24.0),
+            Vec2::new(4.0, 0.0),
+        );
+        let bar_from = cam.project(cam.to_cam([0.0, 0.0, 0.0]));
+        let bar_to = cam.project(cam.to_cam([0.0, -0.01 * exaggeration, 0.0]));
+        let len_px = (bar_to - bar_from).length().min(rect.height() - 30.0);
+        let p0 = bar.min;
+        painter.line_segment(
+            [p0, p0 - Vec2::new(0.0, len_px)],
+            Stroke::new(2.0, ui.visuals().text_color()),
+        );
+        painter.text(
+            p0 + Vec2::new(6.0, 0.0),
+            egui::Align2::LEFT_BOTTOM,
+            format!("10 mm true x{exaggeration:.0}"),
+            egui::FontId::proportional(11.0),
+            ui.visuals().text_color(),
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn naca_thickness_is_15_percent() {
+        let pts = naca4(0.0, 0.4, 0.15, 200);
+        let max = pts.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let min = pts.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert!(((max - min) - 0.15).abs() < 0.002, "{}", max - min);
+    }
+}

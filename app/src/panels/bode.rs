@@ -1,0 +1,124 @@
+//! Bode magnitude and phase, open vs closed loop, on a log-frequency axis.
+
+use egui_plot::{GridMark, Legend, Line, Plot, PlotPoints, VLine};
+
+use super::{Panel, PanelContext};
+use crate::engine::{BodeData, bode};
+use crate::settings::Settings;
+
+/// Bode panel. Recomputes when the settings change.
+#[derive(Debug, Default)]
+pub struct BodePanel {
+    cache: Option<(Settings, Result<BodeData, String>)>,
+    show_uncertainty: bool,
+}
+
+fn log_points(f: &[f64], y: &[f64]) -> PlotPoints<'static> {
+    f.iter()
+        .zip(y)
+        .filter(|(f, _)| **f > 0.0)
+        .map(|(f, y)| [f.log10(), *y])
+        .collect()
+}
+
+fn log_axis(mark: GridMark, _range: &std::ops::RangeInclusive<f64>) -> String {
+    let f = 10f64.powf(mark.value);
+    if f >= 1.0 {
+        format!("{f:.0}")
+    } else {
+        format!("{f:.2}")
+    }
+}
+
+impl Panel for BodePanel {
+    fn name(&self) -> &'static str {
+        "Bode (frequency response)"
+    }
+
+    fn help(&self) -> &'static str {
+        "Disturbance force at the tip to tip displacement, without control (open loop) and \
+         with the controller (closed loop), on a log-frequency axis; vertical lines mark the \
+         modes. Thesis Table 2.1: hollow 9.5 / 59.5 / 167 Hz, MR-filled 7 / 43.25 / 122.75 Hz \
+         (measured). Only modes 1 and 2 are in the design model; the controller should leave \
+         modes 3 and up alone (no spillover)."
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        let stale = self.cache.as_ref().is_none_or(|(s, _)| {
+            s.blade != cx.settings.blade
+                || s.controller != cx.settings.controller
+                || s.added_mass_pct != cx.settings.added_mass_pct
+                || s.bias_current_a != cx.settings.bias_current_a
+        });
+        if stale {
+            self.cache = Some((cx.settings.clone(), bode(cx.settings)));
+        }
+        let Some((_, result)) = &self.cache else {
+            return;
+        };
+        let data = match result {
+            Ok(d) => d,
+            Err(e) => {
+                ui.colored_label(ui.visuals().warn_fg_color, format!("Not available: {e}"));
+                return;
+            }
+        };
+        ui.horizontal(|ui| {
+            ui.checkbox(&mut self.show_uncertainty, "Show Delta_m and W1");
+            ui.label(format!("controller: {}", data.controller_source));
+        });
+        let h = (ui.available_width() / 4.0).clamp(100.0, 200.0);
+        let link = egui::Id::unique("bode_link");
+        let modes = data.modes_hz.clone();
+        let mark_modes = |p: &mut egui_plot::PlotUi<'_>| {
+            for (i, f) in modes.iter().enumerate() {
+                p.vline(VLine::new(format!("mode {}", i + 1), f.log10()));
+            }
+        };
+        Plot::new("bode_mag")
+            .height(h)
+            .legend(Legend::default())
+            .x_axis_formatter(log_axis)
+            .y_axis_label("magnitude [dB]")
+            .link_axis(link, [true, false])
+            .show(ui, |p| {
+                p.line(Line::new(
+                    "open loop",
+                    log_points(&data.freq_hz, &data.open_mag_db),
+                ));
+                if !data.closed_mag_db.is_empty() {
+                    p.line(Line::new(
+                        "closed loop",
+                        log_points(&data.freq_hz, &data.closed_mag_db),
+                    ));
+                }
+                if self.show_uncertainty {
+                    p.line(Line::new(
+                        "|Delta_m|",
+                        log_points(&data.freq_hz, &data.delta_m_db),
+                    ));
+                    p.line(Line::new("|W1|", log_points(&data.freq_hz, &data.w1_db)));
+                }
+                mark_modes(p);
+            });
+        Plot::new("bode_phase")
+            .height(h)
+            .x_axis_formatter(log_axis)
+            .x_axis_label("frequency [Hz]")
+            .y_axis_label("phase [deg]")
+            .link_axis(link, [true, false])
+            .show(ui, |p| {
+                p.line(Line::new(
+                    "open loop",
+                    log_points(&data.freq_hz, &data.open_phase_deg),
+                ));
+                if !data.closed_phase_deg.is_empty() {
+                    p.line(Line::new(
+                        "closed loop",
+                        log_points(&data.freq_hz, &data.closed_phase_deg),
+                    ));
+                }
+                mark_modes(p);
+            });
+    }
+}

@@ -1,0 +1,84 @@
+//! Compare mode: two or three configurations on the same disturbance.
+
+use egui_plot::{Legend, Line, Plot};
+
+use super::{Panel, PanelContext, engine_state_ui};
+use crate::settings::BladeConfig;
+
+/// Compare panel.
+#[derive(Debug, Default)]
+pub struct ComparePanel;
+
+impl Panel for ComparePanel {
+    fn name(&self) -> &'static str {
+        "Compare configurations"
+    }
+
+    fn help(&self) -> &'static str {
+        "Run up to three blade configurations at once with the same controller choice and the \
+         same disturbance (same seed), as in thesis sections 5.3 and 5.4 (MR patch vs PZT \
+         patch vs MR-filled). The first is the main configuration from Controls."
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        let s = &mut *cx.settings;
+        ui.horizontal_wrapped(|ui| {
+            ui.label("Also run:");
+            for b in BladeConfig::ALL {
+                if b == s.blade {
+                    continue;
+                }
+                let mut on = s.compare.contains(&b);
+                if ui.checkbox(&mut on, b.label()).changed() {
+                    if on && s.compare.len() < 3 {
+                        s.compare.push(b);
+                    } else {
+                        s.compare.retain(|x| *x != b);
+                    }
+                    cx.rebuild = true;
+                }
+            }
+            if ui.button("MR patch vs PZT patch vs MR-filled").clicked() {
+                s.blade = BladeConfig::MrPatch;
+                s.compare = vec![BladeConfig::PztPatch, BladeConfig::MrFilled];
+                cx.rebuild = true;
+            }
+        });
+        if !engine_state_ui(ui, cx.model) {
+            return;
+        }
+        let runs = &cx.model.runs;
+        for r in runs {
+            ui.label(format!(
+                "{}: tip RMS (1 s) {:.3} mm, mean power {:.3} W",
+                r.label,
+                r.history.tip_rms_m(1.0) * 1e3,
+                r.history.mean_power_w(1.0)
+            ));
+        }
+        let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
+        let link = egui::Id::unique("compare_link");
+        for (id, y, f) in [
+            (
+                "cmp_tip",
+                "tip [mm]",
+                (|s: &crate::engine::Sample| s.tip_m * 1e3) as fn(&_) -> f64,
+            ),
+            ("cmp_u", "u [A or V]", |s| s.u),
+            ("cmp_p", "power [W]", |s| s.power_w),
+        ] {
+            Plot::new(id)
+                .height(h)
+                .legend(Legend::default())
+                .y_axis_label(y)
+                .link_axis(link, [true, false])
+                .show(ui, |p| {
+                    for r in runs {
+                        let pts: egui_plot::PlotPoints<'_> =
+                            r.history.samples.iter().map(|s| [s.t_s, f(s)]).collect();
+                        p.line(Line::new(r.label.clone(), pts));
+                    }
+                });
+        }
+    }
+}

@@ -1,0 +1,148 @@
+//! Controls: blade, controller, load, schedule, simulation speed, presets.
+
+use super::{Panel, PanelContext};
+use crate::settings::{BladeConfig, ControllerChoice, Preset, Schedule};
+
+/// Labels of the controls (used by the UI tests to find them).
+pub mod labels {
+    /// Air-speed slider.
+    pub const AIR_SPEED: &str = "Air speed [m/s]";
+    /// Angle-of-attack slider.
+    pub const AOA: &str = "Angle of attack [deg]";
+    /// Added-mass slider.
+    pub const ADDED_MASS: &str = "Added mass [% of blade]";
+    /// Bias-current slider.
+    pub const BIAS: &str = "Bias current i0 [A]";
+    /// Simulation-speed slider.
+    pub const SPEED: &str = "Simulation speed [x]";
+    /// Exaggeration slider.
+    pub const EXAGGERATION: &str = "Exaggeration [x]";
+    /// Pause / run toggle.
+    pub const PAUSE: &str = "Pause";
+    /// Run (when paused).
+    pub const RUN: &str = "Run";
+    /// Single step.
+    pub const STEP: &str = "Step";
+    /// Reset.
+    pub const RESET: &str = "Reset";
+}
+
+/// The controls panel (shown in the side panel, or on top on narrow screens).
+#[derive(Debug, Default)]
+pub struct ControlsPanel;
+
+impl Panel for ControlsPanel {
+    fn name(&self) -> &'static str {
+        "Controls"
+    }
+
+    fn help(&self) -> &'static str {
+        "Choose the blade and actuator, the controller and the air jet. The thesis ran the \
+         air jet at 10 and 15 m/s with the blade at 17.2 deg (above stall at about 14 deg) \
+         and tested robustness with 12 % added mass (6 % for switching LQG). Shortcuts: \
+         space pause, S single step, R reset."
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        let s = &mut *cx.settings;
+        let before = s.clone();
+
+        ui.horizontal_wrapped(|ui| {
+            let label = if s.paused { labels::RUN } else { labels::PAUSE };
+            if ui.button(label).on_hover_text("space").clicked() {
+                s.paused = !s.paused;
+            }
+            if ui
+                .button(labels::STEP)
+                .on_hover_text("S (pauses)")
+                .clicked()
+            {
+                s.paused = true;
+                cx.step = true;
+            }
+            if ui.button(labels::RESET).on_hover_text("R").clicked() {
+                cx.rebuild = true;
+            }
+        });
+
+        ui.label("Preset (thesis experiment)");
+        egui::ComboBox::from_id_salt("preset")
+            .selected_text(s.preset.label())
+            .show_ui(ui, |ui| {
+                for p in Preset::ALL {
+                    if ui.selectable_label(s.preset == p, p.label()).clicked()
+                        && p != Preset::Custom
+                    {
+                        s.apply_preset(p);
+                    }
+                }
+            });
+
+        ui.separator();
+        ui.strong("Blade");
+        ui.horizontal_wrapped(|ui| {
+            for b in BladeConfig::ALL {
+                ui.radio_value(&mut s.blade, b, b.label());
+            }
+        });
+        ui.strong("Controller");
+        ui.horizontal_wrapped(|ui| {
+            for c in ControllerChoice::ALL {
+                ui.radio_value(&mut s.controller, c, c.label());
+            }
+        });
+        if s.blade == BladeConfig::Hollow && s.controller != ControllerChoice::Off {
+            ui.small("The hollow blade has no actuator: the controller has nothing to drive.");
+        }
+
+        ui.separator();
+        ui.strong("Load");
+        ui.add(egui::Slider::new(&mut s.air_speed_m_s, 0.0..=20.0).text(labels::AIR_SPEED));
+        ui.add(egui::Slider::new(&mut s.aoa_deg, 0.0..=30.0).text(labels::AOA));
+        ui.add(egui::Slider::new(&mut s.added_mass_pct, 0.0..=30.0).text(labels::ADDED_MASS));
+        if matches!(s.blade, BladeConfig::MrFilled | BladeConfig::MrPatch) {
+            ui.add(egui::Slider::new(&mut s.bias_current_a, 0.0..=17.0).text(labels::BIAS));
+        }
+
+        ui.separator();
+        ui.strong("Schedule");
+        ui.horizontal(|ui| {
+            ui.radio_value(&mut s.schedule, Schedule::Continuous, "Continuous");
+            ui.radio_value(&mut s.schedule, Schedule::Repeated, "Repeated");
+        });
+        if s.schedule == Schedule::Repeated {
+            ui.add(egui::Slider::new(&mut s.repeat_period_s, 0.5..=30.0).text("Period [s]"));
+        }
+
+        ui.separator();
+        ui.strong("Simulation");
+        ui.add(
+            egui::Slider::new(&mut s.sim_speed, 0.01..=10.0)
+                .logarithmic(true)
+                .text(labels::SPEED),
+        );
+        ui.add(
+            egui::Slider::new(&mut s.exaggeration, 1.0..=500.0)
+                .logarithmic(true)
+                .text(labels::EXAGGERATION),
+        );
+        ui.horizontal(|ui| {
+            ui.label("Seed");
+            ui.add(egui::DragValue::new(&mut s.seed));
+        });
+        ui.checkbox(&mut s.debug_overlay, "Debug overlay (frame time)");
+
+        // Changes that only affect the view or the stepping do not rebuild the runs; a new
+        // controller is switched in the running simulation.
+        let rebuild = before.needs_rebuild(s);
+        let controller_changed = before.controller != s.controller;
+        if (rebuild || controller_changed) && s.preset == before.preset {
+            s.preset = Preset::Custom;
+        }
+        if rebuild {
+            cx.rebuild = true;
+        } else if controller_changed {
+            cx.model.set_controller(cx.settings);
+        }
+    }
+}

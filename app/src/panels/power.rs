@@ -1,0 +1,68 @@
+//! Actuator power and energy, MR vs PZT, as bars and over time.
+
+use egui_plot::{Bar, BarChart, Legend, Line, Plot};
+
+use super::{Panel, PanelContext, engine_state_ui};
+
+/// Power panel.
+#[derive(Debug, Default)]
+pub struct PowerPanel;
+
+impl Panel for PowerPanel {
+    fn name(&self) -> &'static str {
+        "Power and energy"
+    }
+
+    fn help(&self) -> &'static str {
+        "Actuator power: coil I^2 R (R = 0.7 ohm, I = i0 + ic) for the electromagnet, \
+         pi f C V^2 (eq 5.10, reactive) for the PZT. Thesis Table 5.4 (30 s repeated control): \
+         MR patch 6.31 W, PZT patch 2.26 W. Use compare mode (MR patch vs PZT patch) to see \
+         both. Bars: mean power over the last second."
+    }
+
+    fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        if !engine_state_ui(ui, cx.model) {
+            return;
+        }
+        let runs = &cx.model.runs;
+        for r in runs {
+            ui.label(format!(
+                "{}: mean power (1 s) {:.3} W, energy {:.2} J",
+                r.label,
+                r.history.mean_power_w(1.0),
+                r.history.energy_j
+            ));
+        }
+        let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
+        ui.columns(2, |cols| {
+            let bars: Vec<Bar> = runs
+                .iter()
+                .enumerate()
+                .map(|(i, r)| Bar::new(i as f64, r.history.mean_power_w(1.0)).name(&r.label))
+                .collect();
+            Plot::new("power_bars")
+                .height(h)
+                .y_axis_label("mean power [W]")
+                .show_x(false)
+                .legend(Legend::default())
+                .show(&mut cols[0], |p| {
+                    p.bar_chart(BarChart::new("mean power", bars))
+                });
+            Plot::new("power_time")
+                .height(h)
+                .y_axis_label("power [W]")
+                .legend(Legend::default())
+                .show(&mut cols[1], |p| {
+                    for r in runs {
+                        let pts: egui_plot::PlotPoints<'_> = r
+                            .history
+                            .samples
+                            .iter()
+                            .map(|s| [s.t_s, s.power_w])
+                            .collect();
+                        p.line(Line::new(r.label.clone(), pts));
+                    }
+                });
+        });
+    }
+}

@@ -1,0 +1,66 @@
+//! What differs between native and web: share URLs, saving files, the URL fragment.
+
+/// The URL that restores `fragment` (web: this page; native: the default local web address).
+pub fn share_url(fragment: &str) -> String {
+    #[cfg(target_arch = "wasm32")]
+    {
+        if let Some(loc) = web_sys::window().map(|w| w.location()) {
+            let base = format!(
+                "{}{}{}",
+                loc.origin().unwrap_or_default(),
+                loc.pathname().unwrap_or_default(),
+                loc.search().unwrap_or_default()
+            );
+            return format!("{base}#{fragment}");
+        }
+    }
+    format!("http://127.0.0.1:8080/#{fragment}")
+}
+
+/// Saves a text file: native writes `name` in the current directory, the web downloads it.
+/// Returns where it went.
+pub fn save_text(name: &str, text: &str) -> Result<String, String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        crate::web::download(name, text)?;
+        Ok(format!("download {name}"))
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let path = std::env::current_dir()
+            .map_err(|e| e.to_string())?
+            .join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(path.display().to_string())
+    }
+}
+
+/// The URL fragment the page was opened with (web), if any.
+pub fn initial_fragment() -> Option<String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        let hash = web_sys::window()?.location().hash().ok()?;
+        let hash = hash.trim_start_matches('#');
+        if !hash.is_empty() {
+            return Some(hash.to_owned());
+        }
+    }
+    None
+}
+
+/// Keeps the page's URL fragment equal to the settings (web only; no-op natively).
+pub fn set_fragment(fragment: &str) {
+    #[cfg(target_arch = "wasm32")]
+    {
+        if let Some(w) = web_sys::window() {
+            if let Ok(h) = w.history() {
+                let _ = h.replace_state_with_url(
+                    &wasm_bindgen::JsValue::NULL,
+                    "",
+                    Some(&format!("#{fragment}")),
+                );
+            }
+        }
+    }
+    let _ = fragment;
+}

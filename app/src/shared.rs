@@ -1,0 +1,168 @@
+//! The bridge between the app and the outside (the JavaScript API in `web_api.rs`, tests).
+//!
+//! [`Shared`] is a cheap clonable handle (`Arc<Mutex<..>>`). The app publishes a
+//! [`StateSnapshot`] at the end of every frame and drains the queued settings changes at the
+//! start of the next one. [`Shared::set_json`] validates synchronously and returns the error
+//! string for bad input, so `window.bladesim.set(json)` can return it at once.
+//! [`global`] is the handle of the running app (one app per page on the web).
+
+use std::sync::{Arc, Mutex, OnceLock};
+
+use serde::{Deserialize, Serialize};
+
+use crate::settings::Settings;
+
+/// What the app is doing now, as published after each frame.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct StateSnapshot {
+    /// App version (`CARGO_PKG_VERSION`).
+    pub version: String,
+    /// Whether a simulation engine is running (false: `error` says why).
+    pub engine_available: bool,
+    /// Simulated time of the controlled run [s].
+    pub sim_time_s: f64,
+    /// Tip displacement of the controlled run [m].
+    pub tip_displacement_m: f64,
+    /// RMS of the tip displacement over the last simulated second [m].
+    pub tip_rms_1s_m: f64,
+    /// RMS over the last second of the uncontrolled twin on the same disturbance [m].
+    pub tip_rms_1s_uncontrolled_m: f64,
+    /// Last control input (A for the electromagnet, V for the PZT).
+    pub control_input: f64,
+    /// Blade configuration (serde name, e.g. `mr_patch`).
+    pub blade: String,
+    /// Actuator (`electromagnet`, `PZT`, `none`).
+    pub actuator: String,
+    /// Controller (serde name, e.g. `design1`).
+    pub controller: String,
+    /// Air speed [m/s].
+    pub air_speed_m_s: f64,
+    /// Paused.
+    pub paused: bool,
+    /// Wall-clock time between the last two frames [ms].
+    pub frame_time_ms: f64,
+    /// CPU time of the last frame (eframe's estimate) [ms].
+    pub frame_cpu_ms: f64,
+    /// Simulation steps run in the last frame.
+    pub steps_last_frame: u64,
+    /// Simulated seconds per wall-clock second over the last frames (real-time factor of the
+    /// requested speed, not the maximum).
+    pub realtime_factor: f64,
+    /// Frames drawn so far.
+    pub frames: u64,
+    /// Last error (bad input, engine failure), if any.
+    pub error: Option<String>,
+    /// Allowed controller ids (serde names).
+    pub controllers: Vec<String>,
+    /// Allowed blade ids.
+    pub blades: Vec<String>,
+    /// Allowed preset ids.
+    pub presets: Vec<String>,
+    /// Renderer backend (`webgpu`, `webgl2`, `vulkan`, `gl`, ... or `none` in tests).
+    pub renderer: String,
+    /// Current settings as a URL fragment body (see [`Settings::to_fragment`]).
+    pub fragment: String,
+}
+
+/// A request queued for the app.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Command {
+    /// Replace the settings (already validated).
+    SetSettings(Box<Settings>),
+    /// Reset the simulation.
+    Reset,
+    /// Advance one simulation step (when paused).
+    Step,
+}
+
+#[derive(Debug, Default)]
+struct Inner {
+    snapshot: StateSnapshot,
+    settings: Settings,
+    commands: Vec<Command>,
+}
+
+/// Clonable handle to the app's published state and command queue.
+#[derive(Clone, Debug, Default)]
+pub struct Shared {
+    inner: Arc<Mutex<Inner>>,
+}
+
+impl Shared {
+    fn lock(&self) -> std::sync::MutexGuard<'_, Inner> {
+        // A panic while holding the lock leaves data that is still consistent for us.
+        self.inner
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+    }
+
+    /// The last published snapshot.
+    pub fn snapshot(&self) -> StateSnapshot {
+        self.lock().snapshot.clone()
+    }
+
+    /// The last published snapshot as JSON (`window.bladesim.state()`).
+    pub fn state_json(&self) -> String {
+        serde_json::to_string(&self.snapshot()).unwrap_or_default()
+    }
+
+    /// The settings as last published by the app, or as queued by [`Self::set_json`].
+    pub fn settings(&self) -> Settings {
+        self.lock().settings.clone()
+    }
+
+    /// Applies a partial settings JSON object, e.g. `{"air_speed_m_s": 15, "controller":
+    /// "design1", "paused": false, "preset": "mr_patch"}`. Returns the error text for bad
+    /// input (unknown field, bad enum name, out-of-range value); nothing changes then.
+    pub fn set_json(&self, json: &str) -> Result<(), String> {
+        let mut inner = self.lock();
+        let next = inner.settings.patched(json)?;
+        inner.settings = next.clone();
+        inner.commands.push(Command::SetSettings(Box::new(next)));
+        Ok(())
+    }
+
+    /// Queues a command.
+    pub fn push(&self, command: Command) {
+        self.lock().commands.push(command);
+    }
+
+    /// App side: takes the queued commands.
+    pub fn take_commands(&self) -> Vec<Command> {
+        std::mem::take(&mut self.lock().commands)
+    }
+
+    /// App side: publishes the state after a frame.
+    pub fn publish(&self, snapshot: StateSnapshot, settings: &Settings) {
+        let mut inner = self.lock();
+        inner.snapshot = snapshot;
+        if inner.commands.is_empty() {
+            inner.settings = settings.clone();
+        }
+    }
+}
+
+static GLOBAL: OnceLock<Shared> = OnceLock::new();
+
+/// The handle of the app running in this process/page (created on first use; the app
+/// created with [`crate::BladeApp::new`] publishes to it).
+pub fn global() -> &'static Shared {
+    GLOBAL.get_or_init(Shared::default)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_json_validates_and_queues() {
+        let s = Shared::default();
+        assert!(s.set_json(r#"{"air_speed_m_s": -1}"#).is_err());
+        assert!(s.take_commands().is_empty());
+        s.set_json(r#"{"air_speed_m_s": 15}"#).unwrap();
+        assert_eq!(s.settings().air_speed_m_s, 15.0);
+        let cmds = s.take_commands();
+        assert_eq!(cmds.len(), 1);
+        assert!(matches!(&cmds[0], Command::SetSettings(x) if x.air_speed_m_s == 15.0));
+    }
+}

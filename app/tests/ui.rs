@@ -1,0 +1,175 @@
+//! UI tests with egui_kittest: find controls by label, change them, assert on the app state.
+
+use app::BladeApp;
+use app::panels::controls::labels;
+use app::settings::{ControllerChoice, Settings};
+use app::shared::Shared;
+use egui_kittest::Harness;
+use egui_kittest::kittest::Queryable;
+
+fn harness(size: [f32; 2]) -> Harness<'static, BladeApp> {
+    let app = BladeApp::with_settings(Settings::default(), Shared::default());
+    let mut h = Harness::builder()
+        .with_size(egui::Vec2::new(size[0], size[1]))
+        .build_ui_state(|ui, app: &mut BladeApp| app.show(ui, None), app);
+    h.run_steps(2);
+    h
+}
+
+#[test]
+fn air_speed_slider_changes_the_setting() {
+    let mut h = harness([1280.0, 720.0]);
+    assert_eq!(h.state().settings.air_speed_m_s, 10.0);
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
+        .set_value_accesskit(15.0);
+    h.run_steps(2);
+    assert_eq!(h.state().settings.air_speed_m_s, 15.0);
+    assert_eq!(h.state().shared().snapshot().air_speed_m_s, 15.0);
+}
+
+#[test]
+fn controller_radio_switches_the_controller() {
+    let mut h = harness([1280.0, 720.0]);
+    assert_eq!(h.state().settings.controller, ControllerChoice::Off);
+    h.get_by_label(ControllerChoice::Design1.label()).click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.controller, ControllerChoice::Design1);
+    assert_eq!(h.state().shared().snapshot().controller, "design1");
+}
+
+#[test]
+fn pause_button_and_space_toggle_pause() {
+    let mut h = harness([1280.0, 720.0]);
+    assert!(!h.state().settings.paused);
+    h.get_by_label(labels::PAUSE).click();
+    h.run_steps(2);
+    assert!(h.state().settings.paused);
+    h.key_press(egui::Key::Space);
+    h.run_steps(2);
+    assert!(!h.state().settings.paused);
+}
+
+#[test]
+fn js_bridge_set_applies_next_frame_and_rejects_bad_input() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    let err = shared.set_json(r#"{"air_speed_m_s": 99}"#).unwrap_err();
+    assert!(err.contains("air_speed_m_s"), "{err}");
+    shared
+        .set_json(r#"{"air_speed_m_s": 12.5, "controller": "hinf"}"#)
+        .unwrap();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.air_speed_m_s, 12.5);
+    assert_eq!(h.state().settings.controller, ControllerChoice::Hinf);
+    let state: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
+    assert_eq!(state["air_speed_m_s"], 12.5);
+    assert!(
+        state["fragment"]
+            .as_str()
+            .unwrap()
+            .contains("controller=hinf")
+    );
+}
+
+#[test]
+fn phone_sized_window_shows_controls_on_request() {
+    let mut h = harness([380.0, 800.0]);
+    assert!(
+        h.query_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
+            .is_none(),
+        "controls hidden at first on a phone"
+    );
+    h.get_by_label("Controls").click();
+    h.run_steps(2);
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
+        .set_value_accesskit(5.0);
+    h.run_steps(2);
+    assert_eq!(h.state().settings.air_speed_m_s, 5.0);
+}
+
+#[test]
+fn every_panel_opens_without_panicking() {
+    let mut h = harness([1280.0, 720.0]);
+    let names = h.state().panel_names();
+    for n in &names {
+        assert!(h.state_mut().set_panel_open(n, true));
+    }
+    h.state_mut().settings.debug_overlay = true;
+    h.run_steps(3);
+    for n in names {
+        assert!(h.query_by_label(n).is_some(), "panel header {n}");
+    }
+    assert!(h.state().stats.frames >= 3);
+}
+
+/// Runs `seconds` of simulated time through the UI loop (10x speed, no wall-clock cap).
+fn run_sim(h: &mut Harness<'static, BladeApp>, seconds: f64) {
+    h.state_mut().sim_budget_s = 10.0;
+    h.state_mut().settings.sim_speed = 10.0;
+    let t0 = h.state().model.time_s();
+    let mut guard = 0;
+    while h.state().model.time_s() < t0 + seconds && guard < 1000 {
+        h.step();
+        guard += 1;
+    }
+}
+
+#[test]
+fn switching_the_controller_on_lowers_the_tip_rms() {
+    let mut h = harness([1280.0, 720.0]);
+    run_sim(&mut h, 2.0);
+    let before = h.state().shared().snapshot();
+    assert!(before.engine_available, "{:?}", before.error);
+    assert!(before.tip_rms_1s_m > 0.0);
+    // Without control the run and its twin see the same disturbance: equal RMS.
+    let ratio = before.tip_rms_1s_m / before.tip_rms_1s_uncontrolled_m;
+    assert!((ratio - 1.0).abs() < 0.05, "uncontrolled ratio {ratio}");
+
+    h.get_by_label(ControllerChoice::VelocityFeedback.label())
+        .click();
+    h.run_steps(1);
+    assert_eq!(
+        h.state().settings.controller,
+        ControllerChoice::VelocityFeedback
+    );
+    run_sim(&mut h, 3.0);
+    let after = h.state().shared().snapshot();
+    assert!(
+        after.sim_time_s > before.sim_time_s + 2.9,
+        "the run went on (no reset)"
+    );
+    assert!(
+        after.tip_rms_1s_m < 0.8 * after.tip_rms_1s_uncontrolled_m,
+        "controlled {} vs uncontrolled {}",
+        after.tip_rms_1s_m,
+        after.tip_rms_1s_uncontrolled_m
+    );
+}
+
+#[test]
+fn air_speed_slider_changes_the_load() {
+    let mut h = harness([1280.0, 720.0]);
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
+        .set_value_accesskit(5.0);
+    h.run_steps(1);
+    run_sim(&mut h, 3.0);
+    let slow = h.state().shared().snapshot();
+    assert!(slow.tip_rms_1s_uncontrolled_m > 0.0, "{:?}", slow.error);
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
+        .set_value_accesskit(15.0);
+    h.run_steps(1);
+    assert!(
+        h.state().model.time_s() < 1.0,
+        "a new load restarts the runs"
+    );
+    run_sim(&mut h, 3.0);
+    let fast = h.state().shared().snapshot();
+    assert_eq!(fast.air_speed_m_s, 15.0);
+    // The stalled-flow load grows with v^2: the tip moves much more at 15 m/s than at 5.
+    assert!(
+        fast.tip_rms_1s_uncontrolled_m > 3.0 * slow.tip_rms_1s_uncontrolled_m,
+        "5 m/s: {} m, 15 m/s: {} m",
+        slow.tip_rms_1s_uncontrolled_m,
+        fast.tip_rms_1s_uncontrolled_m
+    );
+}
