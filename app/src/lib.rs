@@ -20,7 +20,7 @@ mod web;
 #[cfg(target_arch = "wasm32")]
 mod web_api;
 
-pub use app::{APP_KEY, BladeApp, FrameStats};
+pub use app::{APP_KEY, BladeApp, FrameStats, SIM_BUDGET_S};
 
 /// App version.
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
