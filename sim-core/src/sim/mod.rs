@@ -14,11 +14,11 @@
 //! sensor displacement and its command is held until the next sample.
 //!
 //! Displacements are relative to the loaded static equilibrium (steady drag and bias force).
-//! The nominal gap (section 5.4: "in practice the gap is set to 1 mm") is the gap at rest under
-//! the steady load with the magnet off, as an experimenter sets it; the bias current then pulls
-//! the blade closer, to the equilibrium gap that the engine finds by a static solve at the
-//! magnet. If the bias is too large for any equilibrium, displacements refer to the rest and the
-//! blade snaps onto the magnet (penalty contact).
+//! The nominal gap (section 5.4: "in practice the gap is set to 1 mm") is the gap at that
+//! equilibrium: the experimenter positions the magnet with the bias current and the air on, and
+//! the thesis linearises the magnet there (3.2, 3.5: K_w = 2 k i0^2 / w0^3). Above the critical
+//! bias current ([`Simulation::critical_bias_current_a`]) that equilibrium is unstable and the
+//! blade snaps onto the magnet (penalty contact) unless the controller holds it.
 //!
 //! The uncontrolled twin is the same plant with the controller off (coil at the bias current,
 //! no command), driven by the identical load sequence, so "controlled vs uncontrolled" compares
@@ -40,6 +40,7 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::blade::ModalModel;
 use crate::control::Controller;
 
 /// Errors of the engine's construction.
@@ -102,12 +103,27 @@ impl Schedule {
     }
 }
 
+/// Where things are along the blade (for display and deflection shapes).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Geometry {
+    /// Free length of the blade, m.
+    pub length_m: f64,
+    /// Magnet position (x, x) or PZT patch ends (l1, l2), m.
+    pub actuator_span_m: (f64, f64),
+    /// Sensor position, m.
+    pub sensor_position_m: f64,
+}
+
 /// Everything the engine needs, already in engine units (a [`crate::scenario::Scenario`] builds
 /// one).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
     /// Modal description (every mode to simulate).
     pub modes: ModalPoints,
+    /// The blade model the modes came from (for deflection shapes), if any.
+    pub blade: Option<ModalModel>,
+    /// Positions along the blade.
+    pub geometry: Geometry,
     /// Actuator law.
     pub actuator: ActuatorParams,
     /// Load process.
@@ -168,6 +184,20 @@ struct PlantState {
     q: Vec<f64>,
     v: Vec<f64>,
     coil_current_a: f64,
+    /// Point values of the current modal state, accumulated in the same loop that advances
+    /// the modes (one pass over the modes per step instead of one per point).
+    points: Points,
+    /// The modal state was set from outside: `points` must be recomputed.
+    dirty: bool,
+}
+
+/// Displacements (and the gap-point velocity) of one plant's current modal state.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+struct Points {
+    gap_m: f64,
+    gap_velocity_m_s: f64,
+    tip_m: f64,
+    sensor_m: f64,
 }
 
 impl PlantState {
@@ -176,7 +206,19 @@ impl PlantState {
             q: vec![0.0; n],
             v: vec![0.0; n],
             coil_current_a: i0,
+            points: Points::default(),
+            dirty: false,
         }
+    }
+
+    fn refresh_points(&mut self, m: &ModalPoints) {
+        self.points = Points {
+            gap_m: dot(&m.phi_gap, &self.q),
+            gap_velocity_m_s: dot(&m.phi_gap, &self.v),
+            tip_m: dot(&m.phi_tip, &self.q),
+            sensor_m: dot(&m.phi_sensor, &self.q),
+        };
+        self.dirty = false;
     }
 }
 
@@ -251,6 +293,7 @@ impl SimState {
             for (dst, src) in p.v.iter_mut().zip(v) {
                 *dst = *src;
             }
+            p.dirty = true;
         }
     }
 }
@@ -271,8 +314,6 @@ pub struct Simulation {
     magnet_eq_force_n: f64,
     /// Gap at the equilibrium the deviation coordinates refer to, m.
     equilibrium_gap_m: f64,
-    /// Whether a static equilibrium with the bias current exists.
-    has_equilibrium: bool,
     buffeting_a: f64,
     buffeting_b: f64,
 }
@@ -314,25 +355,18 @@ impl Simulation {
             stiffness_n_m: m_eff * omega_c * omega_c,
             damping_n_s_m: 2.0 * m_eff * omega_c,
         };
-        let compliance_m_n: f64 = m
-            .phi_gap
-            .iter()
-            .zip(&m.omega_rad_s)
-            .map(|(p, w)| p * p / (w * w))
-            .sum();
-        let (coil_alpha, magnet_eq_force_n, equilibrium_gap_m, has_equilibrium) =
-            match &config.actuator {
-                ActuatorParams::Electromagnet(e) => {
-                    let tau = e.inductance_h / e.resistance_ohm;
-                    let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
-                    let alpha = 1.0 - (-dt_s / tau).exp();
-                    match static_equilibrium_gap(e, i0, compliance_m_n) {
-                        Some(g) => (alpha, e.force_n(i0, g), g, true),
-                        None => (alpha, 0.0, e.nominal_gap_m, false),
-                    }
-                }
-                ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0, true),
-            };
+        let (coil_alpha, magnet_eq_force_n, equilibrium_gap_m) = match &config.actuator {
+            ActuatorParams::Electromagnet(e) => {
+                let tau = e.inductance_h / e.resistance_ohm;
+                let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
+                (
+                    1.0 - (-dt_s / tau).exp(),
+                    e.force_n(i0, e.nominal_gap_m),
+                    e.nominal_gap_m,
+                )
+            }
+            ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0),
+        };
         let buffeting_a =
             (-2.0 * std::f64::consts::PI * config.load.buffeting_corner_hz * dt_s).exp();
         let buffeting_b = config.load.buffeting_std_n * (1.0 - buffeting_a * buffeting_a).sqrt();
@@ -344,7 +378,6 @@ impl Simulation {
             contact,
             magnet_eq_force_n,
             equilibrium_gap_m,
-            has_equilibrium,
             buffeting_a,
             buffeting_b,
             config,
@@ -364,6 +397,47 @@ impl Simulation {
     /// The configuration the engine was built from.
     pub fn config(&self) -> &SimConfig {
         &self.config
+    }
+
+    /// The blade model (mode shapes), if the configuration has one.
+    pub fn blade_model(&self) -> Option<&ModalModel> {
+        self.config.blade.as_ref()
+    }
+
+    /// Free length of the blade, m.
+    pub fn length_m(&self) -> f64 {
+        self.config.geometry.length_m
+    }
+
+    /// Magnet position or PZT patch centre, m.
+    pub fn actuator_position_m(&self) -> f64 {
+        let (a, b) = self.config.geometry.actuator_span_m;
+        0.5 * (a + b)
+    }
+
+    /// Nominal gap (magnet off, at rest), m; `None` for a PZT.
+    pub fn nominal_gap_m(&self) -> Option<f64> {
+        match &self.config.actuator {
+            ActuatorParams::Electromagnet(e) => Some(e.nominal_gap_m),
+            ActuatorParams::Pzt(_) => None,
+        }
+    }
+
+    /// Deflection of the controlled blade at `x_m` relative to the static equilibrium, m
+    /// (`None` without a blade model). Allocation-free; cost O(modes).
+    pub fn deflection_m(&self, state: &SimState, x_m: f64) -> Option<f64> {
+        self.config
+            .blade
+            .as_ref()
+            .map(|b| b.deflection_m(x_m, &state.controlled.q))
+    }
+
+    /// Deflection of the uncontrolled twin at `x_m`, m (`None` without a blade model).
+    pub fn deflection_uncontrolled_m(&self, state: &SimState, x_m: f64) -> Option<f64> {
+        self.config
+            .blade
+            .as_ref()
+            .map(|b| b.deflection_m(x_m, &state.twin.q))
     }
 
     /// The penalty contact law in use.
@@ -433,7 +507,7 @@ impl Simulation {
             step_index: 0,
             stable: true,
             last: StepOutput {
-                gap_m: self.nominal_gap_m(),
+                gap_m: self.equilibrium_gap_m,
                 coil_current_a: i0,
                 ..StepOutput::default()
             },
@@ -442,21 +516,9 @@ impl Simulation {
         state
     }
 
-    fn nominal_gap_m(&self) -> f64 {
-        self.equilibrium_gap_m
-    }
-
-    /// Gap at the static equilibrium with the bias current on, m (the nominal gap is set with
-    /// the magnet off; the bias then pulls the blade closer). For a PZT: 0.
+    /// Gap at the static equilibrium (= the nominal gap), m; 0 for a PZT.
     pub fn equilibrium_gap_m(&self) -> f64 {
         self.equilibrium_gap_m
-    }
-
-    /// Whether the bias current leaves a static equilibrium. If not (bias above the
-    /// nonlinear critical current), displacements refer to the rest position with the magnet
-    /// off, and the blade snaps onto the magnet.
-    pub fn has_equilibrium(&self) -> bool {
-        self.has_equilibrium
     }
 
     /// Total mechanical energy of the controlled plant's modes, `sum (omega^2 q^2 + v^2) / 2`
@@ -513,8 +575,13 @@ impl Simulation {
         state.was_on = on;
 
         // Controller sample (multi-rate): noisy sensor displacement, command held.
+        for p in [&mut state.controlled, &mut state.twin] {
+            if p.dirty {
+                p.refresh_points(modes);
+            }
+        }
         if on && state.step_index.is_multiple_of(self.steps_per_control) {
-            let y: f64 = dot(&modes.phi_sensor, &state.controlled.q);
+            let y: f64 = state.controlled.points.sensor_m;
             let noise: f64 = if cfg.sensor_noise_std_m > 0.0 {
                 state.noise_rng.sample::<f64, _>(StandardNormal) * cfg.sensor_noise_std_m
             } else {
@@ -534,10 +601,13 @@ impl Simulation {
         // Slow random phase drift (about 5 % frequency jitter) keeps the shedding line broad.
         state.shedding_phase_drift_rad = 0.999 * state.shedding_phase_drift_rad
             + 0.05 * std::f64::consts::TAU * load.shedding_freq_hz * self.dt_s * xi2;
-        state.shedding_phase_rad = (state.shedding_phase_rad
+        let mut phase = state.shedding_phase_rad
             + std::f64::consts::TAU * load.shedding_freq_hz * self.dt_s
-            + state.shedding_phase_drift_rad)
-            .rem_euclid(std::f64::consts::TAU);
+            + state.shedding_phase_drift_rad;
+        if !(0.0..std::f64::consts::TAU).contains(&phase) {
+            phase = phase.rem_euclid(std::f64::consts::TAU);
+        }
+        state.shedding_phase_rad = phase;
         let fluct_n =
             state.buffeting_n + load.shedding_amplitude_n * state.shedding_phase_rad.sin();
         let load_force_n = load.steady_force_n + fluct_n;
@@ -567,10 +637,10 @@ impl Simulation {
         out.in_contact = a.contact;
         self.advance_plant(&mut state.twin, 0.0, fluct_n);
 
-        out.tip_m = dot(&modes.phi_tip, &state.controlled.q);
-        out.sensor_m = dot(&modes.phi_sensor, &state.controlled.q);
-        out.tip_uncontrolled_m = dot(&modes.phi_tip, &state.twin.q);
-        out.sensor_uncontrolled_m = dot(&modes.phi_sensor, &state.twin.q);
+        out.tip_m = state.controlled.points.tip_m;
+        out.sensor_m = state.controlled.points.sensor_m;
+        out.tip_uncontrolled_m = state.twin.points.tip_m;
+        out.sensor_uncontrolled_m = state.twin.points.sensor_m;
 
         state.step_index += 1;
         let ok = [
@@ -606,8 +676,8 @@ impl Simulation {
             ActuatorParams::Electromagnet(e) => {
                 let cmd = (e.bias_current_a + command).clamp(0.0, e.max_current_a);
                 let i = p.coil_current_a;
-                let w_gap = dot(&modes.phi_gap, &p.q);
-                let wdot_gap = dot(&modes.phi_gap, &p.v);
+                let w_gap = p.points.gap_m;
+                let wdot_gap = p.points.gap_velocity_m_s;
                 let gap_m = self.equilibrium_gap_m - w_gap;
                 let f_mag = e.force_n(i, gap_m);
                 let f_contact = if gap_m < 0.0 {
@@ -633,45 +703,26 @@ impl Simulation {
                 (0.0, a.force_n)
             }
         };
-        for n in 0..self.mode_steps.len() {
-            let f = modes.phi_load[n] * fluct_load_n
-                + modes.phi_gap[n] * force_gap_n
-                + modes.phi_actuator[n] * moment_n_m;
-            self.mode_steps[n].advance(&mut p.q[n], &mut p.v[n], f);
+        let mut pts = Points::default();
+        let n = self.mode_steps.len();
+        let (q, v) = (&mut p.q[..n], &mut p.v[..n]);
+        let (pl, pg, pa) = (
+            &modes.phi_load[..n],
+            &modes.phi_gap[..n],
+            &modes.phi_actuator[..n],
+        );
+        let (pt, ps) = (&modes.phi_tip[..n], &modes.phi_sensor[..n]);
+        for k in 0..n {
+            let f = pl[k] * fluct_load_n + pg[k] * force_gap_n + pa[k] * moment_n_m;
+            self.mode_steps[k].advance(&mut q[k], &mut v[k], f);
+            pts.gap_m += pg[k] * q[k];
+            pts.gap_velocity_m_s += pg[k] * v[k];
+            pts.tip_m += pt[k] * q[k];
+            pts.sensor_m += ps[k] * q[k];
         }
+        p.points = pts;
         a
     }
-}
-
-/// Gap of the static equilibrium with the bias current `i0`: the smallest root `w` in
-/// `[0, w0 - g_min)` of `w = C F(i0, w0 - w)` (C = static compliance at the magnet), returned as
-/// the gap `w0 - w`; `None` if the magnet force wins everywhere (no equilibrium).
-fn static_equilibrium_gap(e: &ElectromagnetParams, i0: f64, compliance_m_n: f64) -> Option<f64> {
-    let w0 = e.nominal_gap_m;
-    let h = |w: f64| compliance_m_n * e.force_n(i0, w0 - w) - w;
-    if h(0.0) <= 0.0 {
-        return Some(w0);
-    }
-    let w_max = (w0 - e.min_force_gap_m).max(0.0);
-    let n = 400;
-    let mut lo = 0.0;
-    for k in 1..=n {
-        let hi = w_max * k as f64 / n as f64;
-        if h(hi) <= 0.0 {
-            let (mut a, mut b) = (lo, hi);
-            for _ in 0..100 {
-                let mid = 0.5 * (a + b);
-                if h(mid) > 0.0 {
-                    a = mid;
-                } else {
-                    b = mid;
-                }
-            }
-            return Some(w0 - 0.5 * (a + b));
-        }
-        lo = hi;
-    }
-    None
 }
 
 #[derive(Debug, Default, Clone, Copy)]

@@ -4,7 +4,8 @@
 
 use serde::Serialize;
 use serde_json::json;
-use sim_core::scenario::{BladeConfiguration, Scenario};
+use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
+use sim_core::scenario::Scenario;
 use sim_core::sim::{ElectromagnetParams, Recorder, Schedule};
 
 use crate::Report;
@@ -61,30 +62,9 @@ const TABLE_2_1_HZ: [(f64, f64); 5] = [
     (531.5, 394.50),
 ];
 
-/// Table 3.1: current (A), force at the MR patch side (load cell, N), electromagnet force (N).
-const TABLE_3_1: [(f64, f64, f64); 10] = [
-    (5.0, 6.91, 10.71),
-    (4.5, 5.73, 8.70),
-    (4.0, 4.52, 6.89),
-    (3.5, 3.43, 5.28),
-    (3.0, 2.58, 3.88),
-    (2.5, 1.87, 2.69),
-    (2.0, 1.29, 1.71),
-    (1.5, 0.78, 0.96),
-    (1.0, 0.34, 0.43),
-    (0.5, 0.10, 0.12),
-];
-
-fn frequencies_hz(config: BladeConfiguration) -> anyhow::Result<Vec<f64>> {
-    let mut sc = Scenario::preset("mr-filled-h2hinf")?;
-    sc.blade.configuration = config;
-    sc.blade.max_freq_hz = 1000.0;
-    Ok(sc
-        .modal_points()
-        .omega_rad_s
-        .iter()
-        .map(|w| w / std::f64::consts::TAU)
-        .collect())
+fn frequencies_hz(config: BladeConfig) -> anyhow::Result<Vec<f64>> {
+    let spec = BladeSpec::new(config, ParamSet::Calibrated);
+    Ok(blade::beam_model(&spec, blade::FULL_ORDER_MAX_FREQ_HZ)?.freq_hz())
 }
 
 fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
@@ -118,10 +98,10 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let mut rows = Vec::new();
 
     // Table 2.1 (equivalent beam, calibrated parameter set of MODEL-NOTES 1).
-    let hollow = frequencies_hz(BladeConfiguration::Hollow)?;
-    let filled = frequencies_hz(BladeConfiguration::MrFilled)?;
+    let hollow = frequencies_hz(BladeConfig::Hollow)?;
+    let filled = frequencies_hz(BladeConfig::MrFilled)?;
     for (k, (h, f)) in TABLE_2_1_HZ.iter().enumerate() {
-        let note = "equivalent beam, calibrated parameter set (scenario::beam)";
+        let note = "equivalent beam (blade::beam_model), calibrated parameter set";
         rows.push(row(
             "2.1",
             format!("mode {} hollow, experiment", k + 1),
@@ -142,14 +122,14 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
 
     // Table 3.1 (quasi-static magnet force at the 1 mm gap).
     let magnet = ElectromagnetParams::default();
-    for (i, load_cell, em) in TABLE_3_1 {
+    for (i, load_cell, em) in sim_core::actuator::TABLE_3_1 {
         rows.push(row(
             "3.1",
             format!("electromagnet force at {i} A, 1 mm"),
             "N",
             em,
             Some(magnet.force_n(i, 1e-3) / magnet.transmission(i)),
-            "k i^2 / g^2, k = 4.30e-7 N m^2/A^2 (saturation at 64 N)",
+            "k i^2 / g^2 with the engine's k (actuator::Electromagnet fit), saturation at 64 N",
         ));
         rows.push(row(
             "3.1",
@@ -157,7 +137,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             "N",
             load_cell,
             Some(magnet.force_n(i, 1e-3)),
-            "with the fitted transmission loss",
+            "with the Table 3.1 transmission fit (actuator::Transmission)",
         ));
     }
 
