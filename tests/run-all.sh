@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Runs every test of the repository: formatting, clippy, the Rust test suites of every crate,
-# the wasm32 build of sim-core. This is the README's test command; `.ci/run` calls it.
+# the wasm32 build of sim-core, the web bundle and its browser tests. This is the README's test command; `.ci/run` calls it.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -14,3 +14,8 @@ echo "== sim-core for wasm32-unknown-unknown"
 cargo build -p sim-core --lib --target wasm32-unknown-unknown
 echo "== cargo test"
 cargo test --workspace
+echo "== clippy for the web build (app on wasm32)"
+cargo clippy -p app --target wasm32-unknown-unknown -- -D warnings
+echo "== web bundle (web/build.sh) and browser tests + budgets (tests/browser/run.mjs)"
+bash web/build.sh
+node tests/browser/run.mjs

@@ -17,7 +17,9 @@ fi
 
 # Debian packages: one list, installed only when one is missing.
 #   libopenblas-dev: BLAS/LAPACK for Clarabel's SDP solver (native LMI synthesis).
-APT_PACKAGES=(libopenblas-dev)
+#   chromium, chromium-driver: the headless browser of the browser tests (tests/browser);
+#     Playwright drives Debian's /usr/bin/chromium, no browser is downloaded.
+APT_PACKAGES=(libopenblas-dev chromium chromium-driver)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -25,6 +27,17 @@ done
 if [ ${#missing[@]} -gt 0 ]; then
   echo "setup: apt-get install ${missing[*]}"
   export DEBIAN_FRONTEND=noninteractive
-  apt-get update -qq
-  apt-get install -y -qq "${missing[@]}"
+  SUDO=()
+  [ "$(id -u)" -eq 0 ] || SUDO=(sudo)
+  "${SUDO[@]}" apt-get update -qq
+  "${SUDO[@]}" apt-get install -y -qq "${missing[@]}"
 fi
+
+# npm packages (versions pinned in each package-lock.json), installed where missing:
+#   web/: binaryen (wasm-opt for web/build.sh); tests/browser/: playwright-core.
+for d in web tests/browser; do
+  if [ -f "$d/package-lock.json" ] && [ ! -d "$d/node_modules" ]; then
+    echo "setup: npm ci in $d"
+    (cd "$d" && npm ci --no-audit --no-fund --loglevel=error)
+  fi
+done

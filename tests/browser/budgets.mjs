@@ -1,0 +1,123 @@
+// Budgets of the web app (issue 8), measured on the bundle in web/dist:
+//   wasm size raw and gzipped (asserted: <= 7 MB raw, <= 2.8 MB gzipped),
+//   time to first frame on localhost (target <= 2 s, reported),
+//   steady frame time in headless Chromium with every panel open (reported),
+//   the simulation's real-time factor in the browser for the `reference` scenario
+//   (target >= 300x, reported; needs bladesim.benchmark from the sim engine).
+// Standalone: node tests/browser/budgets.mjs   (or bash web/budgets.sh). Prints a table.
+import { readFileSync, writeFileSync } from "node:fs";
+import { join } from "node:path";
+import { gzipSync } from "node:zlib";
+import { fileURLToPath } from "node:url";
+import { DIST, artifact, launch, newAppContext, openApp, set, startServer, state, until } from "./lib.mjs";
+
+const MB = 1e6;
+
+/** Measures every budget; returns rows { name, value, value_text, target_text, ok, asserted }. */
+export async function measureBudgets(browser, url) {
+  const rows = [];
+  const row = (name, value, valueText, target, targetText, asserted) =>
+    rows.push({
+      name,
+      value,
+      value_text: valueText,
+      target_text: targetText,
+      ok: value !== null && Number.isFinite(value) && value <= target,
+      asserted,
+    });
+
+  const wasm = readFileSync(join(DIST, "bladesim_bg.wasm"));
+  const gz = gzipSync(wasm, { level: 9 }).length;
+  row("wasm size, raw", wasm.length / MB, `${(wasm.length / MB).toFixed(2)} MB`, 7, "7 MB", true);
+  row("wasm size, gzip -9", gz / MB, `${(gz / MB).toFixed(2)} MB`, 2.8, "2.8 MB", true);
+
+  // Time to first frame: navigation start -> first frame the app publishes, fresh profile
+  // (nothing cached), median of 3 loads.
+  const ttff = [];
+  for (let i = 0; i < 3; i++) {
+    const ctx = await newAppContext(browser);
+    const p = await ctx.newPage();
+    await openApp(p, url, 1);
+    ttff.push(await p.evaluate(() => window.__bladesimFirstFrameMs));
+    await ctx.close();
+  }
+  ttff.sort((a, b) => a - b);
+  const ttffMs = ttff[1];
+  row("time to first frame (median of 3)", ttffMs / 1e3, `${(ttffMs / 1e3).toFixed(2)} s`, 2, "2 s", false);
+
+  // Steady frames with every panel open: app CPU time per frame and the frame interval.
+  const ctx = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  const p = await ctx.newPage();
+  await openApp(p, url, 3);
+  const err = await set(p, { all_panels: true, paused: false });
+  if (err) throw new Error(`set all_panels: ${err}`);
+  await until(async () => (await state(p)).all_panels === true, "all panels open");
+  await p.waitForTimeout(2000);
+  const cpu = [];
+  let interval = 0;
+  for (let i = 0; i < 30; i++) {
+    const s = await state(p);
+    cpu.push(s.frame_time_ms);
+    interval = s.frame_interval_ms;
+    await p.waitForTimeout(100);
+  }
+  writeFileSync(artifact("budget-all-panels.png"), await p.screenshot());
+  cpu.sort((a, b) => a - b);
+  const cpuMedian = cpu[Math.floor(cpu.length / 2)];
+  row("frame CPU time, all panels (median)", cpuMedian, `${cpuMedian.toFixed(2)} ms`, 16.7, "16.7 ms", false);
+  row("frame interval, all panels (1 s mean)", interval, `${interval.toFixed(2)} ms`, 16.7 * 1.1, "~16.7 ms (60 fps)", false);
+
+  // Real-time factor of the reference scenario, run flat out in the page's wasm.
+  const rtf = await p.evaluate(() =>
+    typeof window.bladesim.benchmark === "function"
+      ? JSON.parse(window.bladesim.benchmark("reference", 10))
+      : null,
+  );
+  if (rtf && Number.isFinite(rtf.real_time_factor)) {
+    rows.push({
+      name: "real-time factor, reference scenario",
+      value: rtf.real_time_factor,
+      value_text: `${rtf.real_time_factor.toFixed(0)}x (${rtf.sim_s} s simulated in ${rtf.wall_ms.toFixed(0)} ms)`,
+      target_text: ">= 300x",
+      ok: rtf.real_time_factor >= 300,
+      asserted: false,
+    });
+  } else {
+    rows.push({
+      name: "real-time factor, reference scenario",
+      value: null,
+      value_text: `not measured: ${rtf?.error ?? "bladesim.benchmark is not built yet"}`,
+      target_text: ">= 300x",
+      ok: false,
+      asserted: false,
+    });
+  }
+  await ctx.close();
+  return rows;
+}
+
+export function printBudgets(rows) {
+  const w = Math.max(...rows.map((r) => r.name.length));
+  const v = Math.max(...rows.map((r) => r.value_text.length));
+  console.log("\nbudgets (web/dist, headless Chromium on 127.0.0.1)");
+  console.log(`${"budget".padEnd(w)}  ${"measured".padEnd(v)}  target         status`);
+  for (const r of rows) {
+    const status = r.ok ? "ok" : r.asserted ? "OVER (asserted)" : "over/unmeasured (reported)";
+    console.log(`${r.name.padEnd(w)}  ${r.value_text.padEnd(v)}  ${r.target_text.padEnd(13)}  ${status}`);
+  }
+  console.log("");
+}
+
+if (process.argv[1] && fileURLToPath(import.meta.url) === process.argv[1]) {
+  const { server, url } = await startServer();
+  const browser = await launch();
+  try {
+    const rows = await measureBudgets(browser, url);
+    printBudgets(rows);
+    writeFileSync(artifact("budgets.json"), JSON.stringify(rows, null, 2));
+    process.exitCode = rows.every((r) => r.ok || !r.asserted) ? 0 : 1;
+  } finally {
+    await browser.close();
+    server.close();
+  }
+}

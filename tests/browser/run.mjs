@@ -1,0 +1,256 @@
+// Browser tests of the bladesim web app: the bundle in web/dist (bash web/build.sh) served on
+// loopback, driven in Debian's headless Chromium through playwright-core. Screenshots go to
+// tests/artifacts/browser/. Ends with the budgets table and the line `N passed, N failed`.
+//   node tests/browser/run.mjs            (BLADESIM_SKIP_BUDGETS=1 skips the budgets)
+import { writeFileSync } from "node:fs";
+import {
+  artifact,
+  assert,
+  imageStats,
+  launch,
+  makeRunner,
+  openApp,
+  set,
+  startServer,
+  state,
+  until,
+  waitReady,
+  waitSim,
+  watchErrors,
+} from "./lib.mjs";
+import { measureBudgets, printBudgets } from "./budgets.mjs";
+
+const { server, url } = await startServer();
+const browser = await launch();
+const { test, summary } = makeRunner();
+const context = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+const page = await context.newPage();
+const errors = watchErrors(page);
+let controllerOn = null;
+
+const shot = async (p, name) => {
+  const png = await p.screenshot();
+  writeFileSync(artifact(name), png);
+  return png;
+};
+
+await test("page loads and the app draws frames", async () => {
+  const s = await openApp(page, url, 5);
+  assert(typeof s.version === "string" && s.version.length > 0, `version ${s.version}`);
+  const version = await page.evaluate(() => window.bladesim.version);
+  assert(version === s.version, `bladesim.version ${version} == state().version ${s.version}`);
+  const loadingHidden = await page.evaluate(
+    () => document.getElementById("bladesim_loading").hidden,
+  );
+  assert(loadingHidden, "the loading message is gone once the app runs");
+  return `version ${s.version}, renderer ${s.renderer}, first frame at ${s.first_frame_ms?.toFixed(0)} ms`;
+});
+
+if (summary().failed > 0) {
+  // Everything below needs a running app; fail fast instead of timing out test by test.
+  await shot(page, "00-did-not-start.png").catch(() => {});
+  console.log(`console/page errors: ${errors.join("\n") || "none"}`);
+  console.log("0 passed, 1 failed");
+  await browser.close();
+  server.close();
+  process.exit(1);
+}
+
+await test("renders through WebGL2 or WebGPU", async () => {
+  const s = await state(page);
+  assert(["webgl2", "webgpu"].includes(s.renderer), `renderer = ${JSON.stringify(s.renderer)}`);
+  return s.renderer;
+});
+
+await test("canvas is drawn (not blank)", async () => {
+  await waitSim(page, 0.3);
+  const png = await shot(page, "01-loaded.png");
+  const st = await imageStats(browser, png);
+  assert(st.width === 1280 && st.height === 720, `screenshot ${st.width}x${st.height}`);
+  assert(st.distinct >= 16, `${st.distinct} distinct colours (>= 16)`);
+  assert(st.dominantShare < 0.98, `the most common colour covers ${st.dominantShare} (< 0.98)`);
+  return `${st.distinct} colours, dominant colour ${(100 * st.dominantShare).toFixed(1)} %`;
+});
+
+await test("canvas animates (two screenshots differ)", async () => {
+  const a = await shot(page, "02-frame-a.png");
+  await waitSim(page, 0.25);
+  const b = await shot(page, "03-frame-b.png");
+  const st = await imageStats(browser, a, b);
+  assert(st.diffShare > 0.0005, `${st.diffShare} of the pixels changed (> 0.05 %)`);
+  return `${(100 * st.diffShare).toFixed(2)} % of pixels changed`;
+});
+
+await test("simulated time advances", async () => {
+  const a = await state(page);
+  await page.waitForTimeout(1000);
+  const b = await state(page);
+  assert(b.sim_time_s > a.sim_time_s, `sim_time_s ${a.sim_time_s} -> ${b.sim_time_s}`);
+  assert(b.frames > a.frames, `frames ${a.frames} -> ${b.frames}`);
+  const rate = (b.sim_time_s - a.sim_time_s) / 1.0;
+  return `${rate.toFixed(2)} simulated s per wall s, ${b.fps.toFixed(0)} fps`;
+});
+
+/** RMS of the tip over the last second once `settleS` more simulated seconds have passed. */
+const rmsAfter = async (patch, settleS = 2.5) => {
+  const err = await set(page, patch);
+  assert(err === "", `set(${JSON.stringify(patch)}) -> ${JSON.stringify(err)}`);
+  await until(async () => {
+    const s = await state(page);
+    return Object.entries(patch).every(([k, v]) => s[k] === v);
+  }, `state to show ${JSON.stringify(patch)}`);
+  const s = await waitSim(page, settleS);
+  assert(Number.isFinite(s.tip_rms_1s_m), `tip_rms_1s_m ${s.tip_rms_1s_m}`);
+  return s.tip_rms_1s_m;
+};
+
+await test("switching the controller on lowers the tip RMS", async () => {
+  const s = await state(page);
+  controllerOn = s.controllers.find((c) => c !== "off");
+  assert(s.controllers.includes("off") && controllerOn, `controllers ${s.controllers}`);
+  const off = await rmsAfter({ controller: "off", air_speed_m_s: 10 });
+  const on = await rmsAfter({ controller: controllerOn });
+  assert(on < 0.8 * off, `rms with ${controllerOn} ${on} < 0.8 x rms off ${off}`);
+  await shot(page, "04-controller-on.png");
+  return `off ${(off * 1e3).toFixed(3)} mm -> ${controllerOn} ${(on * 1e3).toFixed(3)} mm`;
+});
+
+await test("air speed 15 m/s raises the tip RMS", async () => {
+  const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
+  const high = await rmsAfter({ air_speed_m_s: 15 });
+  assert(high > 1.2 * low, `rms at 15 m/s ${high} > 1.2 x rms at 8 m/s ${low}`);
+  await shot(page, "05-air-15.png");
+  return `8 m/s ${(low * 1e3).toFixed(3)} mm -> 15 m/s ${(high * 1e3).toFixed(3)} mm`;
+});
+
+await test("bad input to set returns an error and the app keeps running", async () => {
+  const before = await state(page);
+  const cases = [
+    [{ air_speed_m_s: 99 }, "air_speed_m_s"],
+    [{ air_speed_m_s: -1 }, "air_speed_m_s"],
+    [{ air_speed_m_s: "fast" }, "invalid type"],
+    [{ controller: "no-such-controller" }, "controller"],
+    [{ preset: "no-such-preset" }, "preset"],
+    [{ warp_drive: true }, "warp_drive"],
+    ["{not json", "JSON"],
+    [{ controller: controllerOn, air_speed_m_s: 1e9 }, "air_speed_m_s"],
+  ];
+  for (const [input, mention] of cases) {
+    const err = await set(page, input);
+    assert(typeof err === "string" && err.length > 0, `set(${JSON.stringify(input)}) -> error`);
+    assert(err.includes(mention), `error for ${JSON.stringify(input)} mentions ${mention}: ${err}`);
+  }
+  const after = await waitSim(page, 0.3);
+  assert(after.frames > before.frames, "frames keep coming");
+  assert(after.air_speed_m_s === before.air_speed_m_s, "a rejected patch changed nothing");
+  assert(after.controller === before.controller, "a rejected patch (even half valid) changed nothing");
+  assert(!after.error, `no app error: ${after.error}`);
+  return `e.g. ${await set(page, { air_speed_m_s: 99 })}`;
+});
+
+await test("a reload keeps the settings", async () => {
+  await rmsAfter({ controller: controllerOn, air_speed_m_s: 12.5 }, 0.1);
+  await page.waitForTimeout(300); // persisted on the next frames
+  await page.reload();
+  const s = await waitReady(page, 3);
+  assert(s.air_speed_m_s === 12.5, `air_speed_m_s after reload ${s.air_speed_m_s}`);
+  assert(s.controller === controllerOn, `controller after reload ${s.controller}`);
+  // The bare address (no #s= in it) restores them too, from localStorage.
+  await page.goto(url);
+  const s2 = await waitReady(page, 3);
+  assert(s2.air_speed_m_s === 12.5 && s2.controller === controllerOn, `bare URL: ${s2.air_speed_m_s} ${s2.controller}`);
+});
+
+await test("a shared URL restores the state in a fresh browser profile", async () => {
+  await rmsAfter({ controller: "off", air_speed_m_s: 7.5 }, 0.1);
+  const link = await page.evaluate(() => window.bladesim.shareUrl());
+  assert(link.startsWith(url) && link.includes("#s="), `share URL ${link}`);
+  const fresh = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  try {
+    const p2 = await fresh.newPage();
+    const errs2 = watchErrors(p2);
+    const s = await openApp(p2, link, 3);
+    assert(s.air_speed_m_s === 7.5 && s.controller === "off", `restored ${s.air_speed_m_s} ${s.controller}`);
+    assert(errs2.length === 0, `console errors: ${errs2.join("; ")}`);
+    await shot(p2, "06-shared-url.png");
+    return link.slice(url.length);
+  } finally {
+    await fresh.close();
+  }
+});
+
+await test("no console errors during the session", async () => {
+  assert(errors.length === 0, errors.join("\n"));
+});
+
+await test("a Rust panic shows a readable message in the page", async () => {
+  const ctx = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  try {
+    const p = await ctx.newPage();
+    await openApp(p, url, 3);
+    await p.evaluate(() => {
+      try {
+        window.bladesim.debugPanic();
+      } catch {
+        // the wasm trap after the panic hook ran
+      }
+    });
+    const text = await until(
+      () => p.evaluate(() => {
+        const e = document.getElementById("bladesim_error");
+        return e && !e.hidden ? e.innerText : null;
+      }),
+      "error box after the panic",
+      5000,
+    );
+    assert(text.includes("crashed") && text.includes("debugPanic"), `message: ${text}`);
+    const canvasHidden = await p.evaluate(
+      () => getComputedStyle(document.getElementById("bladesim_canvas")).visibility === "hidden",
+    );
+    assert(canvasHidden, "the frozen canvas is hidden behind the message");
+    await shot(p, "07-panic.png");
+    return text.split("\n")[0];
+  } finally {
+    await ctx.close();
+  }
+});
+
+await test("without WebGL2 and WebGPU the page says so", async () => {
+  const noGl = await launch(["--disable-3d-apis", "--disable-webgl", "--disable-webgpu"]);
+  try {
+    const p = await noGl.newPage({ viewport: { width: 1280, height: 720 } });
+    await p.goto(url);
+    const text = await until(
+      () => p.evaluate(() => {
+        const e = document.getElementById("bladesim_error");
+        return e && !e.hidden ? e.innerText : null;
+      }),
+      "error box without WebGL",
+      20000,
+    );
+    assert(/WebGL2/.test(text) && /WebGPU/.test(text), `message: ${text}`);
+    await shot(p, "08-no-webgl.png");
+    return text.split("\n")[0];
+  } finally {
+    await noGl.close();
+  }
+});
+
+await page.close();
+await context.close();
+
+if (process.env.BLADESIM_SKIP_BUDGETS !== "1") {
+  const budgets = await measureBudgets(browser, url);
+  printBudgets(budgets);
+  for (const b of budgets.filter((x) => x.asserted)) {
+    await test(`budget: ${b.name} ${b.value_text} <= ${b.target_text}`, async () => {
+      assert(b.ok, `${b.name} = ${b.value_text}, budget ${b.target_text}`);
+    });
+  }
+}
+
+await browser.close();
+server.close();
+const { passed, failed } = summary();
+console.log(`${passed} passed, ${failed} failed`);
+process.exit(failed === 0 ? 0 : 1);

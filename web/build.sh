@@ -1,0 +1,77 @@
+#!/usr/bin/env bash
+# Builds the web bundle into web/dist (index.html, bladesim.js, bladesim_bg.wasm, assets/).
+#   cargo build (wasm32, profile wasm-release) -> wasm-bindgen --target web -> wasm-opt -> copy.
+# Idempotent: installs what is missing (wasm32 target, wasm-bindgen-cli at the version in
+# Cargo.lock, npm's binaryen under web/node_modules), and skips wasm-bindgen/wasm-opt when the
+# cargo output did not change.
+# Env: BLADESIM_WASM_PROFILE (default wasm-release), BLADESIM_WASM_OPT (default -Os; "off"
+# skips wasm-opt).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+PROFILE="${BLADESIM_WASM_PROFILE:-wasm-release}"
+WASM_OPT_LEVEL="${BLADESIM_WASM_OPT:--Os}"
+DIST=web/dist
+START=$(date +%s)
+
+if ! rustup target list --installed | grep -q '^wasm32-unknown-unknown$'; then
+  echo "build: adding rustup target wasm32-unknown-unknown"
+  rustup target add wasm32-unknown-unknown
+fi
+
+# wasm-bindgen-cli must match the wasm-bindgen crate exactly (Cargo.lock).
+WB_VERSION=$(awk '/^name = "wasm-bindgen"$/ { getline; gsub(/version = |"/, ""); print; exit }' Cargo.lock)
+if [ -z "$WB_VERSION" ]; then
+  echo "build: wasm-bindgen not found in Cargo.lock" >&2
+  exit 1
+fi
+export PATH="$HOME/.cargo/bin:$PATH"
+if [ "$(wasm-bindgen --version 2>/dev/null | awk '{print $2}')" != "$WB_VERSION" ]; then
+  echo "build: cargo install wasm-bindgen-cli --version $WB_VERSION (one-time, a few minutes)"
+  # Without --locked: with it the install fails on this toolchain.
+  cargo install wasm-bindgen-cli --version "$WB_VERSION"
+fi
+
+# wasm-opt from npm's binaryen (v132); Debian's binaryen 108 produces a bundle that crashes.
+WASM_OPT=web/node_modules/.bin/wasm-opt
+if [ "$WASM_OPT_LEVEL" != off ] && [ ! -x "$WASM_OPT" ]; then
+  echo "build: npm ci in web/ (binaryen)"
+  (cd web && npm ci --no-audit --no-fund --loglevel=error)
+fi
+
+# The app's cdylib when it has a library (app/src/lib.rs), otherwise its binary; both are app.wasm.
+if [ -f app/src/lib.rs ]; then WHAT=(--lib); else WHAT=(--bin app); fi
+echo "build: cargo build -p app ${WHAT[*]} --target wasm32-unknown-unknown --profile $PROFILE"
+cargo build -p app "${WHAT[@]}" --target wasm32-unknown-unknown --profile "$PROFILE"
+RAW="target/wasm32-unknown-unknown/$PROFILE/app.wasm"
+
+STAMP="$DIST/.built-from"
+STAMP_NOW="$(sha256sum "$RAW" | cut -d' ' -f1) $WB_VERSION $WASM_OPT_LEVEL"
+if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$STAMP_NOW" ] && [ -f "$DIST/bladesim_bg.wasm" ]; then
+  echo "build: wasm unchanged, keeping $DIST/bladesim_bg.wasm"
+else
+  rm -rf "$DIST"
+  mkdir -p "$DIST"
+  echo "build: wasm-bindgen --target web"
+  wasm-bindgen --target web --no-typescript --out-dir "$DIST" --out-name bladesim "$RAW"
+  if [ "$WASM_OPT_LEVEL" != off ]; then
+    echo "build: wasm-opt $WASM_OPT_LEVEL"
+    # The features rustc enables by default for wasm32-unknown-unknown.
+    "$WASM_OPT" "$WASM_OPT_LEVEL" \
+      --enable-bulk-memory --enable-mutable-globals --enable-nontrapping-float-to-int \
+      --enable-sign-ext --enable-reference-types --enable-multivalue \
+      "$DIST/bladesim_bg.wasm" -o "$DIST/bladesim_bg.opt.wasm"
+    mv "$DIST/bladesim_bg.opt.wasm" "$DIST/bladesim_bg.wasm"
+  fi
+  echo "$STAMP_NOW" > "$STAMP"
+fi
+
+cp index.html "$DIST/index.html"
+if [ -d assets ]; then
+  rm -rf "$DIST/assets"
+  cp -r assets "$DIST/assets"
+fi
+
+RAW_BYTES=$(stat -c %s "$DIST/bladesim_bg.wasm")
+GZ_BYTES=$(gzip -9 -c "$DIST/bladesim_bg.wasm" | wc -c)
+echo "build: $DIST/bladesim_bg.wasm $RAW_BYTES bytes raw, $GZ_BYTES bytes gzipped; $(( $(date +%s) - START )) s"
