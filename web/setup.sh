@@ -19,7 +19,8 @@ fi
 #   libopenblas-dev: BLAS/LAPACK for Clarabel's SDP solver (native LMI synthesis).
 #   chromium, chromium-driver: the headless browser of the browser tests (tests/browser);
 #     Playwright drives Debian's /usr/bin/chromium, no browser is downloaded.
-APT_PACKAGES=(libopenblas-dev chromium chromium-driver)
+#   libgfortran-12-dev: openblas-src links OpenBLAS statically, which needs -lgfortran.
+APT_PACKAGES=(libopenblas-dev libgfortran-12-dev chromium chromium-driver)
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

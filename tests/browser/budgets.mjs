@@ -57,8 +57,8 @@ export async function measureBudgets(browser, url) {
   let interval = 0;
   for (let i = 0; i < 30; i++) {
     const s = await state(p);
-    cpu.push(s.frame_time_ms);
-    interval = s.frame_interval_ms;
+    cpu.push(s.frame_cpu_ms ?? s.frame_time_ms);
+    interval = s.frame_interval_ms ?? s.frame_time_ms;
     await p.waitForTimeout(100);
   }
   writeFileSync(artifact("budget-all-panels.png"), await p.screenshot());

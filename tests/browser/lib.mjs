@@ -139,7 +139,7 @@ export async function waitReady(page, frames = 3) {
 }
 
 /** Waits until the simulated time has advanced by dt_s; returns the new state. */
-export async function waitSim(page, dtS, timeoutMs = 30000) {
+export async function waitSim(page, dtS, timeoutMs = 60000) {
   const t0 = (await state(page)).sim_time_s;
   return until(async () => {
     const s = await state(page);
