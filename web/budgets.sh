@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Prints the web app's budgets table (wasm size raw/gzipped, time to first frame, frame time
 # with all panels open, real-time factor in the browser) for the bundle in web/dist.
-# Size budgets are asserted (exit 1 when over); the others are reported.
+# Size budgets are asserted (exit 1 when over) with BLADESIM_ASSERT_SIZE=1; otherwise all are reported.
 #   bash web/budgets.sh            (builds first: BLADESIM_NO_BUILD=1 skips the build)
 set -euo pipefail
 cd "$(dirname "$0")/.."

@@ -4,13 +4,15 @@
 # Idempotent: installs what is missing (wasm32 target, wasm-bindgen-cli at the version in
 # Cargo.lock, npm's binaryen under web/node_modules), and skips wasm-bindgen/wasm-opt when the
 # cargo output did not change.
-# Env: BLADESIM_WASM_PROFILE (default wasm-release), BLADESIM_WASM_OPT (default -Os; "off"
+# Env: BLADESIM_WASM_PROFILE (default wasm-release), BLADESIM_WASM_OPT (default -O1; "off"
 # skips wasm-opt).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PROFILE="${BLADESIM_WASM_PROFILE:-wasm-release}"
-WASM_OPT_LEVEL="${BLADESIM_WASM_OPT:--Os}"
+# -O1 by default: npm's binaryen runs as JavaScript, and -Os on this 9 MB module took > 9 min of
+# CPU here (unfinished) while -O1 took 28 s (9.37 MB -> 7.66 MB for the stand-in app).
+WASM_OPT_LEVEL="${BLADESIM_WASM_OPT:--O1}"
 DIST=web/dist
 START=$(date +%s)
 
