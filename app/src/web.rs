@@ -4,9 +4,15 @@ use wasm_bindgen::prelude::*;
 
 /// Handle to the app running in a canvas, for JavaScript.
 #[wasm_bindgen]
-#[derive(Debug)]
 pub struct WebHandle {
     runner: eframe::WebRunner,
+}
+
+// eframe::WebRunner has no Debug (the derive did not compile for wasm32; fix by "web").
+impl std::fmt::Debug for WebHandle {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("WebHandle").finish_non_exhaustive()
+    }
 }
 
 #[wasm_bindgen]

@@ -19,8 +19,8 @@
 //!
 //! A panic hook calls the page's `window.bladesimPanic(message)` (index.html shows it).
 
+use wasm_bindgen::closure::Closure;
 use wasm_bindgen::prelude::*;
-use wasm_bindgen::{JsCast as _, closure::Closure};
 
 /// Calls `window[name](arg)` if the page defines that function (index.html does).
 fn call_page(name: &str, arg: &str) {
