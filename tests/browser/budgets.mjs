@@ -53,7 +53,10 @@ export async function measureBudgets(browser, url) {
   await openApp(p, url, 3);
   const err = await set(p, { all_panels: true, paused: false });
   if (err) throw new Error(`set all_panels: ${err}`);
-  await until(async () => (await state(p)).all_panels === true, "all panels open");
+  await until(async () => {
+    const s = await state(p);
+    return s.all_panels === true || String(s.fragment ?? "").includes("all_panels=true");
+  }, "all panels open");
   await p.waitForTimeout(2000);
   const cpu = [];
   let interval = 0;

@@ -90,7 +90,8 @@ await test("simulated time advances", async () => {
   assert(b.sim_time_s > a.sim_time_s, `sim_time_s ${a.sim_time_s} -> ${b.sim_time_s}`);
   assert(b.frames > a.frames, `frames ${a.frames} -> ${b.frames}`);
   const rate = (b.sim_time_s - a.sim_time_s) / 1.0;
-  return `${rate.toFixed(2)} simulated s per wall s, ${b.fps.toFixed(0)} fps`;
+  const fps = (b.frames - a.frames) / 1.0;
+  return `${rate.toFixed(2)} simulated s per wall s, ~${fps.toFixed(0)} frames/s`;
 });
 
 /** RMS of the tip over the last second once `settleS` more simulated seconds have passed. */
@@ -246,8 +247,11 @@ await page.close();
 await context.close();
 
 if (process.env.BLADESIM_SKIP_BUDGETS !== "1") {
-  const budgets = await measureBudgets(browser, url);
-  printBudgets(budgets);
+  let budgets = [];
+  await test("budgets measured", async () => {
+    budgets = await measureBudgets(browser, url);
+  });
+  if (budgets.length) printBudgets(budgets);
   for (const b of budgets.filter((x) => x.asserted)) {
     await test(`budget: ${b.name} ${b.value_text} <= ${b.target_text}`, async () => {
       assert(b.ok, `${b.name} = ${b.value_text}, budget ${b.target_text}`);
