@@ -1,8 +1,162 @@
-//! The JavaScript API `window.bladesim` (owned by the "web" engineer; this placeholder only
-//! keeps the wasm build compiling until their file lands; see /work/coord/API-app.md and
-//! `crate::shared`).
+//! The JavaScript API `window.bladesim` (wasm32 only), for the browser tests and for teaching
+//! pages that embed the simulator.
+//!
+//! Installed when the wasm module is initialised, over the app's shared handle
+//! [`crate::shared::global`]:
+//!
+//! - `bladesim.state()` -> JSON string, the app's `StateSnapshot` (simulated time, tip
+//!   displacement, RMS over the last second, blade/actuator/controller, air speed, frame time,
+//!   error, ...; see `app/src/shared.rs`).
+//! - `bladesim.set(json)` -> `""` on success, otherwise a readable error naming the field, the
+//!   value and what is allowed (the app's `Settings::patched`). Accepts a JSON string or a
+//!   plain object. A bad patch changes nothing.
+//! - `bladesim.version` (the crate version), `bladesim.shareUrl()` (the page URL with the
+//!   settings in its fragment, which the app keeps current).
+//! - `bladesim.benchmark(preset, sim_seconds)` -> JSON string: runs the `sim_core` scenario
+//!   flat out in this thread and reports the real-time factor (the web budget).
+//! - `bladesim.debugPanic()`: panics on purpose (the browser test that a panic shows a
+//!   readable message in the page instead of a frozen canvas).
+//!
+//! A panic hook calls the page's `window.bladesimPanic(message)` (index.html shows it).
 
-/// wgpu backends for the web: WebGPU with the WebGL2 fallback.
-pub fn wgpu_backends() -> eframe::egui_wgpu::wgpu::Backends {
-    eframe::egui_wgpu::wgpu::Backends::BROWSER_WEBGPU | eframe::egui_wgpu::wgpu::Backends::GL
+use wasm_bindgen::closure::Closure;
+use wasm_bindgen::prelude::*;
+
+/// Calls `window[name](arg)` if the page defines that function (index.html does).
+fn call_page(name: &str, arg: &str) {
+    let Some(window) = web_sys::window() else {
+        return;
+    };
+    if let Ok(f) = js_sys::Reflect::get(&window, &JsValue::from_str(name))
+        && let Some(f) = f.dyn_ref::<js_sys::Function>()
+    {
+        let _ = f.call1(&JsValue::NULL, &JsValue::from_str(arg));
+    }
+}
+
+/// Shows panics in the page at once (index.html also polls `WebHandle::has_panicked`).
+/// eframe's `WebRunner` installs its own hook later, which logs to the console and chains to
+/// this one; before that, this hook logs too.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info.to_string();
+        web_sys::console::error_1(&JsValue::from_str(&msg));
+        call_page("bladesimPanic", &msg);
+    }));
+}
+
+/// Milliseconds from the page's monotonic clock.
+fn now_ms() -> f64 {
+    web_sys::window()
+        .and_then(|w| w.performance())
+        .map_or_else(js_sys::Date::now, |p| p.now())
+}
+
+/// Which wgpu backends the app should try: `?renderer=webgl2` or `?renderer=webgpu` in the page
+/// URL forces one; otherwise WebGPU where the browser offers it, WebGL2 as the fallback.
+pub fn wgpu_backends() -> eframe::wgpu::Backends {
+    let search = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .unwrap_or_default();
+    if search.contains("renderer=webgl2") {
+        eframe::wgpu::Backends::GL
+    } else if search.contains("renderer=webgpu") {
+        eframe::wgpu::Backends::BROWSER_WEBGPU
+    } else {
+        eframe::wgpu::Backends::BROWSER_WEBGPU | eframe::wgpu::Backends::GL
+    }
+}
+
+/// `bladesim.set` argument as JSON text: a string as it is, anything else through
+/// `JSON.stringify`.
+fn json_arg(arg: &JsValue) -> Result<String, String> {
+    if let Some(s) = arg.as_string() {
+        return Ok(s);
+    }
+    js_sys::JSON::stringify(arg)
+        .map(String::from)
+        .map_err(|_| "bladesim.set: the argument is not JSON".to_owned())
+}
+
+/// `bladesim.benchmark(preset, sim_seconds)`: the real-time factor of a `sim_core` scenario.
+fn benchmark(preset: &str, sim_seconds: f64) -> String {
+    match run_benchmark(preset, sim_seconds) {
+        Ok(v) => v.to_string(),
+        Err(e) => serde_json::json!({ "error": e }).to_string(),
+    }
+}
+
+fn run_benchmark(preset: &str, sim_seconds: f64) -> Result<serde_json::Value, String> {
+    use sim_core::scenario::Scenario;
+    let sim_seconds = sim_core::validate::check_range("sim_seconds", sim_seconds, 0.01, 600.0, "s")
+        .map_err(|e| e.to_string())?;
+    let scenario = Scenario::preset(preset).map_err(|e| e.to_string())?;
+    let (sim, mut state) = scenario.build().map_err(|e| e.to_string())?;
+    let dt_s = sim.plant_dt_s();
+    let steps = (sim_seconds / dt_s).round() as u64;
+    let t0 = now_ms();
+    let mut sum_sq = 0.0;
+    for _ in 0..steps {
+        let out = sim.step(&mut state);
+        sum_sq += out.tip_m * out.tip_m;
+    }
+    let wall_ms = now_ms() - t0;
+    let sim_s = steps as f64 * dt_s;
+    Ok(serde_json::json!({
+        "preset": preset,
+        "steps": steps,
+        "sim_s": sim_s,
+        "wall_ms": wall_ms,
+        "real_time_factor": if wall_ms > 0.0 { sim_s / (wall_ms * 1e-3) } else { f64::INFINITY },
+        "tip_rms_m": (sum_sq / steps.max(1) as f64).sqrt(),
+    }))
+}
+
+fn install_js_api() -> Result<(), JsValue> {
+    let window = web_sys::window().ok_or("no window")?;
+    let api = js_sys::Object::new();
+    let put = |k: &str, v: &JsValue| js_sys::Reflect::set(&api, &JsValue::from_str(k), v);
+
+    let state = Closure::<dyn Fn() -> String>::new(|| crate::shared::global().state_json());
+    put("state", &state.into_js_value())?;
+
+    let set = Closure::<dyn Fn(JsValue) -> String>::new(|arg: JsValue| {
+        match json_arg(&arg).and_then(|json| crate::shared::global().set_json(&json)) {
+            Ok(()) => String::new(),
+            Err(e) => e,
+        }
+    });
+    put("set", &set.into_js_value())?;
+
+    let share = Closure::<dyn Fn() -> String>::new(|| {
+        web_sys::window()
+            .and_then(|w| w.location().href().ok())
+            .unwrap_or_default()
+    });
+    put("shareUrl", &share.into_js_value())?;
+
+    let bench = Closure::<dyn Fn(String, f64) -> String>::new(|preset: String, s: f64| {
+        benchmark(&preset, s)
+    });
+    put("benchmark", &bench.into_js_value())?;
+
+    let debug_panic = Closure::<dyn Fn()>::new(|| {
+        panic!("bladesim.debugPanic() was called (test of the crash message)");
+    });
+    put("debugPanic", &debug_panic.into_js_value())?;
+
+    put("version", &JsValue::from_str(env!("CARGO_PKG_VERSION")))?;
+    js_sys::Reflect::set(&window, &JsValue::from_str("bladesim"), &api)?;
+    Ok(())
+}
+
+/// Runs when the wasm module is initialised: installs the panic hook and `window.bladesim`.
+#[wasm_bindgen(start)]
+pub fn install() {
+    install_panic_hook();
+    if let Err(e) = install_js_api() {
+        web_sys::console::error_1(&JsValue::from_str(&format!(
+            "bladesim: could not install window.bladesim: {e:?}"
+        )));
+    }
 }
