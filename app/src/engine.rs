@@ -157,20 +157,16 @@ pub const VIEW_STATIONS: usize = 33;
 impl SimRun {
     fn new(sc: &Scenario) -> Result<Self, String> {
         let (sim, state) = sc.build().map_err(|e| e.to_string())?;
-        let cant = sc.cantilever();
-        let length_m = cant.length_m;
-        let modes = cant.modes(
-            sc.blade.max_freq_hz,
-            sc.blade.added_mass_fraction * cant.mass_per_length_kg_m * cant.length_m,
-            sc.blade.added_mass_position_m,
-        );
+        // The same blade model the engine's modal data come from (sim_core::blade).
+        let modes = sc.blade_model().map_err(|e| e.to_string())?;
+        let length_m = modes.length_m;
         let n = state.modal_state().0.len().min(modes.n_modes());
         let stations_m: Vec<f64> = (0..VIEW_STATIONS)
             .map(|i| length_m * i as f64 / (VIEW_STATIONS - 1) as f64)
             .collect();
         let shapes = stations_m
             .iter()
-            .map(|x| (0..n).map(|k| modes.shape_slope(k, *x).0).collect())
+            .map(|x| (0..n).map(|k| modes.shape(k, *x)).collect())
             .collect();
         let (actuator_position_m, electromagnet) = match &sc.actuator {
             ActuatorSection::Electromagnet { position_m, .. } => (Some(*position_m), true),
