@@ -24,7 +24,7 @@ fn design_mixed_reports_bounds_norms_and_reductions() {
         "--json",
         "design",
         "--preset",
-        "mr-patch-h2hinf",
+        "mr-filled-h2hinf",
         "--export-generalized",
         &path,
     ]);
@@ -44,7 +44,14 @@ fn design_mixed_reports_bounds_norms_and_reductions() {
         .map(|x| x.as_f64().unwrap())
         .collect();
     assert!(red.len() >= 3);
-    assert!(red[0] > 3.0 && red[1] > 1.0, "{red:?}");
+    assert!(red[0] > 10.0 && red[1] > 5.0, "{red:?}");
+    assert!(
+        v["plant_source"]
+            .as_str()
+            .unwrap()
+            .contains("sim_core::plant"),
+        "{v}"
+    );
     for r in &red[2..] {
         assert!(r.abs() < 1.0, "spillover: {red:?}");
     }

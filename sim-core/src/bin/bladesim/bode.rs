@@ -7,7 +7,6 @@ use sim_core::control::StateSpace;
 use sim_core::control::synthesis::design_controller;
 use sim_core::control::synthesis::linalg::{freqresp, lft_lower};
 use sim_core::control::synthesis::presets::{PRESET_NAMES, design_preset};
-use sim_core::control::synthesis::standin::{standin_params, standin_plant};
 
 use crate::Report;
 
@@ -38,16 +37,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     sim_core::validate::check_range("points", args.points as f64, 2.0, 100_000.0, "")?;
     let preset = design_preset(&args.preset).with_context(|| {
         format!(
-            "unknown preset {:?}; known: {}",
+            "unknown preset {:?}; known: {} (and their -aoa19, -added-mass, -15ms variants)",
             args.preset,
             PRESET_NAMES.join(", ")
         )
     })?;
-    let plant = standin_plant(
-        preset.kind,
-        &standin_params(preset.kind),
-        preset.spec.reduced_modes,
-    )?;
+    let plant = preset.design_plant()?;
     let full = &plant.full;
     // d -> y, with u as the control channel: inputs [d, u], outputs [y, y].
     let nb = full.b.ncols();

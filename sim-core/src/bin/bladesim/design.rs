@@ -4,8 +4,7 @@
 use anyhow::Context;
 use serde_json::json;
 use sim_core::control::synthesis::presets::{PRESET_NAMES, design_preset};
-use sim_core::control::synthesis::standin::{standin_params, standin_plant};
-use sim_core::control::synthesis::{Method, design_controller, generalized_for};
+use sim_core::control::synthesis::{DesignPlant, Method, design_controller, generalized_for};
 
 use crate::Report;
 
@@ -31,7 +30,7 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<Report> {
     let preset = design_preset(&args.preset).with_context(|| {
         format!(
-            "unknown preset {:?}; known: {}",
+            "unknown preset {:?}; known: {} (and their -aoa19, -added-mass, -15ms variants)",
             args.preset,
             PRESET_NAMES.join(", ")
         )
@@ -47,8 +46,9 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     if let Some(d) = args.design {
         spec.design = d;
     }
-    let params = standin_params(preset.kind);
-    let plant = standin_plant(preset.kind, &params, spec.reduced_modes)?;
+    let mut pspec = preset.plant.clone();
+    pspec.reduced_modes = spec.reduced_modes;
+    let plant = DesignPlant::from_plant_spec(&pspec)?;
     if let Some(path) = &args.export_generalized {
         let (g, g0) = generalized_for(&plant, &spec)?;
         let mut v = serde_json::to_value(g.to_json())?;
@@ -82,7 +82,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "thesis_reduction_db": preset.thesis_reduction_db,
         "solve_ms": d.solve_ms,
         "plant": plant.full.to_json(),
-        "plant_source": "stand-in modal cantilever of control::synthesis::standin (until the plant assembly lands)",
+        "plant_source": "sim_core::plant (blade + actuator) of the scenario preset assets/presets/<preset>.json",
     });
     let mut text = format!(
         "{} ({method}, design {}): gamma bound {:.4}, achieved Hinf {:.4}, H2 bound {:.4}, achieved H2 {:.4}, solve {:.1} ms\n",

@@ -15,7 +15,6 @@ pub mod lqg;
 pub mod presets;
 pub mod riccati;
 pub mod spec;
-pub mod standin;
 
 pub use design::{Design, DesignPlant, design_controller, generalized_for};
 pub use genplant::{GeneralizedPlant, GeneralizedPlantJson, build_generalized, weight_ss};

@@ -1,24 +1,35 @@
-//! Design presets of the thesis (stand-in table until the scenario presets in `assets/presets/`
-//! carry blade, actuator and controller sections): name -> (stand-in plant, controller spec),
-//! with the thesis's measured reductions.
+//! Design presets of the thesis on the real plant assembly: the scenario preset
+//! (`assets/presets/<name>.json`, [`Scenario::preset`]) gives the blade, actuator, sensor and
+//! load; [`plant_spec_for`] turns it into a [`PlantSpec`] of `sim_core::plant` (reduced 2-mode +
+//! full-order design plants); the controller section comes from a name -> [`ControllerSpec`]
+//! table here until the scenario's `controller` section carries a `ControllerSpec` (branch
+//! wire-sim, REQUESTS.md 17:20).
 
-use super::spec::{ControllerSpec, Method, WeightFilter, WeightSpec};
-use super::standin::StandinKind;
+use super::SynthesisError;
+use super::design::DesignPlant;
+use super::spec::{ControllerSpec, Method};
+use crate::actuator::ActuatorKind;
+use crate::blade::BladeConfig;
+use crate::plant::PlantSpec;
+use crate::scenario::{ActuatorSection, Scenario};
 
-/// A design preset.
+/// A design preset: scenario (plant data) + controller spec + the thesis's reductions.
 #[derive(Debug, Clone)]
 pub struct DesignPreset {
-    /// Preset name.
+    /// Preset name (a scenario preset id).
     pub name: &'static str,
-    /// Which stand-in blade/actuator.
-    pub kind: StandinKind,
+    /// The scenario preset the plant is built from.
+    pub scenario: Scenario,
+    /// The plant-assembly spec derived from the scenario.
+    pub plant: PlantSpec,
     /// Controller section.
     pub spec: ControllerSpec,
-    /// Thesis gain reduction at modes 1 and 2, dB (Tables 5.1, 5.3, 5.5; section 5.6.6).
+    /// Thesis gain reduction at modes 1 and 2, dB (Tables 5.1, 5.3, 5.5; section 5.6.6);
+    /// for the `-aoa19` / `-added-mass` / `-15ms` variants the nominal design's figures.
     pub thesis_reduction_db: [f64; 2],
 }
 
-/// The names of every design preset.
+/// The names of the thesis designs (the nominal scenario presets).
 pub const PRESET_NAMES: [&str; 4] = [
     "mr-patch-h2hinf",
     "pzt-patch-h2hinf",
@@ -26,50 +37,88 @@ pub const PRESET_NAMES: [&str; 4] = [
     "mr-filled-switching-lqg",
 ];
 
-/// Looks a preset up by name.
-pub fn design_preset(name: &str) -> Option<DesignPreset> {
-    let (kind, method, thesis) = match name {
-        // Table 5.1
-        "mr-patch-h2hinf" => (StandinKind::MrPatch, Method::Mixed, [36.15, 9.67]),
-        // Table 5.3
-        "pzt-patch-h2hinf" => (StandinKind::PztPatch, Method::Mixed, [29.82, 14.19]),
-        // Table 5.5
-        "mr-filled-h2hinf" => (StandinKind::MrFilled, Method::Mixed, [15.83, 13.07]),
-        // Section 5.6.6
-        "mr-filled-switching-lqg" => (StandinKind::MrFilled, Method::Lqg, [18.53, 9.36]),
-        _ => return None,
+/// The plant-assembly spec of a scenario: blade from [`Scenario::blade_spec`], actuator kind
+/// from the blade configuration, magnet position / gap / bias or the PZT patch start from the
+/// actuator section, sensor position, load length and full-order band from the scenario.
+pub fn plant_spec_for(sc: &Scenario) -> PlantSpec {
+    let blade = sc.blade_spec();
+    let kind = match blade.config {
+        BladeConfig::MrFilled => ActuatorKind::MrFilled,
+        BladeConfig::PztPatch => ActuatorKind::Pzt,
+        _ => ActuatorKind::MrPatch,
     };
-    let name = PRESET_NAMES.iter().find(|n| **n == name)?;
+    let mut p = PlantSpec::new(blade.config, kind);
+    p.blade = blade;
+    if let ActuatorSection::Electromagnet {
+        position_m,
+        gap_m,
+        bias_current_a,
+    } = &sc.actuator
+    {
+        p.magnet.position_m = *position_m;
+        p.magnet.nominal_gap_m = *gap_m;
+        p.bias_current_a = *bias_current_a;
+    }
+    p.sensor.position_m = sc.sensor.position_m;
+    p.load_length_m = sc.load.load_length_m;
+    p.max_freq_hz = sc.blade.max_freq_hz;
+    p
+}
+
+/// Sensor position used for the designs, m, in place of the scenario presets' 0.5 m (assumed
+/// there). Measured on branch wire-design (17:26 UTC): with the sensor at 0.5 m every Riccati
+/// Hinf and LMI mixed design on the real full-order plants (mr-patch, pzt-patch, mr-filled) is
+/// rejected as unstable (mode 3 is strongly observable there and not in the 2-mode design
+/// model: spillover), and switching LQG spills 2.2 dB onto mode 3. At 0.7 m
+/// (`actuator::SensorParams` default, near the node of mode 3 at x/L = 0.868) the plant
+/// assembly's own tests design stable loops. Requested from wire-sim (REQUESTS.md 17:28):
+/// sensor.position_m = 0.7 in the thesis presets; then this override goes.
+pub const DESIGN_SENSOR_POSITION_M: f64 = 0.7;
+
+/// Looks a preset up by name: every scenario preset whose name starts with one of
+/// [`PRESET_NAMES`] (so `-aoa19`, `-added-mass`, `-15ms` variants too).
+pub fn design_preset(name: &str) -> Option<DesignPreset> {
+    let base = PRESET_NAMES
+        .iter()
+        .copied()
+        .filter(|b| name.starts_with(b))
+        .max_by_key(|b| b.len())?;
+    let (method, thesis) = match base {
+        // Table 5.1
+        "mr-patch-h2hinf" => (Method::Mixed, [36.15, 9.67]),
+        // Table 5.3
+        "pzt-patch-h2hinf" => (Method::Mixed, [29.82, 14.19]),
+        // Table 5.5
+        "mr-filled-h2hinf" => (Method::Mixed, [15.83, 13.07]),
+        // Section 5.6.6
+        _ => (Method::Lqg, [18.53, 9.36]),
+    };
+    let name = Scenario::preset_names()
+        .iter()
+        .copied()
+        .find(|n| *n == name)?;
+    let scenario = Scenario::preset(name).ok()?;
+    let mut plant = plant_spec_for(&scenario);
+    plant.sensor.position_m = DESIGN_SENSOR_POSITION_M;
     let mut spec = ControllerSpec::new(method);
     // alpha, beta of (4.2) are not given in the thesis (assumed): the Hinf part (robustness and
     // disturbance rejection) dominates, the H2 control-cost part regularises.
     spec.beta = 0.01;
-    if kind == StandinKind::PztPatch {
-        // The root PZT moment drives the higher modes strongly (slope difference grows with the
-        // mode number): a 10x larger W1 keeps the full-order loop stable (assumed, tuned).
-        let modal = |gain: f64| WeightFilter::Modal {
-            gain,
-            zeta_num: 0.5,
-            zeta_den: 0.015,
-            omega_num_rad_s: None,
-            omega_den_rad_s: None,
-        };
-        spec.weights = Some(WeightSpec {
-            epsilon: 0.05,
-            w1: modal(5.0),
-            w2: modal(0.5),
-            // 1.3 x the second mode of the hollow stand-in blade (58 Hz), rad/s.
-            we: WeightFilter::LowPass {
-                gain: 2.0,
-                sigma: 474.0,
-                omega_rad_s: 474.0,
-            },
-        });
-    }
+    spec.sample_rate_hz = scenario.rates.control_hz;
     Some(DesignPreset {
         name,
-        kind,
+        scenario,
+        plant,
         spec,
         thesis_reduction_db: thesis,
     })
+}
+
+impl DesignPreset {
+    /// The design plants (reduced + full order) of this preset, from `sim_core::plant`.
+    pub fn design_plant(&self) -> Result<DesignPlant, SynthesisError> {
+        let mut p = self.plant.clone();
+        p.reduced_modes = self.spec.reduced_modes;
+        DesignPlant::from_plant_spec(&p)
+    }
 }
