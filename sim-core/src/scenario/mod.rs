@@ -6,12 +6,14 @@
 //! are errors naming the field, the value and the allowed range.
 
 pub mod builtin;
+pub mod design;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 use crate::blade::{self, BladeConfig, BladeError, BladeSpec, ModalModel};
 use crate::control::Controller;
+use crate::control::synthesis::{ControllerSpec, Method};
 use crate::sim::{
     ActuatorParams, ElectromagnetParams, Geometry, LoadParams, ModalPoints, PztParams, Schedule,
     SimConfig, SimError, SimState, Simulation,
@@ -153,21 +155,67 @@ fn default_noise_m() -> f64 {
     1e-6
 }
 
-/// Controller section (the built-in controllers; the thesis's designs come from
-/// `sim_core::control::synthesis` once wired in).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "method", rename_all = "snake_case", deny_unknown_fields)]
+/// Controller section: the synthesis module's [`ControllerSpec`] (`method` "off" | "mixed" |
+/// "hinf" | "lqg", DECISIONS 1), or the built-in velocity feedback (`method`
+/// "velocity-feedback"). See [`design`] for how the controller is made.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(untagged)]
 pub enum ControllerSection {
-    /// No controller.
-    Off,
     /// Band-limited direct velocity feedback ([`VelocityFeedback`]), its gain chosen to add
     /// `added_damping_ratio` to mode 1 (linearised at the bias for the magnet).
-    VelocityFeedback {
-        /// Damping ratio added to mode 1, 0 to 1.
-        added_damping_ratio: f64,
-        /// Corner of the velocity filter, Hz.
-        filter_hz: f64,
-    },
+    VelocityFeedback(VelocityFeedbackSection),
+    /// A thesis design (or off).
+    Synthesis(Box<ControllerSpec>),
+}
+
+/// Parameters of the built-in velocity feedback.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct VelocityFeedbackSection {
+    /// Always "velocity-feedback".
+    pub method: VelocityFeedbackMethod,
+    /// Damping ratio added to mode 1, 0 to 1.
+    pub added_damping_ratio: f64,
+    /// Corner of the velocity filter, Hz.
+    pub filter_hz: f64,
+}
+
+/// The id of the built-in velocity feedback.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum VelocityFeedbackMethod {
+    /// "velocity-feedback" (old files: "velocity_feedback").
+    #[serde(rename = "velocity-feedback", alias = "velocity_feedback")]
+    VelocityFeedback,
+}
+
+impl<'de> Deserialize<'de> for ControllerSection {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        // Dispatch on `method` so that errors come from the right type (not "no variant").
+        let v = serde_json::Value::deserialize(d)?;
+        let m = v.get("method").and_then(|m| m.as_str()).unwrap_or("");
+        if m == "velocity-feedback" || m == "velocity_feedback" {
+            serde_json::from_value(v)
+                .map(ControllerSection::VelocityFeedback)
+                .map_err(D::Error::custom)
+        } else {
+            serde_json::from_value(v)
+                .map(|s| ControllerSection::Synthesis(Box::new(s)))
+                .map_err(D::Error::custom)
+        }
+    }
+}
+
+impl ControllerSection {
+    /// No controller.
+    pub fn off() -> Self {
+        ControllerSection::Synthesis(Box::new(ControllerSpec::new(Method::Off)))
+    }
+
+    /// Whether the section says off.
+    pub fn is_off(&self) -> bool {
+        matches!(self, ControllerSection::Synthesis(s) if s.method == Method::Off)
+    }
 }
 
 /// Load section (section 5.1).
@@ -381,10 +429,14 @@ impl Scenario {
             1e-3,
             "m",
         )?;
-        if let ControllerSection::VelocityFeedback {
+        if let ControllerSection::Synthesis(spec) = &self.controller {
+            spec.validate()?;
+        }
+        if let ControllerSection::VelocityFeedback(VelocityFeedbackSection {
             added_damping_ratio,
             filter_hz,
-        } = &self.controller
+            ..
+        }) = &self.controller
         {
             check_range(
                 "controller.added_damping_ratio",
@@ -628,11 +680,14 @@ impl Scenario {
         sim: &Simulation,
     ) -> Result<Option<Box<dyn Controller>>, ScenarioError> {
         match &self.controller {
-            ControllerSection::Off => Ok(None),
-            ControllerSection::VelocityFeedback {
+            ControllerSection::Synthesis(spec) => {
+                Ok(design::controller_for(self, spec, sim.control_dt_s())?.map(|(c, _)| c))
+            }
+            ControllerSection::VelocityFeedback(VelocityFeedbackSection {
                 added_damping_ratio,
                 filter_hz,
-            } => {
+                ..
+            }) => {
                 let cfg = sim.config();
                 let m = &cfg.modes;
                 // Modal control gain of mode 1 per command unit, times the sensor shape.

@@ -84,10 +84,16 @@ fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
     if !m.stable {
         anyhow::bail!("the {preset} power run diverged");
     }
-    let controller = match sc.controller {
-        sim_core::scenario::ControllerSection::Off => "no controller".to_owned(),
-        sim_core::scenario::ControllerSection::VelocityFeedback { .. } => {
-            "built-in velocity feedback, not the thesis's H2/Hinf design (control::synthesis not wired in yet)".to_owned()
+    let controller = match &sc.controller {
+        sim_core::scenario::ControllerSection::Synthesis(spec) => match &spec.shipped {
+            Some(name) => format!(
+                "{:?} design (shipped `{name}` if it stabilises the plant, else live)",
+                spec.method
+            ),
+            None => format!("{:?} design on the plant", spec.method),
+        },
+        sim_core::scenario::ControllerSection::VelocityFeedback(_) => {
+            "built-in velocity feedback".to_owned()
         }
     };
     Ok((m.mean_power_w, controller))
