@@ -49,8 +49,6 @@ pub fn shipped_text(name: &str) -> Option<&'static str> {
         "mr-filled-h2hinf.mixed",
         "mr-filled-switching-lqg.lqg",
         "mr-patch-h2hinf.hinf",
-        "mr-patch-h2hinf.mixed",
-        "pzt-patch-h2hinf.hinf",
     )
 }
 

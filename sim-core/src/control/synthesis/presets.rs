@@ -8,10 +8,8 @@
 use super::SynthesisError;
 use super::design::DesignPlant;
 use super::spec::{ControllerSpec, Method};
-use crate::actuator::ActuatorKind;
-use crate::blade::BladeConfig;
 use crate::plant::PlantSpec;
-use crate::scenario::{ActuatorSection, Scenario};
+use crate::scenario::Scenario;
 
 /// A design preset: scenario (plant data) + controller spec + the thesis's reductions.
 #[derive(Debug, Clone)]
@@ -36,34 +34,6 @@ pub const PRESET_NAMES: [&str; 4] = [
     "mr-filled-h2hinf",
     "mr-filled-switching-lqg",
 ];
-
-/// The plant-assembly spec of a scenario: blade from [`Scenario::blade_spec`], actuator kind
-/// from the blade configuration, magnet position / gap / bias or the PZT patch start from the
-/// actuator section, sensor position, load length and full-order band from the scenario.
-pub fn plant_spec_for(sc: &Scenario) -> PlantSpec {
-    let blade = sc.blade_spec();
-    let kind = match blade.config {
-        BladeConfig::MrFilled => ActuatorKind::MrFilled,
-        BladeConfig::PztPatch => ActuatorKind::Pzt,
-        _ => ActuatorKind::MrPatch,
-    };
-    let mut p = PlantSpec::new(blade.config, kind);
-    p.blade = blade;
-    if let ActuatorSection::Electromagnet {
-        position_m,
-        gap_m,
-        bias_current_a,
-    } = &sc.actuator
-    {
-        p.magnet.position_m = *position_m;
-        p.magnet.nominal_gap_m = *gap_m;
-        p.bias_current_a = *bias_current_a;
-    }
-    p.sensor.position_m = sc.sensor.position_m;
-    p.load_length_m = sc.load.load_length_m;
-    p.max_freq_hz = sc.blade.max_freq_hz;
-    p
-}
 
 /// Sensor position used for the designs, m, in place of the scenario presets' 0.5 m (assumed
 /// there). Measured on branch wire-design (17:26 UTC): with the sensor at 0.5 m every Riccati
@@ -98,13 +68,14 @@ pub fn design_preset(name: &str) -> Option<DesignPreset> {
         .copied()
         .find(|n| *n == name)?;
     let scenario = Scenario::preset(name).ok()?;
-    let mut plant = plant_spec_for(&scenario);
-    plant.sensor.position_m = DESIGN_SENSOR_POSITION_M;
     let mut spec = ControllerSpec::new(method);
     // alpha, beta of (4.2) are not given in the thesis (assumed): the Hinf part (robustness and
     // disturbance rejection) dominates, the H2 control-cost part regularises.
     spec.beta = 0.01;
     spec.sample_rate_hz = scenario.rates.control_hz;
+    // The same scenario -> plant mapping the simulator's designs use.
+    let mut plant = crate::scenario::design::plant_spec(&scenario, &spec);
+    plant.sensor.position_m = DESIGN_SENSOR_POSITION_M;
     Some(DesignPreset {
         name,
         scenario,
