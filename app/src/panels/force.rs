@@ -5,19 +5,8 @@ use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
 use super::{Panel, PanelContext};
 
 /// Thesis Table 3.1 at a 1 mm gap: (current [A], force at the MR patch side [N] (load cell),
-/// electromagnet force [N] (from gaussmeter readings)).
-pub const TABLE_3_1: [(f64, f64, f64); 10] = [
-    (5.0, 6.91, 10.71),
-    (4.5, 5.73, 8.70),
-    (4.0, 4.52, 6.89),
-    (3.5, 3.43, 5.28),
-    (3.0, 2.58, 3.88),
-    (2.5, 1.87, 2.69),
-    (2.0, 1.29, 1.71),
-    (1.5, 0.78, 0.96),
-    (1.0, 0.34, 0.43),
-    (0.5, 0.10, 0.12),
-];
+/// electromagnet force [N] (from gaussmeter readings)); one copy, in `sim_core::actuator`.
+pub use sim_core::actuator::TABLE_3_1;
 
 /// Electromagnet constant k of f = k i^2 / g^2 [N m^2 / A^2]: the fit of Table 3.1's
 /// electromagnet column at g = 1 mm within 1 % for i >= 1 A (MODEL-NOTES section 2). Used
