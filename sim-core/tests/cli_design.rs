@@ -2,19 +2,9 @@
 
 #![allow(clippy::unwrap_used)] // test helpers
 
-use std::process::Command;
+mod common;
 
-fn bladesim(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_bladesim"))
-        .args(args)
-        .output()
-        .expect("bladesim runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
+use common::run as bladesim;
 
 #[test]
 fn design_mixed_reports_bounds_norms_and_reductions() {

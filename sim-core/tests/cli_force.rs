@@ -1,24 +1,8 @@
 //! `bladesim force` end to end.
 
-use std::process::Command;
+mod common;
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_bladesim"))
-        .args(args)
-        .output()
-        .expect("bladesim runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let (ok, out, err) = run(args);
-    assert!(ok, "failed: {err}");
-    serde_json::from_str(&out).expect("one JSON object")
-}
+use common::{json, run};
 
 #[test]
 fn force_reproduces_table_3_1_at_3_a() {

@@ -1,24 +1,8 @@
 //! `bladesim plant` end to end: its output is a SYS.json that `bladesim lti` could read.
 
-use std::process::Command;
+mod common;
 
-fn run(args: &[&str]) -> (bool, String, String) {
-    let out = Command::new(env!("CARGO_BIN_EXE_bladesim"))
-        .args(args)
-        .output()
-        .expect("bladesim runs");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let (ok, out, err) = run(args);
-    assert!(ok, "failed: {err}");
-    serde_json::from_str(&out).expect("one JSON object")
-}
+use common::{json, run};
 
 #[test]
 fn reduced_mr_patch_plant_is_a_sys_json() {
