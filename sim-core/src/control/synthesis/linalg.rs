@@ -29,7 +29,8 @@ pub(crate) fn block(rows: &[&[&DMatrix<f64>]]) -> DMatrix<f64> {
     m
 }
 
-/// `(M + M^T) / 2`.
+/// `(M + M^T) / 2` (used by the LMI code, which is absent on wasm32).
+#[cfg(not(target_arch = "wasm32"))]
 pub(crate) fn sym(m: &DMatrix<f64>) -> DMatrix<f64> {
     (m + m.transpose()) * 0.5
 }
