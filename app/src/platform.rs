@@ -52,14 +52,14 @@ pub fn initial_fragment() -> Option<String> {
 pub fn set_fragment(fragment: &str) {
     #[cfg(target_arch = "wasm32")]
     {
-        if let Some(w) = web_sys::window() {
-            if let Ok(h) = w.history() {
-                let _ = h.replace_state_with_url(
-                    &wasm_bindgen::JsValue::NULL,
-                    "",
-                    Some(&format!("#{fragment}")),
-                );
-            }
+        if let Some(w) = web_sys::window()
+            && let Ok(h) = w.history()
+        {
+            let _ = h.replace_state_with_url(
+                &wasm_bindgen::JsValue::NULL,
+                "",
+                Some(&format!("#{fragment}")),
+            );
         }
     }
     let _ = fragment;

@@ -19,7 +19,6 @@ impl std::fmt::Debug for WebHandle {
 impl WebHandle {
     /// Installs a panic hook that logs to the console; call `start` next.
     #[wasm_bindgen(constructor)]
-    #[expect(clippy::new_without_default)]
     pub fn new() -> Self {
         eframe::WebLogger::init(log::LevelFilter::Info).ok();
         Self {
