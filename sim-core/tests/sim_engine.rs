@@ -166,6 +166,8 @@ fn magnet_touching_the_blade_is_held_in_contact() {
     // the magnet; the penalty contact must hold it there without NaN.
     let mut sc = Scenario::preset("mr-filled-h2hinf").unwrap();
     sc.schedule = Schedule::Off;
+    // no controller: the preset's mixed design cannot be made for this unstable plant
+    sc.controller = sim_core::scenario::ControllerSection::off();
     sc.actuator = ActuatorSection::Electromagnet {
         position_m: 0.4,
         gap_m: 1e-3,

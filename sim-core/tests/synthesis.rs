@@ -51,6 +51,7 @@ fn design1(alpha: f64, beta: f64) -> GeneralizedPlant {
             zeta_den: 0.1,
             omega_num_rad_s: None,
             omega_den_rad_s: None,
+            rolloff_rad_s: None,
         },
         3.0,
         8.0,

@@ -9,7 +9,11 @@ use sim_core::control::synthesis::design::gain_reduction;
 use sim_core::control::synthesis::linalg::{lft_lower, spectral_abscissa};
 use sim_core::control::synthesis::lqg::positive_current;
 use sim_core::control::synthesis::presets::design_preset;
-use sim_core::control::synthesis::{Method, SynthesisError, design_controller};
+use sim_core::control::synthesis::{Method, design_controller};
+use sim_core::scenario::design::{
+    DesignSource, controller_for, plant_spec, shipped_text, stabilises,
+};
+use sim_core::scenario::{ControllerSection, Scenario};
 
 fn full_loop_stable(
     full: &sim_core::control::StateSpace,
@@ -85,58 +89,91 @@ fn check_preset(name: &str, method: Option<Method>, spillover_db: Option<f64>, r
     assert!(rh[0] > 6.0 && rh[1] > 3.0, "{rh:?}");
 }
 
-/// Known gap on the real plants: the LMI solves of the MR-patch and PZT-patch problems stop
-/// with a Clarabel numerical error. They must come back as a clear error (never an
-/// unstable controller as Ok).
 #[test]
-fn mr_patch_and_pzt_mixed_fail_cleanly() {
-    for name in ["mr-patch-h2hinf", "pzt-patch-h2hinf"] {
-        let preset = design_preset(name).unwrap();
-        assert_eq!(preset.spec.method, Method::Mixed);
-        let plant = preset.design_plant().unwrap();
-        match design_controller(&plant, &preset.spec) {
-            Ok(d) => {
-                // if the solver got through, the design must be a real one
-                assert!(d.closed_loop_stable && d.discrete_spectral_radius < 1.0);
-                assert!(d.achieved_hinf <= d.gamma_bound * 1.001);
-            }
-            Err(e) => {
-                eprintln!("{name} mixed: {e}");
-                assert!(
-                    matches!(e, SynthesisError::Solver(_) | SynthesisError::Unstable(_)),
-                    "{e}"
-                );
-            }
-        }
-    }
+fn mr_patch_mixed() {
+    check_preset("mr-patch-h2hinf", None, Some(1.0), true);
+}
+
+#[test]
+fn pzt_patch_mixed() {
+    check_preset("pzt-patch-h2hinf", None, Some(1.0), true);
 }
 
 #[test]
 fn mr_filled_mixed() {
-    // Known gap: not stable on the `-added-mass` preset plant (not asserted, see report).
-    check_preset("mr-filled-h2hinf", None, Some(1.0), false);
-}
-
-#[test]
-fn pzt_patch_hinf_is_rejected_not_shipped_unstable() {
-    // Known gap on the real plant (see report): the default Riccati Hinf design of the PZT
-    // blade destabilises the full-order loop; design_controller must say so.
-    let preset = design_preset("pzt-patch-h2hinf").unwrap();
-    let mut spec = preset.spec.clone();
-    spec.method = Method::Hinf;
-    let plant = preset.design_plant().unwrap();
-    match design_controller(&plant, &spec) {
-        Ok(d) => assert!(d.closed_loop_stable && d.discrete_spectral_radius < 1.0),
-        Err(e) => assert!(matches!(e, SynthesisError::Unstable(_)), "{e}"),
-    }
+    check_preset("mr-filled-h2hinf", None, Some(1.0), true);
 }
 
 #[test]
 fn riccati_hinf_designs() {
-    // Known gap: the Riccati designs lift mode 4 by 1.3 dB (MR patch) and 2.1 dB (MR filled).
-    // Known gap: neither stays stable on the `-added-mass` preset plants (not asserted).
-    check_preset("mr-patch-h2hinf", Some(Method::Hinf), Some(3.0), false);
-    check_preset("mr-filled-h2hinf", Some(Method::Hinf), Some(3.0), false);
+    // Known gap: the (more aggressive, near-optimal) Riccati design of the PZT blade lifts
+    // mode 5 by 2.1 dB; the mixed designs the presets use stay within 1 dB.
+    for (name, tol) in [
+        ("mr-patch-h2hinf", 1.0),
+        ("pzt-patch-h2hinf", 3.0),
+        ("mr-filled-h2hinf", 1.0),
+    ] {
+        check_preset(name, Some(Method::Hinf), Some(tol), true);
+    }
+}
+
+#[test]
+fn every_mixed_preset_runs_a_checked_shipped_design() {
+    // The web build has no LMI solver: every preset using `mixed` must name a shipped design
+    // that passes the full-order stability check on that preset's own plant.
+    let mut n = 0;
+    for name in Scenario::preset_names() {
+        let sc = Scenario::preset(name).unwrap();
+        let ControllerSection::Synthesis(spec) = &sc.controller else {
+            continue;
+        };
+        if spec.method != Method::Mixed {
+            continue;
+        }
+        let shipped = spec
+            .shipped
+            .as_deref()
+            .unwrap_or_else(|| panic!("{name}: no shipped"));
+        assert!(
+            shipped_text(shipped).is_some(),
+            "{name}: {shipped} not embedded"
+        );
+        let (_, source) = controller_for(&sc, spec, 1.0 / sc.rates.control_hz)
+            .unwrap()
+            .unwrap();
+        assert_eq!(source, DesignSource::Shipped(shipped.to_owned()), "{name}");
+        n += 1;
+    }
+    assert!(n >= 10, "only {n} mixed presets");
+}
+
+#[test]
+fn a_shipped_design_is_refused_on_a_plant_it_does_not_stabilise() {
+    // The MR-filled design on the MR-patch plant with a bias near the critical current:
+    // whatever the outcome, a shipped design is only used when the check passes.
+    let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    let ControllerSection::Synthesis(spec) = &mut sc.controller else {
+        panic!("mixed preset expected");
+    };
+    spec.shipped = Some("pzt-patch-h2hinf.mixed".into());
+    let spec = (**spec).clone();
+    let plant = sim_core::control::synthesis::DesignPlant::from_plant_spec(&plant_spec(&sc, &spec))
+        .unwrap();
+    let text = shipped_text("pzt-patch-h2hinf.mixed").unwrap();
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
+        .unwrap()
+        .to_state_space()
+        .unwrap();
+    // volts-per-metre gains on an amps input: not this plant's controller
+    let ok = stabilises(&plant.full, &k);
+    let got = controller_for(&sc, &spec, 1.0 / sc.rates.control_hz);
+    match got {
+        Ok(Some((_, DesignSource::Shipped(_)))) => assert!(ok, "used although unstable"),
+        Ok(Some((_, DesignSource::Live))) => assert!(!ok),
+        Ok(None) => panic!("no controller"),
+        Err(e) => panic!("{e}"),
+    }
 }
 
 #[test]
@@ -175,4 +212,32 @@ fn positive_current_cases_equal_clipped_command() {
     assert_eq!(positive_current(2.0, -1.0).0, 1);
     assert_eq!(positive_current(-1.0, -2.0).0, 2);
     assert_eq!(positive_current(-2.0, 1.0).0, 3);
+}
+
+#[test]
+fn every_preset_runs_a_thesis_controller_that_attenuates() {
+    // The thesis presets run the thesis's controllers (mixed H2/Hinf or switching LQG), not
+    // the built-in velocity feedback, and they reduce the sensor RMS in the nonlinear
+    // simulation (magnet square law, pull only, coil lag, saturation) by a clear margin.
+    use sim_core::sim::Recorder;
+    for name in Scenario::preset_names() {
+        let sc = Scenario::preset(name).unwrap();
+        let ControllerSection::Synthesis(spec) = &sc.controller else {
+            panic!("{name}: not a thesis controller");
+        };
+        let want = if name.contains("lqg") {
+            Method::Lqg
+        } else {
+            Method::Mixed
+        };
+        assert_eq!(spec.method, want, "{name}");
+        assert!((sc.sensor.position_m - 0.7).abs() < 1e-12, "{name}");
+        let (sim, mut state) = sc.build().unwrap();
+        let n = (sc.duration_s / sim.plant_dt_s()).round() as u64;
+        let mut rec = Recorder::new(sim.plant_dt_s(), 100.0, 1000);
+        sim.run_steps(&mut state, n, &mut rec);
+        let m = rec.metrics();
+        eprintln!("{name}: {:.2} dB", m.reduction_db);
+        assert!(m.stable && m.reduction_db > 5.0, "{name}: {m:?}");
+    }
 }

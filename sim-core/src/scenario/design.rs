@@ -45,10 +45,10 @@ pub fn shipped_text(name: &str) -> Option<&'static str> {
         };
     }
     shipped!(
-        "mr-filled-h2hinf.hinf",
         "mr-filled-h2hinf.mixed",
         "mr-filled-switching-lqg.lqg",
-        "mr-patch-h2hinf.hinf",
+        "mr-patch-h2hinf.mixed",
+        "pzt-patch-h2hinf.mixed",
     )
 }
 
@@ -200,8 +200,16 @@ pub fn controller_for(
     {
         c.insert(key, design.discrete.clone());
     }
-    let c = design
-        .runtime_controller()
-        .map_err(|e| err(e.to_string()))?;
+    // Switching LQG on a magnet without bias: square-law output (SwitchingLqg::with_square_law).
+    let zero_bias = matches!(
+        &sc.actuator,
+        ActuatorSection::Electromagnet { bias_current_a, .. } if *bias_current_a <= 0.0
+    );
+    let c: Box<dyn Controller> = match (&design.lqg, zero_bias) {
+        (Some(l), true) => Box::new(l.clone().with_square_law(LQG_DESIGN_CURRENT_A)),
+        _ => design
+            .runtime_controller()
+            .map_err(|e| err(e.to_string()))?,
+    };
     Ok(Some((c, DesignSource::Live)))
 }

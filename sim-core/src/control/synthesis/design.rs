@@ -98,9 +98,23 @@ fn natural_freqs(a: &DMatrix<f64>) -> Vec<f64> {
     w
 }
 
-/// Default weights of a design (normalised plant), placed at `w_last` (last controlled mode) and
-/// `w_next` (first neglected mode), rad/s. Gains and dampings are assumed (the thesis gives no
-/// numbers) and were tuned so that modes 1, 2 are attenuated without spillover.
+/// Default weights of a design (normalised plant), placed at `w_first` (first controlled mode),
+/// `w_last` (last controlled mode) and `w_next` (first neglected mode), rad/s. Gains and
+/// dampings are assumed (the thesis gives no numbers).
+///
+/// - W1, W2 (control effort, Design-1): the modal shape of section 4.2 chosen from Delta_m,
+///   numerator at the last controlled mode, denominator at the first neglected one, so the
+///   controller rolls off before the neglected modes (no spillover).
+/// - We (Design-1 performance on the measurement, assumed): a second-order weight rising
+///   between the controlled modes, numerator at `2 w_first` (zeta 1), denominator at `w_last`
+///   (zeta 0.5), gain 0.5: about (w_last / 2 w_first)^2 more weight at mode 2 than at mode 1, so
+///   both modes are attenuated by similar amounts as in Tables 5.1, 5.3, 5.5 instead of mode 1
+///   taking all the loop gain. Measured on the real plants (sensor at 0.7 m): the low-pass
+///   performance weight of session 1 gave 40 / 11 dB on the MR-filled blade with an unstable
+///   controller that drove the magnet into saturation and contact in the simulation, and made
+///   Clarabel stop with a NumericalError on the MR-patch and PZT problems; this weight gives
+///   stable controllers with gain margin above 3 and solves all three. It rolls off at the
+///   first neglected mode (strictly proper, so the Riccati Hinf design applies too).
 pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
     let modal = |gain: f64| WeightFilter::Modal {
         gain,
@@ -108,13 +122,13 @@ pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> We
         zeta_den: 0.015,
         omega_num_rad_s: Some(w_last),
         omega_den_rad_s: Some(w_next),
+        rolloff_rad_s: None,
     };
     let lowpass = |gain: f64, w: f64| WeightFilter::LowPass {
         gain,
         sigma: w,
         omega_rad_s: w,
     };
-    let _ = w_first;
     match design {
         2 => WeightSpec {
             epsilon: 0.05,
@@ -132,7 +146,14 @@ pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> We
             epsilon: 0.05,
             w1: modal(0.5),
             w2: modal(0.5),
-            we: lowpass(2.0, w_last * 1.3),
+            we: WeightFilter::Modal {
+                gain: 0.5,
+                zeta_num: 1.0,
+                zeta_den: 0.5,
+                omega_num_rad_s: Some(2.0 * w_first),
+                omega_den_rad_s: Some(w_last),
+                rolloff_rad_s: Some(w_next),
+            },
         },
     }
 }

@@ -200,6 +200,7 @@ pub fn weight_ss(
             zeta_den,
             omega_num_rad_s,
             omega_den_rad_s,
+            rolloff_rad_s,
         } => {
             let wn = omega_num_rad_s.unwrap_or(omega_num_default);
             let wd = omega_den_rad_s.unwrap_or(omega_den_default);
@@ -220,7 +221,23 @@ pub fn weight_ss(
                 ],
             );
             let d = DMatrix::from_element(1, 1, gain);
-            Ok(StateSpace::new(a, b, c, d, None)?)
+            let Some(wr) = rolloff_rad_s else {
+                return Ok(StateSpace::new(a, b, c, d, None)?);
+            };
+            if !(wr > 0.0 && wr.is_finite()) {
+                return Err(SynthesisError::IllPosed(format!(
+                    "modal weight roll-off rolloff_rad_s = {wr} must be > 0"
+                )));
+            }
+            // In series: x3' = wr (c x + d u - x3), output x3.
+            let mut a3 = DMatrix::zeros(3, 3);
+            a3.view_mut((0, 0), (2, 2)).copy_from(&a);
+            a3[(2, 0)] = wr * c[(0, 0)];
+            a3[(2, 1)] = wr * c[(0, 1)];
+            a3[(2, 2)] = -wr;
+            let b3 = DMatrix::from_row_slice(3, 1, &[0.0, wd, wr * gain]);
+            let c3 = DMatrix::from_row_slice(1, 3, &[0.0, 0.0, 1.0]);
+            Ok(StateSpace::new(a3, b3, c3, DMatrix::zeros(1, 1), None)?)
         }
         WeightFilter::LowPass {
             gain,

@@ -54,6 +54,10 @@ pub struct SwitchingLqg {
     scratch: DVector<f64>,
     /// How often each case I..IV occurred since the last reset.
     pub case_counts: [u64; 4],
+    /// Square-law output for a magnet without bias current: `Some(i_d)` maps the linear
+    /// command `u` (A, designed with the magnet linearised at `i_d`) to the coil current
+    /// `sqrt(2 i_d u)`, see [`SwitchingLqg::with_square_law`].
+    pub square_law_design_current_a: Option<f64>,
 }
 
 /// Which case of (5.24) to (5.29) applies, and the resulting command.
@@ -91,6 +95,19 @@ impl SwitchingLqg {
             DMatrix::zeros(1, 1),
             None,
         )?)
+    }
+
+    /// For a magnet driven without bias current (section 5.6): the force `k i^2 / g^2` has no
+    /// linear authority at `i = 0`, so the design linearises the magnet at `design_current_a`
+    /// (force gain `2 k i_d / g^2`), and the run-time command sent to the coil becomes
+    /// `i = sqrt(2 i_d u)` (for `u >= 0`), whose force `k i^2 / g^2 = (2 k i_d / g^2) u` is the
+    /// force the linear design asked for (at the nominal gap). Assumed: the thesis's model is
+    /// linear in the current and does not say how the square law was handled. The Kalman
+    /// filter is still driven by the linear command `u` (the force it produced).
+    pub fn with_square_law(mut self, design_current_a: f64) -> Self {
+        self.square_law_design_current_a =
+            (design_current_a.is_finite() && design_current_a > 0.0).then_some(design_current_a);
+        self
     }
 
     /// Discretises the estimator at sample time `dt` (ZOH) and clears the state.
@@ -141,7 +158,10 @@ impl Controller for SwitchingLqg {
         self.scratch.axpy(u, &self.bd_u, 1.0);
         self.scratch.axpy(yn, &self.bd_y, 1.0);
         std::mem::swap(&mut self.x, &mut self.scratch);
-        u
+        match self.square_law_design_current_a {
+            Some(i_d) => (2.0 * i_d * u.max(0.0)).sqrt(),
+            None => u,
+        }
     }
 
     fn reset(&mut self) {
@@ -223,6 +243,7 @@ pub fn lqg_design(
         x: DVector::zeros(n),
         scratch: DVector::zeros(n),
         case_counts: [0; 4],
+        square_law_design_current_a: None,
     };
     l.set_dt(1.0 / spec.sample_rate_hz);
     Ok(l)

@@ -1,15 +1,14 @@
 //! Design presets of the thesis on the real plant assembly: the scenario preset
 //! (`assets/presets/<name>.json`, [`Scenario::preset`]) gives the blade, actuator, sensor and
-//! load; [`plant_spec_for`] turns it into a [`PlantSpec`] of `sim_core::plant` (reduced 2-mode +
-//! full-order design plants); the controller section comes from a name -> [`ControllerSpec`]
-//! table here until the scenario's `controller` section carries a `ControllerSpec` (branch
-//! wire-sim, REQUESTS.md 17:20).
+//! load and the controller section; [`crate::scenario::design::plant_spec`] turns it into a
+//! [`PlantSpec`] of `sim_core::plant` (reduced 2-mode + full-order design plants). The thesis's
+//! reductions per design are kept here.
 
 use super::SynthesisError;
 use super::design::DesignPlant;
 use super::spec::{ControllerSpec, Method};
 use crate::plant::PlantSpec;
-use crate::scenario::Scenario;
+use crate::scenario::{ControllerSection, Scenario};
 
 /// A design preset: scenario (plant data) + controller spec + the thesis's reductions.
 #[derive(Debug, Clone)]
@@ -35,16 +34,6 @@ pub const PRESET_NAMES: [&str; 4] = [
     "mr-filled-switching-lqg",
 ];
 
-/// Sensor position used for the designs, m, in place of the scenario presets' 0.5 m (assumed
-/// there). Measured on branch wire-design (17:26 UTC): with the sensor at 0.5 m every Riccati
-/// Hinf and LMI mixed design on the real full-order plants (mr-patch, pzt-patch, mr-filled) is
-/// rejected as unstable (mode 3 is strongly observable there and not in the 2-mode design
-/// model: spillover), and switching LQG spills 2.2 dB onto mode 3. At 0.7 m
-/// (`actuator::SensorParams` default, near the node of mode 3 at x/L = 0.868) the plant
-/// assembly's own tests design stable loops. Requested from wire-sim (REQUESTS.md 17:28):
-/// sensor.position_m = 0.7 in the thesis presets; then this override goes.
-pub const DESIGN_SENSOR_POSITION_M: f64 = 0.7;
-
 /// Looks a preset up by name: every scenario preset whose name starts with one of
 /// [`PRESET_NAMES`] (so `-aoa19`, `-added-mass`, `-15ms` variants too).
 pub fn design_preset(name: &str) -> Option<DesignPreset> {
@@ -68,14 +57,23 @@ pub fn design_preset(name: &str) -> Option<DesignPreset> {
         .copied()
         .find(|n| *n == name)?;
     let scenario = Scenario::preset(name).ok()?;
-    let mut spec = ControllerSpec::new(method);
-    // alpha, beta of (4.2) are not given in the thesis (assumed): the Hinf part (robustness and
-    // disturbance rejection) dominates, the H2 control-cost part regularises.
-    spec.beta = 0.01;
-    spec.sample_rate_hz = scenario.rates.control_hz;
-    // The same scenario -> plant mapping the simulator's designs use.
-    let mut plant = crate::scenario::design::plant_spec(&scenario, &spec);
-    plant.sensor.position_m = DESIGN_SENSOR_POSITION_M;
+    // The scenario's own controller section when it names a synthesis method; otherwise (a
+    // preset still on the built-in velocity feedback) the thesis method with the presets'
+    // objective weights: alpha, beta of (4.2) are not given in the thesis (assumed: the Hinf
+    // part, robustness and disturbance rejection, dominates; the H2 control-cost part
+    // regularises).
+    let spec = match &scenario.controller {
+        ControllerSection::Synthesis(s) if s.method != Method::Off => (**s).clone(),
+        _ => {
+            let mut s = ControllerSpec::new(method);
+            s.beta = 0.01;
+            s.sample_rate_hz = scenario.rates.control_hz;
+            s
+        }
+    };
+    // The same scenario -> plant mapping the simulator's designs use (sensor at the preset's
+    // 0.7 m, DECISIONS2 #1).
+    let plant = crate::scenario::design::plant_spec(&scenario, &spec);
     Some(DesignPreset {
         name,
         scenario,

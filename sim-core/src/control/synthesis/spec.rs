@@ -20,9 +20,9 @@ pub enum Method {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "lowercase", deny_unknown_fields)]
 pub enum WeightFilter {
-    /// `gain (s^2 + 2 zeta_num w_num s + w_num^2) / (s^2 + 2 zeta_den w_den s + w_den^2)`;
-    /// frequencies default to the last controlled mode (numerator) and the first neglected mode
-    /// (denominator), section 4.2.
+    /// `gain (s^2 + 2 zeta_num w_num s + w_num^2) / (s^2 + 2 zeta_den w_den s + w_den^2)`,
+    /// times `w_r / (s + w_r)` when `rolloff_rad_s` is set; frequencies default to the last
+    /// controlled mode (numerator) and the first neglected mode (denominator), section 4.2.
     Modal {
         /// Gain k.
         gain: f64,
@@ -36,6 +36,11 @@ pub enum WeightFilter {
         /// Denominator frequency, rad/s (`null` = first neglected mode).
         #[serde(default)]
         omega_den_rad_s: Option<f64>,
+        /// Optional first-order roll-off corner, rad/s (`null` = none). Makes the weight
+        /// strictly proper, which the Riccati Hinf design needs where the weighted signal has a
+        /// feedthrough from the noise (D11 = 0).
+        #[serde(default)]
+        rolloff_rad_s: Option<f64>,
     },
     /// `gain sigma / (s + omega)`.
     LowPass {
