@@ -149,13 +149,15 @@ fn every_mixed_preset_runs_a_checked_shipped_design() {
 
 #[test]
 fn a_shipped_design_is_refused_on_a_plant_it_does_not_stabilise() {
-    // The MR-filled design on the MR-patch plant with a bias near the critical current:
-    // whatever the outcome, a shipped design is only used when the check passes.
+    // The PZT design (volts per metre, gains about 1e3 times the MR patch's amps per metre)
+    // named as the shipped design of the MR-patch scenario: the check must refuse it and the
+    // controller is designed live instead (Riccati Hinf here, to keep the test fast).
     let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
     let ControllerSection::Synthesis(spec) = &mut sc.controller else {
         panic!("mixed preset expected");
     };
     spec.shipped = Some("pzt-patch-h2hinf.mixed".into());
+    spec.method = Method::Hinf;
     let spec = (**spec).clone();
     let plant = sim_core::control::synthesis::DesignPlant::from_plant_spec(&plant_spec(&sc, &spec))
         .unwrap();
@@ -165,15 +167,14 @@ fn a_shipped_design_is_refused_on_a_plant_it_does_not_stabilise() {
         .unwrap()
         .to_state_space()
         .unwrap();
-    // volts-per-metre gains on an amps input: not this plant's controller
-    let ok = stabilises(&plant.full, &k);
-    let got = controller_for(&sc, &spec, 1.0 / sc.rates.control_hz);
-    match got {
-        Ok(Some((_, DesignSource::Shipped(_)))) => assert!(ok, "used although unstable"),
-        Ok(Some((_, DesignSource::Live))) => assert!(!ok),
-        Ok(None) => panic!("no controller"),
-        Err(e) => panic!("{e}"),
-    }
+    assert!(
+        !stabilises(&plant.full, &k),
+        "the PZT design stabilises the MR patch"
+    );
+    let (_, source) = controller_for(&sc, &spec, 1.0 / sc.rates.control_hz)
+        .unwrap()
+        .unwrap();
+    assert_eq!(source, DesignSource::Live);
 }
 
 #[test]

@@ -5,8 +5,8 @@
 //! Change of variables: X, Y (symmetric), A_hat, B_hat, C_hat, D_hat. Minimises
 //! `alpha gamma^2 + beta trace(Q)` (4.2) subject to the Hinf LMI (bound gamma on `T_inf`), the
 //! H2 LMIs (`||T_2||_2^2 < trace(Q)`, with `D21 + D22 D_hat Dy1 = 0` so the H2 channel has no
-//! feedthrough) and `[Y I; I X] > 0` (4.3). Then backs the objective off by `backoff` and
-//! re-solves as a feasibility problem (an interior-point method returns a well-centred point,
+//! feedthrough) and `[Y I; I X] > 0` (4.3). Then backs gamma^2 and trace(Q) off by `backoff`
+//! each and re-solves as a feasibility problem (an interior-point method returns a well-centred point,
 //! away from `XY = I`), checks `cond(I - XY)` and reconstructs the controller from
 //! `N M^T = I - XY` (SVD).
 
@@ -280,7 +280,7 @@ fn value(a: &Aff, x: &[f64]) -> DMatrix<f64> {
 /// Options of the LMI synthesis.
 #[derive(Debug, Clone, Copy)]
 pub struct LmiOptions {
-    /// Relative back-off of the optimal objective before reconstruction (e.g. 0.05).
+    /// Relative back-off of the optimal gamma^2 and trace(Q) before reconstruction (e.g. 0.05).
     pub backoff: f64,
     /// Strictness margin of the LMIs (on the frequency-normalised problem).
     pub margin: f64,
@@ -379,7 +379,7 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
     }
 
     let build =
-        |stage2: Option<(f64, f64, f64)>| -> Result<(Problem, Vars, Vec<Aff>), SynthesisError> {
+        |stage2: Option<(f64, f64, f64, f64)>| -> Result<(Problem, Vars, Vec<Aff>), SynthesisError> {
             let mut v = Vars::default();
             let (_, x) = v.sym(n);
             let (_, y) = v.sym(n);
@@ -473,13 +473,13 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
                 // g unused: pin it to zero.
                 p.zero(&gg);
             }
+            let mut tr = Aff::zeros(1, 1);
+            for i in 0..nz2 {
+                let mut e = DMatrix::zeros(nz2, 1);
+                e[(i, 0)] = 1.0;
+                tr = tr.add(&q.lmul(&e.transpose()).rmul(&e));
+            }
             if use_h2 {
-                let mut tr = Aff::zeros(1, 1);
-                for i in 0..nz2 {
-                    let mut e = DMatrix::zeros(nz2, 1);
-                    e[(i, 0)] = 1.0;
-                    tr = tr.add(&q.lmul(&e.transpose()).rmul(&e));
-                }
                 obj = obj.add(&Aff {
                     c0: DMatrix::zeros(1, 1),
                     t: tr.t.iter().map(|(k, m)| (*k, m * beta_eff)).collect(),
@@ -488,9 +488,19 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
                 p.zero(&q);
             }
             let (rx, ry) = match stage2 {
-                Some((bound, rx, ry)) => {
-                    // alpha g + beta trQ <= bound
-                    p.nonneg(&obj.neg().plus_const(&DMatrix::from_element(1, 1, bound)));
+                Some((g_bound, q_bound, rx, ry)) => {
+                    // gamma^2 <= g_bound, trace(Q) <= q_bound: each bound backed off from its
+                    // optimal value separately (a backed-off objective alone would let the
+                    // lightly weighted trace(Q) grow by backoff * objective / beta, so the H2
+                    // bound would be loose).
+                    if use_inf {
+                        p.nonneg(&gg.neg().plus_const(&DMatrix::from_element(1, 1, g_bound)));
+                    }
+                    if use_h2 {
+                        p.nonneg(&tr.neg().plus_const(&DMatrix::from_element(1, 1, q_bound)));
+                    }
+                    // t >= 0, so [Y I; I X - t I] >= 0 implies the coupling condition (4.3).
+                    p.nonneg(&tt);
                     (rx, ry)
                 }
                 None => {
@@ -502,7 +512,7 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
             // X or Y free otherwise).
             p.psd(&x.neg().plus_const(&(eye(n) * rx)));
             p.psd(&y.neg().plus_const(&(eye(n) * ry)));
-            Ok((p, v, vec![x, y, ah, bh, ch, dh, gg, q, obj, tt]))
+            Ok((p, v, vec![x, y, ah, bh, ch, dh, gg, q, obj, tt, tr]))
         };
 
     // Stage 1: optimise.
@@ -537,12 +547,16 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
     let rx = (10.0 * lmax(&xs)).clamp(1e-6, opts.bound);
     let ry = (10.0 * lmax(&ys)).clamp(1e-6, opts.bound);
 
-    // Stage 2: feasibility with the objective backed off.
-    let bound = obj1 * (1.0 + opts.backoff.max(1e-4)) + 1e-9;
-    let (p2, v2, e2) = build(Some((bound, rx, ry)))?;
+    // Stage 2: feasibility with both bounds backed off.
+    let f = 1.0 + opts.backoff.max(1e-4);
+    let g1 = value(&e1[6], &x1)[(0, 0)].max(0.0);
+    let q1 = value(&e1[10], &x1)[(0, 0)].max(0.0);
+    let (p2, v2, e2) = build(Some((g1 * f + 1e-12, q1 * f + 1e-12, rx, ry)))?;
     let mut q2 = vec![0.0; v2.n];
     for (k, m) in &e2[9].t {
-        q2[*k] -= m[(0, 0)];
+        // maximise t, weighted to the scale of X and Y (a unit weight against X of order 1e4
+        // made Clarabel stop with a NumericalError on the blade problems)
+        q2[*k] -= m[(0, 0)] / rx.max(ry);
     }
     let (x2, st2, it2) = p2.solve(v2.n, &q2)?;
     let xsol = match st2 {
