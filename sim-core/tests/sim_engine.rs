@@ -3,8 +3,7 @@
 
 use sim_core::scenario::{ActuatorSection, Scenario};
 use sim_core::sim::{
-    ActuatorParams, Geometry, LoadParams, ModalPoints, PztParams, Recorder, Schedule, SimConfig,
-    Simulation,
+    ActuatorParams, Geometry, ModalPoints, PztParams, Recorder, Schedule, SimConfig, Simulation,
 };
 
 fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
@@ -33,7 +32,11 @@ fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
             capacitance_f: 90e-9,
             power_freq_hz: 10.0,
         }),
-        load: LoadParams::none(),
+        load: sim_core::aero::AeroParams {
+            air_speed_m_s: 0.0,
+            ..Default::default()
+        },
+        polar: sim_core::aero::Polar::default_polar(),
         sensor_noise_std_m: 0.0,
         plant_rate_hz: 10_000.0,
         control_rate_hz: 2_000.0,
@@ -283,5 +286,89 @@ fn pzt_extremes_stay_finite_and_within_the_driver_limits() {
             assert!((-100.0..=400.0).contains(&o.voltage_v), "{}", o.voltage_v);
         }
         assert!(rec.metrics().stable, "v {v} aoa {aoa} mass {mass}");
+    }
+}
+
+#[test]
+fn the_engine_load_is_aero_load_with_the_scenario_seed() {
+    // One physics copy: the engine's load sequence is `aero::AeroLoad` stepped alone with the
+    // scenario's parameters and seed, bit for bit.
+    let sc = Scenario::preset("reference").unwrap();
+    let (sim, mut state) = sc.build().unwrap();
+    let polar = sim_core::aero::Polar::default_polar();
+    let mut alone = sim_core::aero::AeroLoad::new(sc.load_params(), &polar).unwrap();
+    assert_eq!(sc.load_params().seed, sc.seed);
+    for _ in 0..5000 {
+        let out = sim.step(&mut state);
+        assert_eq!(out.load_force_n, alone.next_force_n(sim.plant_dt_s()));
+    }
+    assert_eq!(
+        state.load_forces().bending_n,
+        sim.steady_reference_force_n()
+    );
+}
+
+#[test]
+fn set_load_changes_the_load_while_running_and_stays_deterministic() {
+    let sc = Scenario::preset("mr-filled-h2hinf").unwrap();
+    let load_rms = |to_15: bool| {
+        let (sim, mut state) = sc.build().unwrap();
+        let mut before = Vec::new();
+        let mut after = Vec::new();
+        let mut tips = Vec::new();
+        for k in 0..40_000 {
+            if k == 20_000 && to_15 {
+                sim.set_load(&mut state, 15.0, 19.0).unwrap();
+            }
+            let o = sim.step(&mut state);
+            assert!(o.tip_m.is_finite() && o.tip_uncontrolled_m.is_finite());
+            tips.push(o.tip_m);
+            let f = o.load_force_n - state.load_forces().bending_n;
+            if k < 20_000 { &mut before } else { &mut after }.push(f);
+        }
+        let rms = |x: &[f64]| (x.iter().map(|v| v * v).sum::<f64>() / x.len() as f64).sqrt();
+        (rms(&before), rms(&after), tips)
+    };
+    let (b0, a0, tips0) = load_rms(false);
+    let (b1, a1, tips1) = load_rms(true);
+    assert_eq!(b0, b1, "identical before the change");
+    assert!(
+        (a0 / b0 - 1.0).abs() < 0.3,
+        "unchanged load stays: {b0} {a0}"
+    );
+    // 15 m/s at 19 deg: fluctuation coefficient 0.15 * 5 vs 0.15 * 3.2 and 2.25 x the
+    // dynamic pressure: about 3.5 x the RMS.
+    assert!(a1 / a0 > 2.5, "{a0} -> {a1}");
+    // Deterministic: the same change at the same step gives the same bits.
+    let (_, _, tips1b) = load_rms(true);
+    assert_eq!(tips1, tips1b);
+    assert_ne!(tips0, tips1);
+}
+
+#[test]
+fn set_load_rejects_out_of_range_values_and_sweeps_without_nan() {
+    let sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    let (sim, mut state) = sc.build().unwrap();
+    let e = sim
+        .set_load(&mut state, 31.0, 17.2)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("load.air_speed_m_s = 31"), "{e}");
+    let e = sim
+        .set_load(&mut state, 10.0, -1.0)
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("load.aoa_deg = -1"), "{e}");
+    assert_eq!(state.load_params().air_speed_m_s, 10.0);
+    for v in [0.0, 5.0, 10.0, 20.0, 30.0] {
+        for a in [0.0, 10.0, 14.0, 17.2, 25.0, 30.0] {
+            sim.set_load(&mut state, v, a).unwrap();
+            for _ in 0..500 {
+                let o = sim.step(&mut state);
+                for x in [o.tip_m, o.load_force_n, o.power_w, o.gap_m] {
+                    assert!(x.is_finite(), "v {v} aoa {a}");
+                }
+            }
+        }
     }
 }

@@ -59,6 +59,7 @@ impl LowPassNoise {
     }
 
     /// Advances by `dt_s` and returns the new value.
+    #[inline]
     pub fn step(&mut self, dt_s: f64, rng: &mut ChaCha8Rng) -> f64 {
         if dt_s != self.cached_dt_s {
             let wc = 2.0 * std::f64::consts::PI * self.corner_hz;
@@ -126,6 +127,7 @@ impl BandPassNoise {
     }
 
     /// Advances by `dt_s` and returns the new value.
+    #[inline]
     pub fn step(&mut self, dt_s: f64, rng: &mut ChaCha8Rng) -> f64 {
         if dt_s != self.cached_dt_s {
             let p = self.transition(dt_s);
@@ -161,6 +163,8 @@ pub struct AeroLoad {
     rng: ChaCha8Rng,
     buffeting: LowPassNoise,
     shedding: BandPassNoise,
+    /// RMS of the buffeting and shedding parts (N), cached from `forces` and `params`.
+    rms_n: (f64, f64),
     force_n: f64,
 }
 
@@ -177,8 +181,10 @@ impl AeroLoad {
             rng,
             buffeting,
             shedding,
+            rms_n: (0.0, 0.0),
             force_n: 0.0,
         };
+        load.rms_n = load.rms_parts();
         load.force_n = load.combine();
         Ok(load)
     }
@@ -189,8 +195,9 @@ impl AeroLoad {
         (s * (1.0 - frac).sqrt(), s * frac.sqrt())
     }
 
+    #[inline]
     fn combine(&self) -> f64 {
-        let (bb, sh) = self.rms_parts();
+        let (bb, sh) = self.rms_n;
         self.forces.bending_n + bb * self.buffeting.value() + sh * self.shedding.value()
     }
 
@@ -215,6 +222,7 @@ impl AeroLoad {
             ..params
         };
         self.forces = forces;
+        self.rms_n = self.rms_parts();
         self.force_n = self.combine();
         Ok(())
     }
@@ -225,6 +233,7 @@ impl AeroLoad {
     }
 
     /// Advances the load by `dt_s` and returns the force along `w` (N) at the new time.
+    #[inline]
     pub fn next_force_n(&mut self, dt_s: f64) -> f64 {
         let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
         self.buffeting.step(dt, &mut self.rng);

@@ -11,12 +11,13 @@ pub mod design;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::aero::{AeroParams, Polar};
 use crate::blade::{self, BladeConfig, BladeError, BladeSpec, ModalModel};
 use crate::control::Controller;
 use crate::control::synthesis::{ControllerSpec, Method};
 use crate::sim::{
-    ActuatorParams, ElectromagnetParams, Geometry, LoadParams, ModalPoints, PztParams, Schedule,
-    SimConfig, SimError, SimState, Simulation,
+    ActuatorParams, ElectromagnetParams, Geometry, ModalPoints, PztParams, Schedule, SimConfig,
+    SimError, SimState, Simulation,
 };
 use crate::validate::{RangeError, check_range};
 
@@ -338,27 +339,6 @@ presets!(
     "mr-filled-switching-lqg-added-mass",
 );
 
-/// Air density, kg/m^3 (assumed: ISA sea level, 15 C).
-pub const AIR_DENSITY_KG_M3: f64 = 1.225;
-/// Width of the blade exposed to the jet, m (Table 5.2: b_b = 35 mm).
-pub const BLADE_WIDTH_M: f64 = 0.035;
-
-/// Drag coefficient of the blade section at angle of attack `aoa` (rad). Assumed flat-plate
-/// law C_D = 0.01 + 1.98 sin^2(aoa) (Viterna-Corrigan post-stall, C_D,max = 1.98 at 90 deg),
-/// standing in for the SH3055 polar (Selig and McGranahan 2004) that the thesis used but did
-/// not print.
-pub fn drag_coefficient(aoa_rad: f64) -> f64 {
-    0.01 + 1.98 * aoa_rad.sin().powi(2)
-}
-
-/// Intensity of the stalled-flow force fluctuation relative to the dynamic-pressure force
-/// q L_N b (assumed): zero below 12 deg, rising smoothly to 0.15 at 18 deg and above (the
-/// thesis observed that the blade starts to vibrate at about 14 deg, section 5.1).
-pub fn stall_fluctuation_intensity(aoa_deg: f64) -> f64 {
-    let s = ((aoa_deg - 12.0) / 6.0).clamp(0.0, 1.0);
-    0.15 * s * s * (3.0 - 2.0 * s)
-}
-
 impl Scenario {
     /// Names of the shipped presets.
     pub fn preset_names() -> &'static [&'static str] {
@@ -593,24 +573,16 @@ impl Scenario {
         }
     }
 
-    /// The aerodynamic load process (section 5.1, eq 5.1, with the assumed polar and
-    /// fluctuation law of [`drag_coefficient`] and [`stall_fluctuation_intensity`]).
-    pub fn load_params(&self) -> LoadParams {
-        let v = self.load.air_speed_m_s;
-        let aoa = self.load.aoa_deg.to_radians();
-        let q_force = 0.5 * AIR_DENSITY_KG_M3 * self.load.load_length_m * BLADE_WIDTH_M * v * v;
-        let fluct = stall_fluctuation_intensity(self.load.aoa_deg) * q_force;
-        // Vortex shedding St v / d with St = 0.2 (assumed, bluff body) and d the projected
-        // height of the section, b sin(aoa) (at least 1 mm).
-        let d = (BLADE_WIDTH_M * aoa.sin()).max(1e-3);
-        LoadParams {
-            steady_force_n: drag_coefficient(aoa) * q_force,
-            // Broadband buffeting carries most of the fluctuation (assumed 80 % of the variance).
-            buffeting_std_n: fluct * 0.8_f64.sqrt(),
-            // Assumed corner: a few times mode 2 of the filled blade, so modes 1 and 2 are excited.
-            buffeting_corner_hz: 100.0,
-            shedding_amplitude_n: fluct * (2.0 * 0.2_f64).sqrt(),
-            shedding_freq_hz: 0.2 * v.max(0.1) / d,
+    /// The aerodynamic load of this scenario for the engine: [`crate::aero::AeroParams`] (eq
+    /// 5.1 with the shipped polar, stalled-flow buffeting and shedding; every assumed constant
+    /// documented there) with the scenario's air speed, angle of attack, load length and seed.
+    pub fn load_params(&self) -> AeroParams {
+        AeroParams {
+            air_speed_m_s: self.load.air_speed_m_s,
+            aoa_deg: self.load.aoa_deg,
+            load_length_m: self.load.load_length_m,
+            seed: self.seed,
+            ..AeroParams::default()
         }
     }
 
@@ -664,6 +636,7 @@ impl Scenario {
             blade: Some(model),
             actuator: self.actuator_params(&modes),
             load: self.load_params(),
+            polar: Polar::default_polar(),
             sensor_noise_std_m: self.sensor.noise_std_m,
             plant_rate_hz: self.rates.plant_hz,
             control_rate_hz: self.rates.control_hz,

@@ -1,7 +1,7 @@
-//! The engine's actuator and load laws (evaluated every plant step).
+//! The engine's actuator laws (evaluated every plant step).
 //!
-//! The engine keeps its own flat, allocation-free copies of the laws of thesis chapter 3 and
-//! section 5.1 for the hot loop; their constants come from `sim_core::actuator` (force
+//! The engine keeps its own flat, allocation-free copies of the actuator laws of thesis
+//! chapter 3 for the hot loop (the load is `sim_core::aero::AeroLoad` itself); their constants come from `sim_core::actuator` (force
 //! constant, Table 3.1 transmission fit, coil, PZT patch), so both agree.
 
 use serde::{Deserialize, Serialize};
@@ -140,32 +140,4 @@ pub struct ContactParams {
     pub stiffness_n_m: f64,
     /// Contact damping, N s/m (assumed, about critical for the contact oscillator).
     pub damping_n_s_m: f64,
-}
-
-/// Aerodynamic load of the stalled air jet at the tip (section 5.1), as a force process.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct LoadParams {
-    /// Steady drag force F_D (5.1), N.
-    pub steady_force_n: f64,
-    /// Standard deviation of the broadband buffeting force, N.
-    pub buffeting_std_n: f64,
-    /// Corner frequency of the buffeting spectrum (first-order Gauss-Markov), Hz.
-    pub buffeting_corner_hz: f64,
-    /// Amplitude of the vortex-shedding force, N.
-    pub shedding_amplitude_n: f64,
-    /// Vortex-shedding frequency St v / d, Hz.
-    pub shedding_freq_hz: f64,
-}
-
-impl LoadParams {
-    /// No load at all.
-    pub fn none() -> Self {
-        Self {
-            steady_force_n: 0.0,
-            buffeting_std_n: 0.0,
-            buffeting_corner_hz: 1.0,
-            shedding_amplitude_n: 0.0,
-            shedding_freq_hz: 1.0,
-        }
-    }
 }

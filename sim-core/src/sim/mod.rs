@@ -7,7 +7,8 @@
 //! decides how many fixed steps to run (`Simulation::step` advances one plant step); the engine
 //! never reads a clock.
 //!
-//! Per plant step (default 10 kHz): the load process is advanced once and applied to both
+//! Per plant step (default 10 kHz): the aerodynamic load ([`crate::aero::AeroLoad`]: polar,
+//! eq 5.1, stalled-flow buffeting and shedding from the seed) is advanced once and applied to both
 //! plants; the electromagnet force is evaluated from the actual gap of each plant (contact
 //! included); every mode is advanced exactly over the step with its modal force held. Every
 //! `plant_rate / control_rate` steps (default 5) the controller is sampled with the noisy
@@ -23,14 +24,18 @@
 //! The uncontrolled twin is the same plant with the controller off (coil at the bias current,
 //! no command), driven by the identical load sequence, so "controlled vs uncontrolled" compares
 //! the same disturbance.
+//!
+//! The load can be changed while running ([`Simulation::set_load`], e.g. a slider): the noise
+//! states are kept (no jump in the random part) and the deviation coordinates keep referring to
+//! the equilibrium of the load the run was built with, so a new steady force acts as a step
+//! force and the blade settles at its new mean position (as the real blade does when the nozzle
+//! speed changes).
 
 mod actuator_model;
 mod modal;
 mod recorder;
 
-pub use actuator_model::{
-    ActuatorParams, ContactParams, ElectromagnetParams, LoadParams, PztParams,
-};
+pub use actuator_model::{ActuatorParams, ContactParams, ElectromagnetParams, PztParams};
 pub use modal::{ModalPoints, ModeStep};
 pub use recorder::{Metrics, Recorder};
 
@@ -40,6 +45,7 @@ use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::aero::{AeroError, AeroForces, AeroLoad, AeroParams, Polar};
 use crate::blade::ModalModel;
 use crate::control::Controller;
 
@@ -52,6 +58,9 @@ pub enum SimError {
     /// A rate or parameter is out of range.
     #[error(transparent)]
     Range(#[from] crate::validate::RangeError),
+    /// The aerodynamic load refused its parameters.
+    #[error("load: {0}")]
+    Aero(#[from] AeroError),
     /// Other inconsistency (message says which).
     #[error("{0}")]
     Invalid(String),
@@ -126,8 +135,11 @@ pub struct SimConfig {
     pub geometry: Geometry,
     /// Actuator law.
     pub actuator: ActuatorParams,
-    /// Load process.
-    pub load: LoadParams,
+    /// Aerodynamic load (section 5.1): air speed, angle of attack, load length, fluctuation
+    /// law. Its `seed` is replaced by [`SimConfig::seed`].
+    pub load: AeroParams,
+    /// Lift/drag polar of the load ([`Polar::default_polar`] unless the user loads one).
+    pub polar: Polar,
     /// Standard deviation of the sensor noise, m (white, per controller sample).
     pub sensor_noise_std_m: f64,
     /// Plant rate, Hz.
@@ -232,11 +244,9 @@ pub struct SimState {
     command: f64,
     was_on: bool,
     on_since_s: f64,
-    load_rng: ChaCha8Rng,
+    /// The load process (its own seeded stream), one sequence for both plants.
+    aero: AeroLoad,
     noise_rng: ChaCha8Rng,
-    buffeting_n: f64,
-    shedding_phase_rad: f64,
-    shedding_phase_drift_rad: f64,
     step_index: u64,
     stable: bool,
     last: StepOutput,
@@ -279,6 +289,16 @@ impl SimState {
         &self.last
     }
 
+    /// Parameters of the load now (after any [`Simulation::set_load`]).
+    pub fn load_params(&self) -> &AeroParams {
+        self.aero.params()
+    }
+
+    /// Steady forces and fluctuation statistics of the load now.
+    pub fn load_forces(&self) -> &AeroForces {
+        self.aero.forces()
+    }
+
     /// Modal displacements and velocities of the controlled plant (deviation from equilibrium).
     pub fn modal_state(&self) -> (&[f64], &[f64]) {
         (&self.controlled.q, &self.controlled.v)
@@ -307,15 +327,33 @@ pub struct Simulation {
     config: SimConfig,
     dt_s: f64,
     steps_per_control: u64,
-    mode_steps: Vec<ModeStep>,
+    /// Per-mode constants of the hot loop, packed (step matrices and shape values).
+    packed: Vec<PackedMode>,
     coil_alpha: f64,
     contact: ContactParams,
     /// Magnet force at the equilibrium (bias current, equilibrium gap), N.
     magnet_eq_force_n: f64,
     /// Gap at the equilibrium the deviation coordinates refer to, m.
     equilibrium_gap_m: f64,
-    buffeting_a: f64,
-    buffeting_b: f64,
+    /// Steady load along `w` the equilibrium refers to (the build-time load), N.
+    steady_ref_n: f64,
+}
+
+/// One mode's constants for the hot loop, contiguous: `Phi`, `Gamma` and the mode shape at the
+/// load, gap, actuator, tip and sensor.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct PackedMode {
+    p00: f64,
+    p01: f64,
+    p10: f64,
+    p11: f64,
+    g0: f64,
+    g1: f64,
+    load: f64,
+    gap: f64,
+    actuator: f64,
+    tip: f64,
+    sensor: f64,
 }
 
 impl Simulation {
@@ -340,11 +378,28 @@ impl Simulation {
         }
         let dt_s = 1.0 / plant_hz;
         let m = &config.modes;
-        let mode_steps = m
+        let mode_steps: Vec<ModeStep> = m
             .omega_rad_s
             .iter()
             .zip(&m.zeta)
             .map(|(&w, &z)| ModeStep::new(w, z, dt_s))
+            .collect();
+        let packed = mode_steps
+            .iter()
+            .enumerate()
+            .map(|(k, st)| PackedMode {
+                p00: st.phi[0][0],
+                p01: st.phi[0][1],
+                p10: st.phi[1][0],
+                p11: st.phi[1][1],
+                g0: st.gamma[0],
+                g1: st.gamma[1],
+                load: m.phi_load[k],
+                gap: m.phi_gap[k],
+                actuator: m.phi_actuator[k],
+                tip: m.phi_tip[k],
+                sensor: m.phi_sensor[k],
+            })
             .collect();
         // Penalty contact at the gap point: contact frequency omega_c with omega_c dt = 0.5, about
         // critically damped, for the effective mass 1 / sum phi_gap^2 of the gap point.
@@ -367,19 +422,16 @@ impl Simulation {
             }
             ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0),
         };
-        let buffeting_a =
-            (-2.0 * std::f64::consts::PI * config.load.buffeting_corner_hz * dt_s).exp();
-        let buffeting_b = config.load.buffeting_std_n * (1.0 - buffeting_a * buffeting_a).sqrt();
+        let steady_ref_n = config.load.forces(&config.polar)?.bending_n;
         Ok(Self {
             steps_per_control: steps_per_control as u64,
             dt_s,
-            mode_steps,
+            packed,
             coil_alpha,
             contact,
             magnet_eq_force_n,
             equilibrium_gap_m,
-            buffeting_a,
-            buffeting_b,
+            steady_ref_n,
             config,
         })
     }
@@ -484,13 +536,21 @@ impl Simulation {
             ActuatorParams::Pzt(_) => 0.0,
         };
         let seed = self.config.seed;
-        let mut load_rng = ChaCha8Rng::seed_from_u64(seed);
-        load_rng.set_stream(1);
         let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
         noise_rng.set_stream(2);
-        // Start the buffeting process in its stationary distribution.
-        let b0: f64 = load_rng.sample::<f64, _>(StandardNormal) * self.config.load.buffeting_std_n;
-        let phase0 = load_rng.random::<f64>() * std::f64::consts::TAU;
+        // The load's own stream (ChaCha8 stream 0 of the seed); validated in `new`, so this
+        // cannot fail, but a failure falls back to no load rather than a panic.
+        let params = AeroParams {
+            seed,
+            ..self.config.load
+        };
+        let aero = AeroLoad::new(params, &self.config.polar).unwrap_or_else(|_| {
+            let none = AeroParams {
+                air_speed_m_s: 0.0,
+                ..AeroParams::default()
+            };
+            AeroLoad::new(none, &Polar::default_polar()).unwrap_or_else(|_| unreachable!())
+        });
         let mut state = SimState {
             controlled: PlantState::new(n, i0),
             twin: PlantState::new(n, i0),
@@ -499,11 +559,8 @@ impl Simulation {
             command: 0.0,
             was_on: false,
             on_since_s: 0.0,
-            load_rng,
+            aero,
             noise_rng,
-            buffeting_n: b0,
-            shedding_phase_rad: phase0,
-            shedding_phase_drift_rad: 0.0,
             step_index: 0,
             stable: true,
             last: StepOutput {
@@ -514,6 +571,35 @@ impl Simulation {
         };
         state.set_controller(controller);
         state
+    }
+
+    /// Changes the air speed (m/s, 0 to 30) and the angle of attack (deg, 0 to 30) of a running
+    /// state without rebuilding it (the app's sliders). The load's random states and seed are
+    /// kept (the controlled plant and its twin keep sharing one sequence); the deviation
+    /// coordinates keep referring to the build-time equilibrium, so the change of the steady
+    /// force acts as a step force on both plants. On error nothing changes.
+    pub fn set_load(
+        &self,
+        state: &mut SimState,
+        air_speed_m_s: f64,
+        aoa_deg: f64,
+    ) -> Result<(), SimError> {
+        use crate::validate::check_range;
+        check_range("load.air_speed_m_s", air_speed_m_s, 0.0, 30.0, "m/s")?;
+        check_range("load.aoa_deg", aoa_deg, 0.0, 30.0, "deg")?;
+        let params = AeroParams {
+            air_speed_m_s,
+            aoa_deg,
+            ..*state.aero.params()
+        };
+        state.aero.set_params(params, &self.config.polar)?;
+        Ok(())
+    }
+
+    /// Steady load along `w` that the equilibrium (and the nominal gap) refers to, N: the
+    /// build-time load's steady force.
+    pub fn steady_reference_force_n(&self) -> f64 {
+        self.steady_ref_n
     }
 
     /// Gap at the static equilibrium (= the nominal gap), m; 0 for a PZT.
@@ -593,24 +679,10 @@ impl Simulation {
             }
         }
 
-        // Load process (one sequence, applied to both plants).
-        let load = &cfg.load;
-        let xi: f64 = state.load_rng.sample(StandardNormal);
-        state.buffeting_n = self.buffeting_a * state.buffeting_n + self.buffeting_b * xi;
-        let xi2: f64 = state.load_rng.sample(StandardNormal);
-        // Slow random phase drift (about 5 % frequency jitter) keeps the shedding line broad.
-        state.shedding_phase_drift_rad = 0.999 * state.shedding_phase_drift_rad
-            + 0.05 * std::f64::consts::TAU * load.shedding_freq_hz * self.dt_s * xi2;
-        let mut phase = state.shedding_phase_rad
-            + std::f64::consts::TAU * load.shedding_freq_hz * self.dt_s
-            + state.shedding_phase_drift_rad;
-        if !(0.0..std::f64::consts::TAU).contains(&phase) {
-            phase = phase.rem_euclid(std::f64::consts::TAU);
-        }
-        state.shedding_phase_rad = phase;
-        let fluct_n =
-            state.buffeting_n + load.shedding_amplitude_n * state.shedding_phase_rad.sin();
-        let load_force_n = load.steady_force_n + fluct_n;
+        // Load process (one sequence, applied to both plants): the plants feel its deviation
+        // from the steady force of their equilibrium.
+        let load_force_n = state.aero.next_force_n(self.dt_s);
+        let fluct_n = load_force_n - self.steady_ref_n;
 
         // Actuator and plant advance, controlled then twin.
         let mut out = StepOutput {
@@ -628,14 +700,13 @@ impl Simulation {
             ..StepOutput::default()
         };
         let command = if on { state.command } else { 0.0 };
-        let a = self.advance_plant(&mut state.controlled, command, fluct_n);
+        let a = self.advance_plants(&mut state.controlled, &mut state.twin, command, fluct_n);
         out.coil_current_a = a.current_a;
         out.voltage_v = a.voltage_v;
         out.actuator_force_n = a.force_n;
         out.power_w = a.power_w;
         out.gap_m = a.gap_m;
         out.in_contact = a.contact;
-        self.advance_plant(&mut state.twin, 0.0, fluct_n);
 
         out.tip_m = state.controlled.points.tip_m;
         out.sensor_m = state.controlled.points.sensor_m;
@@ -665,23 +736,21 @@ impl Simulation {
         out
     }
 
-    /// Advances one plant by one step with the controller command `command` (A or V).
-    #[inline]
-    fn advance_plant(&self, p: &mut PlantState, command: f64, fluct_load_n: f64) -> ActuatorStep {
-        let modes = &self.config.modes;
+    /// The actuator's force at the gap point (magnet, contact included, minus the equilibrium
+    /// force) and moment (PZT) on plant `p` for the command `command` (A or V), held over the
+    /// step; advances the coil current. Evaluated once per plant per step.
+    #[inline(always)]
+    fn actuator(&self, p: &mut PlantState, command: f64) -> (ActuatorStep, f64, f64) {
         let mut a = ActuatorStep::default();
-        // Modal force from the actuator at the start of the step (held over the step), as a
-        // force at the gap point (magnet) or a moment through the slope difference (PZT).
-        let (force_gap_n, moment_n_m) = match &self.config.actuator {
+        match &self.config.actuator {
             ActuatorParams::Electromagnet(e) => {
                 let cmd = (e.bias_current_a + command).clamp(0.0, e.max_current_a);
                 let i = p.coil_current_a;
-                let w_gap = p.points.gap_m;
-                let wdot_gap = p.points.gap_velocity_m_s;
-                let gap_m = self.equilibrium_gap_m - w_gap;
+                let gap_m = self.equilibrium_gap_m - p.points.gap_m;
                 let f_mag = e.force_n(i, gap_m);
                 let f_contact = if gap_m < 0.0 {
-                    (self.contact.stiffness_n_m * gap_m - self.contact.damping_n_s_m * wdot_gap)
+                    (self.contact.stiffness_n_m * gap_m
+                        - self.contact.damping_n_s_m * p.points.gap_velocity_m_s)
                         .min(0.0)
                 } else {
                     0.0
@@ -693,34 +762,64 @@ impl Simulation {
                 a.contact = gap_m < 0.0;
                 // Coil: the current follows its command with the L/R lag (exact per step).
                 p.coil_current_a = i + (cmd - i) * self.coil_alpha;
-                (f_mag - self.magnet_eq_force_n + f_contact, 0.0)
+                (a, f_mag - self.magnet_eq_force_n + f_contact, 0.0)
             }
             ActuatorParams::Pzt(z) => {
                 let v = command.clamp(z.min_voltage_v, z.max_voltage_v);
                 a.voltage_v = v;
                 a.force_n = z.moment_per_volt_n_m_v * v;
                 a.power_w = std::f64::consts::PI * z.power_freq_hz * z.capacitance_f * v * v;
-                (0.0, a.force_n)
+                (a, 0.0, a.force_n)
             }
-        };
-        let mut pts = Points::default();
-        let n = self.mode_steps.len();
-        let (q, v) = (&mut p.q[..n], &mut p.v[..n]);
-        let (pl, pg, pa) = (
-            &modes.phi_load[..n],
-            &modes.phi_gap[..n],
-            &modes.phi_actuator[..n],
-        );
-        let (pt, ps) = (&modes.phi_tip[..n], &modes.phi_sensor[..n]);
-        for k in 0..n {
-            let f = pl[k] * fluct_load_n + pg[k] * force_gap_n + pa[k] * moment_n_m;
-            self.mode_steps[k].advance(&mut q[k], &mut v[k], f);
-            pts.gap_m += pg[k] * q[k];
-            pts.gap_velocity_m_s += pg[k] * v[k];
-            pts.tip_m += pt[k] * q[k];
-            pts.sensor_m += ps[k] * q[k];
         }
-        p.points = pts;
+    }
+
+    /// Advances the controlled plant `c` (command `command`, A or V) and its uncontrolled twin
+    /// `t` (command 0) by one step under the load deviation `fluct_load_n`, in one pass over
+    /// the modes (each mode's constants are loaded once for both). Returns the controlled
+    /// plant's actuator outputs.
+    #[inline]
+    fn advance_plants(
+        &self,
+        c: &mut PlantState,
+        t: &mut PlantState,
+        command: f64,
+        fluct_load_n: f64,
+    ) -> ActuatorStep {
+        let (a, fg_c, m_c) = self.actuator(c, command);
+        let (_, fg_t, m_t) = self.actuator(t, 0.0);
+        let mut pc = Points::default();
+        let mut pt = Points::default();
+        let modes = self
+            .packed
+            .iter()
+            .zip(c.q.iter_mut().zip(c.v.iter_mut()))
+            .zip(t.q.iter_mut().zip(t.v.iter_mut()));
+        for ((m, (qc, vc)), (qt, vt)) in modes {
+            let fl = m.load * fluct_load_n;
+            let fc = fl + m.gap * fg_c + m.actuator * m_c;
+            let ft = fl + m.gap * fg_t + m.actuator * m_t;
+            let (q0, v0) = (*qc, *vc);
+            let q1 = m.p00 * q0 + m.p01 * v0 + m.g0 * fc;
+            let v1 = m.p10 * q0 + m.p11 * v0 + m.g1 * fc;
+            *qc = q1;
+            *vc = v1;
+            pc.gap_m += m.gap * q1;
+            pc.gap_velocity_m_s += m.gap * v1;
+            pc.tip_m += m.tip * q1;
+            pc.sensor_m += m.sensor * q1;
+            let (q0, v0) = (*qt, *vt);
+            let q1 = m.p00 * q0 + m.p01 * v0 + m.g0 * ft;
+            let v1 = m.p10 * q0 + m.p11 * v0 + m.g1 * ft;
+            *qt = q1;
+            *vt = v1;
+            pt.gap_m += m.gap * q1;
+            pt.gap_velocity_m_s += m.gap * v1;
+            pt.tip_m += m.tip * q1;
+            pt.sensor_m += m.sensor * q1;
+        }
+        c.points = pc;
+        t.points = pt;
         a
     }
 }
