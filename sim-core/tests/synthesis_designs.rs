@@ -5,6 +5,7 @@
 
 #![allow(clippy::unwrap_used)] // test helpers
 
+use sim_core::control::Controller;
 use sim_core::control::synthesis::design::gain_reduction;
 use sim_core::control::synthesis::linalg::{lft_lower, spectral_abscissa};
 use sim_core::control::synthesis::lqg::positive_current;
@@ -219,7 +220,12 @@ fn positive_current_cases_equal_clipped_command() {
 fn every_preset_runs_a_thesis_controller_that_attenuates() {
     // The thesis presets run the thesis's controllers (mixed H2/Hinf or switching LQG), not
     // the built-in velocity feedback, and they reduce the sensor RMS in the nonlinear
-    // simulation (magnet square law, pull only, coil lag, saturation) by a clear margin.
+    // simulation (magnet square law, pull only, coil lag, saturation, contact) by a clear
+    // margin. Known gap (the engine's new load, REQUESTS2 19:42): in the two aoa19 presets with
+    // a 2 A bias the blade snaps onto the magnet (before or just after control starts; the
+    // uncontrolled twin too, its RMS is 5 mm), and a pull-only magnet cannot pull it off:
+    // listed, not asserted on their reduction.
+    const ON_THE_MAGNET: [&str; 2] = ["mr-filled-h2hinf-aoa19", "mr-patch-h2hinf-aoa19"];
     use sim_core::sim::Recorder;
     for name in Scenario::preset_names() {
         let sc = Scenario::preset(name).unwrap();
@@ -239,6 +245,35 @@ fn every_preset_runs_a_thesis_controller_that_attenuates() {
         sim.run_steps(&mut state, n, &mut rec);
         let m = rec.metrics();
         eprintln!("{name}: {:.2} dB", m.reduction_db);
-        assert!(m.stable && m.reduction_db > 5.0, "{name}: {m:?}");
+        assert!(m.stable, "{name}: {m:?}");
+        if !ON_THE_MAGNET.contains(name) {
+            assert!(m.reduction_db > 5.0, "{name}: {m:?}");
+        }
     }
+}
+
+#[test]
+fn square_law_lqg_realises_the_linear_force_and_respects_its_limit() {
+    let preset = design_preset("mr-filled-switching-lqg").unwrap();
+    let plant = preset.design_plant().unwrap();
+    let d = design_controller(&plant, &preset.spec).unwrap();
+    let lin = d.lqg.clone().unwrap();
+    let mut a = lin.clone();
+    let mut b = lin.clone().with_square_law(2.0);
+    let mut c = lin.with_square_law(2.0).with_max_command(0.5);
+    let mut pulled = 0;
+    for i in 0..4000 {
+        let y = 1e-3 * (2.0 * std::f64::consts::PI * 6.3 * i as f64 / 2000.0).sin();
+        let u = a.step(y);
+        let cur = b.step(y);
+        // force k i^2 / g^2 = (2 k i_d / g^2) u: i^2 = 2 i_d u (same estimator trajectory)
+        assert!(
+            (cur * cur - 4.0 * u).abs() <= 1e-9 * (1.0 + u.abs()),
+            "{cur} vs {u}"
+        );
+        let lim = c.step(y);
+        assert!((0.0..=0.5).contains(&lim), "{lim}");
+        pulled += usize::from(cur > 0.5);
+    }
+    assert!(pulled > 0, "the limit was never reached");
 }

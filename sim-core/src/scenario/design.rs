@@ -23,7 +23,7 @@ use nalgebra::DMatrix;
 use super::{ActuatorSection, BladeConfiguration, Scenario, ScenarioError};
 use crate::actuator::ActuatorKind;
 use crate::blade::BladeConfig;
-use crate::control::synthesis::design::shipped_controller;
+use crate::control::synthesis::design::{LimitedController, shipped_controller};
 use crate::control::synthesis::{ControllerSpec, DesignPlant, Method, design_controller};
 use crate::control::{Controller, LtiController, StateSpace};
 use crate::plant::PlantSpec;
@@ -33,6 +33,39 @@ use crate::plant::PlantSpec;
 /// `k i^2 / w^2` has no linear authority at `i = 0`). Assumed: 2 A, the plant module's default
 /// bias (middle of Table 3.1's range).
 pub const LQG_DESIGN_CURRENT_A: f64 = 2.0;
+
+/// Fraction of the critical bias current (the current whose negative stiffness `2 k i^2 / g^3`
+/// equals the blade's static stiffness at the magnet, at the nominal gap) that the coil current
+/// may reach under control. Assumed: 0.75, so the controller cannot pull the blade into the
+/// magnet statically (snap-in of `k i^2 / g^2`); the command is clamped at
+/// `0.75 i_crit - i0` above the bias (and the driver clamps the current at 0 below).
+pub const MAX_CURRENT_FRACTION_OF_CRITICAL: f64 = 0.75;
+
+/// The coil-current limit of [`MAX_CURRENT_FRACTION_OF_CRITICAL`] for the scenario's magnet,
+/// A (`None` for a PZT or when the plant cannot be built).
+pub fn coil_current_limit_a(pspec: &PlantSpec) -> Option<f64> {
+    crate::plant::build_plant(pspec, crate::plant::Order::Full)
+        .ok()?
+        .critical_bias_current_a
+        .filter(|i| i.is_finite() && *i > 0.0)
+        .map(|i| MAX_CURRENT_FRACTION_OF_CRITICAL * i)
+}
+
+/// The deflection at the magnet over the reduced design model's states (`psi_n(x_m) /
+/// omega_n` on the scaled displacement states `omega_n q_n`, 0 on velocities and the coil),
+/// and the nominal gap, m: the switching LQG's gap estimate (MR-filled blade: gap `w0 - w`, 3.4).
+fn gap_row(pspec: &PlantSpec) -> Option<(Vec<f64>, f64)> {
+    let p = crate::plant::build_plant(pspec, crate::plant::Order::Reduced).ok()?;
+    let magnet = pspec.effective_magnet();
+    let psi = p.modes.force_input(magnet.position_m);
+    let mut row = vec![0.0; p.ss.nstates()];
+    for (k, (ps, w)) in psi.iter().zip(&p.modes.omega_rad_s).enumerate() {
+        if 2 * k < row.len() {
+            row[2 * k] = ps / w;
+        }
+    }
+    Some((row, magnet.nominal_gap_m))
+}
 
 /// Shipped designs embedded in the binary (`assets/controllers/*.json`).
 pub fn shipped_text(name: &str) -> Option<&'static str> {
@@ -144,6 +177,19 @@ pub fn controller_for(
     let plant = DesignPlant::from_plant_spec(&pspec)
         .map_err(|e| ScenarioError::Invalid(format!("controller: design plant: {e}")))?;
     let err = |e: String| ScenarioError::Invalid(format!("controller ({:?}): {e}", spec.method));
+    // Command limits for the magnet (MAX_CURRENT_FRACTION_OF_CRITICAL); none for the PZT (the
+    // engine clamps its driver voltage).
+    let bias_a = match &sc.actuator {
+        ActuatorSection::Electromagnet { bias_current_a, .. } => Some(*bias_current_a),
+        ActuatorSection::Pzt { .. } => None,
+    };
+    let i_lim = bias_a.and_then(|_| coil_current_limit_a(&pspec));
+    let limit = |c: Box<dyn Controller>| -> Box<dyn Controller> {
+        match (bias_a, i_lim) {
+            (Some(i0), Some(il)) => Box::new(LimitedController::new(c, -i0, il - i0)),
+            _ => c,
+        }
+    };
 
     // Shipped fast path (LTI designs only: the switching LQG needs its run-time object).
     if let Some(name) = &spec.shipped
@@ -166,7 +212,10 @@ pub fn controller_for(
             .is_some_and(|dt| (dt / control_dt_s - 1.0).abs() < 1e-9);
         if rate_ok && cont.as_ref().is_some_and(|k| stabilises(&plant.full, k)) {
             let c = LtiController::new(disc).map_err(|e| err(e.to_string()))?;
-            return Ok(Some((Box::new(c), DesignSource::Shipped(name.clone()))));
+            return Ok(Some((
+                limit(Box::new(c)),
+                DesignSource::Shipped(name.clone()),
+            )));
         }
         if cfg!(target_arch = "wasm32") && spec.method == Method::Mixed {
             return Err(err(format!(
@@ -187,7 +236,7 @@ pub fn controller_for(
         && let Some(k) = c.get(&key)
     {
         let c = LtiController::new(k.clone()).map_err(|e| err(e.to_string()))?;
-        return Ok(Some((Box::new(c), DesignSource::Live)));
+        return Ok(Some((limit(Box::new(c)), DesignSource::Live)));
     }
     let design = design_controller(&plant, spec).map_err(|e| err(e.to_string()))?;
     if !design.closed_loop_stable {
@@ -200,16 +249,28 @@ pub fn controller_for(
     {
         c.insert(key, design.discrete.clone());
     }
-    // Switching LQG on a magnet without bias: square-law output (SwitchingLqg::with_square_law).
-    let zero_bias = matches!(
-        &sc.actuator,
-        ActuatorSection::Electromagnet { bias_current_a, .. } if *bias_current_a <= 0.0
-    );
-    let c: Box<dyn Controller> = match (&design.lqg, zero_bias) {
-        (Some(l), true) => Box::new(l.clone().with_square_law(LQG_DESIGN_CURRENT_A)),
-        _ => design
-            .runtime_controller()
-            .map_err(|e| err(e.to_string()))?,
+    // Switching LQG on a magnet without bias: square-law output (SwitchingLqg::with_square_law),
+    // its coil current limited inside (the Kalman filter sees the limited command).
+    let c: Box<dyn Controller> = match (&design.lqg, bias_a) {
+        (Some(l), Some(i0)) if i0 <= 0.0 => {
+            let mut l = l.clone().with_square_law(LQG_DESIGN_CURRENT_A);
+            if let Some((row, w0)) = gap_row(&pspec) {
+                l = l.with_gap_estimate(&row, w0);
+            }
+            Box::new(match i_lim {
+                Some(il) => l.with_max_command(il),
+                None => l,
+            })
+        }
+        (Some(l), Some(i0)) => Box::new(match i_lim {
+            Some(il) => l.clone().with_max_command(il - i0),
+            None => l.clone(),
+        }),
+        _ => limit(
+            design
+                .runtime_controller()
+                .map_err(|e| err(e.to_string()))?,
+        ),
     };
     Ok(Some((c, DesignSource::Live)))
 }

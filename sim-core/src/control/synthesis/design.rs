@@ -389,6 +389,42 @@ fn unnormalise(k: &StateSpace, g0: f64) -> Result<StateSpace, SynthesisError> {
     )?)
 }
 
+/// A run-time controller whose command is clamped to `[min, max]` (A or V). Used for the
+/// magnet: the command is limited so the coil current stays below a fraction of the critical
+/// bias current, where the magnet's negative stiffness would pull the blade in (snap-in of
+/// `k i^2 / g^2`), see `scenario::design`.
+#[derive(Debug)]
+pub struct LimitedController {
+    inner: Box<dyn Controller>,
+    min: f64,
+    max: f64,
+}
+
+impl LimitedController {
+    /// Wraps `inner`; `min <= max` (NaN bounds mean unlimited).
+    pub fn new(inner: Box<dyn Controller>, min: f64, max: f64) -> Self {
+        let min = if min.is_nan() { f64::NEG_INFINITY } else { min };
+        let max = if max.is_nan() {
+            f64::INFINITY
+        } else {
+            max.max(min)
+        };
+        Self { inner, min, max }
+    }
+}
+
+impl Controller for LimitedController {
+    fn dt_s(&self) -> f64 {
+        self.inner.dt_s()
+    }
+    fn step(&mut self, y: f64) -> f64 {
+        self.inner.step(y).clamp(self.min, self.max)
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
 /// Reads the discrete controller of a shipped design (a file of `assets/controllers/`, the
 /// output of `bladesim --json design`): `controller_discrete` as SYS.json. Used where the LMI
 /// solver is absent (wasm32).

@@ -58,6 +58,13 @@ pub struct SwitchingLqg {
     /// command `u` (A, designed with the magnet linearised at `i_d`) to the coil current
     /// `sqrt(2 i_d u)`, see [`SwitchingLqg::with_square_law`].
     pub square_law_design_current_a: Option<f64>,
+    /// Upper limit of the command (A), see [`SwitchingLqg::with_max_command`]; default
+    /// unlimited.
+    pub max_command: f64,
+    /// Gap estimate for the square law: `(row, w0)` with the estimated deflection at the magnet
+    /// `row . x_hat` (m, towards the magnet) and the nominal gap `w0` (m), see
+    /// [`SwitchingLqg::with_gap_estimate`].
+    gap_estimate: Option<(DVector<f64>, f64)>,
 }
 
 /// Which case of (5.24) to (5.29) applies, and the resulting command.
@@ -110,6 +117,31 @@ impl SwitchingLqg {
         self
     }
 
+    /// With the square law: scales the coil current by the estimated gap, `i = (g / w0)
+    /// sqrt(2 i_d u)`, so that the force `k i^2 / g^2` is the linear design's force at any gap
+    /// (no negative stiffness, so the controller cannot pull the blade in). The gap
+    /// `g = w0 - row . x_hat` comes from the Kalman filter's estimate of the reduced model's
+    /// state (`row`: the mode shapes at the magnet over the modal states, m per state), kept in
+    /// `[0.1 w0, w0]` (never more current than at the nominal gap: the 2-mode estimate misses
+    /// the higher modes' motion at the magnet); the current limit ([`SwitchingLqg::with_max_command`]) is scaled by
+    /// `(g / w0)^(3/2)` like the critical current at that gap. Assumed (the thesis does not say
+    /// how the square law was handled).
+    pub fn with_gap_estimate(mut self, row: &[f64], nominal_gap_m: f64) -> Self {
+        if row.len() == self.x.len() && nominal_gap_m > 0.0 && row.iter().all(|v| v.is_finite()) {
+            self.gap_estimate = Some((DVector::from_column_slice(row), nominal_gap_m));
+        }
+        self
+    }
+
+    /// Limits the command to `max_command` (A for the magnet: with the square law this is the
+    /// coil current). The Kalman filter is driven by the limited command.
+    pub fn with_max_command(mut self, max_command: f64) -> Self {
+        if !max_command.is_nan() {
+            self.max_command = max_command.max(0.0);
+        }
+        self
+    }
+
     /// Discretises the estimator at sample time `dt` (ZOH) and clears the state.
     pub fn set_dt(&mut self, dt: f64) {
         let n = self.a.nrows();
@@ -154,14 +186,29 @@ impl Controller for SwitchingLqg {
             -p_d - p_v
         };
         let u = if u.is_finite() { u } else { 0.0 };
+        // Command to the driver, limited; `u_applied` is the linear command it realises (what
+        // drives the Kalman filter).
+        let (cmd, u_applied) = match self.square_law_design_current_a {
+            Some(i_d) => {
+                // gap ratio g / w0 (1 without a gap estimate)
+                let r = self.gap_estimate.as_ref().map_or(1.0, |(row, w0)| {
+                    ((w0 - row.dot(&self.x)) / w0).clamp(0.1, 1.0)
+                });
+                // the limit scales like the critical current at the estimated gap, g^(3/2)
+                let i = (r * (2.0 * i_d * u.max(0.0)).sqrt()).min(self.max_command * r.powf(1.5));
+                let f = i / r;
+                (i, f * f / (2.0 * i_d))
+            }
+            None => {
+                let c = u.min(self.max_command);
+                (c, c)
+            }
+        };
         self.ad.mul_to(&self.x, &mut self.scratch);
-        self.scratch.axpy(u, &self.bd_u, 1.0);
+        self.scratch.axpy(u_applied, &self.bd_u, 1.0);
         self.scratch.axpy(yn, &self.bd_y, 1.0);
         std::mem::swap(&mut self.x, &mut self.scratch);
-        match self.square_law_design_current_a {
-            Some(i_d) => (2.0 * i_d * u.max(0.0)).sqrt(),
-            None => u,
-        }
+        cmd
     }
 
     fn reset(&mut self) {
@@ -244,6 +291,8 @@ pub fn lqg_design(
         scratch: DVector::zeros(n),
         case_counts: [0; 4],
         square_law_design_current_a: None,
+        max_command: f64::INFINITY,
+        gap_estimate: None,
     };
     l.set_dt(1.0 / spec.sample_rate_hz);
     Ok(l)
