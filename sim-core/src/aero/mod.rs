@@ -65,9 +65,14 @@ pub struct AeroParams {
     /// Which force bends the blade.
     pub bending: BendingComponent,
     /// RMS fluctuating-force coefficient per degree past stall (1/deg): the fluctuation RMS is
-    /// `c_f q L_N b_a` with `c_f = min(slope (alpha - alpha_stall), c_f,max)`. Assumed 0.15/deg,
-    /// chosen so that the uncontrolled tip vibrates by about 1 mm RMS (a few mm peak, as the
-    /// thesis's Figures 5.4, 5.8 show) at 10 m/s, 17.2 deg with 1 % modal damping. It is
+    /// `c_f q L_N b_a` with `c_f = min(slope (alpha - alpha_stall), c_f,max)`. Assumed 0.04/deg
+    /// (Figure 5.4's amplitudes were not preserved): the blade point under the magnet must stay
+    /// well inside the 1 mm gap, as it did in the thesis's experiments. Measured in the engine
+    /// (session 2, 1 % damping, bias 2 A, sensor at 0.7 m): uncontrolled tip RMS / peak 0.20 /
+    /// 0.56 mm for the MR patch at 10 m/s, 17.2 deg (0.32 / 0.88 mm at 19 deg), 0.13 / 0.30 mm
+    /// for the MR-filled blade. With 0.15/deg (the session-1 value, aimed at 1 mm RMS) the
+    /// MR-patch tip reached 2.3 mm RMS, the magnet point closed the gap and both blades were
+    /// pulled onto the magnet at 19 deg. It is
     /// referenced to `q L_N b_a`, not to the drag: stalled-flow force fluctuations scale with
     /// the normal force (C_N about 1.4 at 17 deg), so the fluctuation exceeds the small steady
     /// drag (C_D about 0.09).
@@ -100,7 +105,7 @@ impl Default for AeroParams {
             air_density_kg_m3: 1.225,
             stall_aoa_deg: 14.0,
             bending: BendingComponent::Drag,
-            fluctuation_coeff_per_deg: 0.15,
+            fluctuation_coeff_per_deg: 0.04,
             max_fluctuation_coeff: 1.5,
             shedding_variance_fraction: 0.2,
             strouhal: 0.16,
