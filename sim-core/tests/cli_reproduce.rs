@@ -1,58 +1,86 @@
 //! `bladesim reproduce` end to end.
 #![allow(clippy::unwrap_used)] // test code: a failed unwrap is a failed test
 
-use std::process::Command;
+mod common;
 
-fn reproduce(json: bool) -> std::process::Output {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_bladesim"));
-    cmd.args(["reproduce", "--power-run-s", "4"]);
-    if json {
-        cmd.arg("--json");
-    }
-    cmd.output().expect("bladesim runs")
+use serde_json::Value;
+
+fn rows_of<'a>(rows: &'a [Value], table: &str) -> Vec<&'a Value> {
+    rows.iter().filter(|r| r["table"] == table).collect()
+}
+
+fn num(r: &Value, key: &str) -> f64 {
+    r[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} missing in {r}"))
 }
 
 #[test]
-fn every_thesis_table_is_listed_with_our_value_or_a_reason() {
-    let out = reproduce(true);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
+    let v = common::json(&["reproduce", "--power-run-s", "4", "--json"]);
     let rows = v["rows"].as_array().unwrap();
     for table in ["2.1", "3.1", "5.1/5.3", "5.3", "5.4", "5.5", "5.6"] {
-        assert!(
-            rows.iter().any(|r| r["table"] == table),
-            "table {table} missing"
-        );
+        assert!(!rows_of(rows, table).is_empty(), "table {table} missing");
     }
+    // Every row has a finite value of ours and the right difference.
     for r in rows {
-        let thesis = r["thesis"].as_f64().unwrap();
-        match r["ours"].as_f64() {
-            Some(ours) => {
-                let d = r["difference"].as_f64().unwrap();
-                assert!((ours - thesis - d).abs() < 1e-9);
-            }
-            None => assert!(r["note"].as_str().unwrap().contains("not available")),
+        let (thesis, ours) = (num(r, "thesis"), num(r, "ours"));
+        assert!(ours.is_finite() && thesis.is_finite(), "{r}");
+        assert!((ours - thesis - num(r, "difference")).abs() < 1e-9, "{r}");
+        if thesis != 0.0 {
+            let p = 100.0 * (ours - thesis) / thesis;
+            assert!((p - num(r, "difference_percent")).abs() < 1e-6, "{r}");
         }
     }
     // Table 2.1 is reproduced within 1.5 % by the calibrated beam (MODEL-NOTES 1).
-    for r in rows.iter().filter(|r| r["table"] == "2.1") {
-        let p = r["difference_percent"].as_f64().unwrap();
-        assert!(p.abs() < 1.5, "{r}");
+    for r in rows_of(rows, "2.1") {
+        assert!(num(r, "difference_percent").abs() < 1.5, "{r}");
     }
-    // The thesis's reductions 18.53 / 9.36 dB appear.
-    assert!(rows.iter().any(|r| r["thesis"].as_f64() == Some(18.53)));
-    assert!(rows.iter().any(|r| r["thesis"].as_f64() == Some(9.36)));
+    // The thesis columns of the gain reductions (Tables 5.1, 5.3, 5.5, section 5.6.6), modes 1
+    // and 2, in that order, then the spillover row (thesis: 0 dB).
+    for (table, what, m1, m2) in [
+        ("5.1/5.3", "MR patch", 36.15, 9.67),
+        ("5.3", "PZT patch", 29.82, 14.19),
+        ("5.5", "MR filled, mixed", 15.83, 13.07),
+        ("5.6", "switching LQG", 18.53, 9.36),
+    ] {
+        let t = rows_of(rows, table);
+        assert_eq!(t.len(), 3, "{table}: {t:?}");
+        assert!(
+            t.iter()
+                .all(|r| r["quantity"].as_str().unwrap().contains(what))
+        );
+        assert_eq!(num(t[0], "thesis"), m1);
+        assert_eq!(num(t[1], "thesis"), m2);
+        assert_eq!(num(t[2], "thesis"), 0.0);
+        assert!(t[0]["quantity"].as_str().unwrap().ends_with("mode 1"));
+        assert!(t[1]["quantity"].as_str().unwrap().ends_with("mode 2"));
+        // A design that does something: it reduces modes 1 and 2, and is not reported unstable.
+        assert!(num(t[0], "ours") > 3.0 && num(t[1], "ours") > 0.0, "{t:?}");
+        assert!(!t[0]["note"].as_str().unwrap().contains("UNSTABLE"));
+    }
+    // Table 5.4: the thesis's 6.31 W / 2.26 W; ours from the simulator, MR above PZT.
+    let p = rows_of(rows, "5.4");
+    assert_eq!(p.len(), 2);
+    assert_eq!(num(p[0], "thesis"), 6.31);
+    assert_eq!(num(p[1], "thesis"), 2.26);
+    assert!(num(p[0], "ours") > num(p[1], "ours") && num(p[1], "ours") > 0.0);
+    // The four designs are listed, stable, with one reduction per full-order mode.
+    let d = v["designs"].as_array().unwrap();
+    assert_eq!(d.len(), 4);
+    for x in d {
+        assert_eq!(x["closed_loop_stable"], true, "{x}");
+        let n = x["mode_freqs_hz"].as_array().unwrap().len();
+        assert!(n >= 5 && x["gain_reduction_db"].as_array().unwrap().len() == n);
+    }
 }
 
 #[test]
-fn markdown_table_has_a_header() {
-    let out = reproduce(false);
-    assert!(out.status.success());
-    let text = String::from_utf8_lossy(&out.stdout);
+fn markdown_table_has_a_header_and_the_power_rows() {
+    let (ok, text, err) = common::run(&["reproduce", "--power-run-s", "2"]);
+    assert!(ok, "{err}");
     assert!(text.starts_with("| Table | Quantity | Thesis | Ours | Difference | Note |"));
     assert!(text.contains("| 5.4 | MR patch total power | 6.31 W |"));
+    assert!(text.contains("| 5.5 | MR filled, mixed H2/Hinf: gain reduction mode 1 | 15.83 dB |"));
+    assert!(!text.contains("not available"));
 }

@@ -1,11 +1,25 @@
 //! `bladesim reproduce`: every table of the thesis next to our values and the difference.
 //!
-//! Rows whose value needs a module that is not built yet say so instead of showing a number.
+//! - Tables 2.1, 3.1: the blade model and the magnet law.
+//! - Tables 5.1, 5.3, 5.5 and the switching-LQG reductions (section 5.6.6): each thesis design
+//!   is made once on its preset's plant (`control::synthesis::presets::design_preset` +
+//!   `design_controller`, the same path as `bladesim design`), and its closed-loop gain
+//!   reduction at modes 1 and 2 on the full-order plant is compared; the largest change at
+//!   modes 3 and up (the thesis: no spillover) is listed too. The four designs run in parallel
+//!   threads (the mixed LMI takes seconds each).
+//! - Table 5.4: mean power of repeated-control runs of the simulator with the presets'
+//!   controllers.
+//!
+//! A row whose value cannot be computed (a design that fails) says "not available" and why.
+
+use std::time::Instant;
 
 use serde::Serialize;
 use serde_json::json;
 use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
-use sim_core::scenario::Scenario;
+use sim_core::control::synthesis::presets::design_preset;
+use sim_core::control::synthesis::{Method, design_controller};
+use sim_core::scenario::{ControllerSection, Scenario};
 use sim_core::sim::{ElectromagnetParams, Recorder, Schedule};
 
 use crate::Report;
@@ -40,7 +54,9 @@ fn row(
     note: &str,
 ) -> Row {
     let difference = ours.map(|o| o - thesis);
-    let difference_percent = ours.map(|o| 100.0 * (o - thesis) / thesis);
+    let difference_percent = ours
+        .filter(|_| thesis != 0.0)
+        .map(|o| 100.0 * (o - thesis) / thesis);
     Row {
         table,
         quantity,
@@ -67,6 +83,82 @@ fn frequencies_hz(config: BladeConfig) -> anyhow::Result<Vec<f64>> {
     Ok(blade::beam_model(&spec, blade::FULL_ORDER_MAX_FREQ_HZ)?.freq_hz())
 }
 
+/// The thesis's closed-loop gain reductions at modes 1 and 2, dB: (table, what, preset, mode 1,
+/// mode 2). Table 5.1 (MR patch), Table 5.3 (PZT patch; it repeats the MR patch's figures for
+/// comparison), Table 5.5 (MR-filled blade), section 5.6.6 (switching LQG, MR-filled blade).
+const GAIN_REDUCTION_DB: [(&str, &str, &str, f64, f64); 4] = [
+    (
+        "5.1/5.3",
+        "MR patch, mixed H2/Hinf",
+        "mr-patch-h2hinf",
+        36.15,
+        9.67,
+    ),
+    (
+        "5.3",
+        "PZT patch, mixed H2/Hinf",
+        "pzt-patch-h2hinf",
+        29.82,
+        14.19,
+    ),
+    (
+        "5.5",
+        "MR filled, mixed H2/Hinf",
+        "mr-filled-h2hinf",
+        15.83,
+        13.07,
+    ),
+    (
+        "5.6",
+        "MR filled, switching LQG",
+        "mr-filled-switching-lqg",
+        18.53,
+        9.36,
+    ),
+];
+
+/// One thesis design made on its preset's plant.
+#[derive(Debug, Clone, Serialize)]
+struct DesignResult {
+    preset: &'static str,
+    method: String,
+    design: u8,
+    closed_loop_stable: bool,
+    mode_freqs_hz: Vec<f64>,
+    gain_reduction_db: Vec<f64>,
+    achieved_hinf: f64,
+    achieved_h2: f64,
+    solve_ms: f64,
+}
+
+fn method_id(m: Method) -> &'static str {
+    match m {
+        Method::Mixed => "mixed",
+        Method::Hinf => "hinf",
+        Method::Lqg => "lqg",
+        Method::Off => "off",
+    }
+}
+
+/// Designs the preset's controller once (as `bladesim design --preset` does).
+fn design(preset: &'static str) -> Result<DesignResult, String> {
+    let p = design_preset(preset).ok_or_else(|| format!("no design preset `{preset}`"))?;
+    let plant = p.design_plant().map_err(|e| e.to_string())?;
+    let d = design_controller(&plant, &p.spec).map_err(|e| e.to_string())?;
+    Ok(DesignResult {
+        preset,
+        method: method_id(d.method).to_owned(),
+        design: p.spec.design,
+        closed_loop_stable: d.closed_loop_stable,
+        mode_freqs_hz: d.mode_freqs_hz,
+        gain_reduction_db: d.gain_reduction_db,
+        achieved_hinf: d.achieved_hinf,
+        achieved_h2: d.achieved_h2,
+        solve_ms: d.solve_ms,
+    })
+}
+
+/// Mean power of a repeated-control run of `preset` with its own controller section.
 fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
     let mut sc = Scenario::preset(preset)?;
     sc.duration_s = seconds;
@@ -85,16 +177,19 @@ fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
         anyhow::bail!("the {preset} power run diverged");
     }
     let controller = match &sc.controller {
-        sim_core::scenario::ControllerSection::Synthesis(spec) => match &spec.shipped {
+        ControllerSection::Synthesis(spec) => match &spec.shipped {
             Some(name) => format!(
-                "{:?} design (shipped `{name}` if it stabilises the plant, else live)",
-                spec.method
+                "{} design {} (shipped `{name}` if it stabilises the plant, else live)",
+                method_id(spec.method),
+                spec.design
             ),
-            None => format!("{:?} design on the plant", spec.method),
+            None => format!(
+                "{} design {} on the plant",
+                method_id(spec.method),
+                spec.design
+            ),
         },
-        sim_core::scenario::ControllerSection::VelocityFeedback(_) => {
-            "built-in velocity feedback".to_owned()
-        }
+        ControllerSection::VelocityFeedback(_) => "built-in velocity feedback".to_owned(),
     };
     Ok((m.mean_power_w, controller))
 }
@@ -147,31 +242,76 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         ));
     }
 
-    // Tables 5.1, 5.3, 5.5 and the switching-LQG reductions (closed-loop gain reduction).
-    let not_yet = "not available yet: needs the thesis's controller from control::synthesis \
-                   and the closed-loop frequency response (not wired into sim yet)";
-    for (table, what, m1, m2) in [
-        ("5.1/5.3", "MR patch, mixed H2/Hinf", 36.15, 9.67),
-        ("5.3", "PZT patch, mixed H2/Hinf", 29.82, 14.19),
-        ("5.5", "MR filled, mixed H2/Hinf", 15.83, 13.07),
-        ("5.6", "MR filled, switching LQG", 18.53, 9.36),
-    ] {
-        rows.push(row(
-            table,
-            format!("{what}: gain reduction mode 1"),
-            "dB",
-            m1,
-            None,
-            not_yet,
-        ));
-        rows.push(row(
-            table,
-            format!("{what}: gain reduction mode 2"),
-            "dB",
-            m2,
-            None,
-            not_yet,
-        ));
+    // Tables 5.1, 5.3, 5.5 and the switching-LQG reductions (closed-loop gain reduction), each
+    // design made once, the four in parallel.
+    let t_designs = Instant::now();
+    let designs: Vec<Result<DesignResult, String>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = GAIN_REDUCTION_DB
+            .iter()
+            .map(|&(_, _, preset, _, _)| scope.spawn(move || design(preset)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("the design panicked".to_owned()))
+            })
+            .collect()
+    });
+    let designs_s = t_designs.elapsed().as_secs_f64();
+    for (&(table, what, preset, m1, m2), d) in GAIN_REDUCTION_DB.iter().zip(&designs) {
+        match d {
+            Ok(d) => {
+                let note = format!(
+                    "{} design {} on the {preset} preset's plant, peak |tip / load| open vs \
+                     closed loop on the full-order plant ({} modes){}",
+                    d.method,
+                    d.design,
+                    d.mode_freqs_hz.len(),
+                    if d.closed_loop_stable {
+                        ""
+                    } else {
+                        "; UNSTABLE on the full-order plant"
+                    }
+                );
+                for (k, thesis) in [m1, m2].into_iter().enumerate() {
+                    rows.push(row(
+                        table,
+                        format!("{what}: gain reduction mode {}", k + 1),
+                        "dB",
+                        thesis,
+                        d.gain_reduction_db.get(k).copied(),
+                        &note,
+                    ));
+                }
+                // Spillover: the most negative reduction (a gain increase) at modes 3 and up.
+                let spill = d
+                    .gain_reduction_db
+                    .iter()
+                    .skip(2)
+                    .fold(f64::INFINITY, |a, &b| a.min(b));
+                rows.push(row(
+                    table,
+                    format!("{what}: smallest gain reduction at modes 3 and up"),
+                    "dB",
+                    0.0,
+                    spill.is_finite().then_some(spill),
+                    "thesis: modes 3 and up are not changed (no spillover); negative = amplified",
+                ));
+            }
+            Err(e) => {
+                for k in 1..=2 {
+                    rows.push(row(
+                        table,
+                        format!("{what}: gain reduction mode {k}"),
+                        "dB",
+                        if k == 1 { m1 } else { m2 },
+                        None,
+                        &format!("not available: the {preset} design failed: {e}"),
+                    ));
+                }
+            }
+        }
     }
 
     // Table 5.4: mean power over a repeated-control run.
@@ -204,6 +344,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             .map_or("not available".to_owned(), |v| format!("{v:.4} {}", r.unit));
         let diff = match (r.difference, r.difference_percent) {
             (Some(d), Some(p)) => format!("{d:+.4} ({p:+.1} %)"),
+            (Some(d), None) => format!("{d:+.4}"),
             _ => "-".to_owned(),
         };
         text.push_str(&format!(
@@ -211,6 +352,17 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             r.table, r.quantity, r.thesis, r.unit, ours, diff, r.note
         ));
     }
-    let v = json!({ "rows": rows });
+    let designs_json: Vec<serde_json::Value> = designs
+        .iter()
+        .zip(GAIN_REDUCTION_DB)
+        .map(|(d, (_, _, preset, _, _))| match d {
+            Ok(d) => json!(d),
+            Err(e) => json!({ "preset": preset, "error": e }),
+        })
+        .collect();
+    text.push_str(&format!(
+        "\nDesigns made in {designs_s:.1} s (four in parallel); power runs {secs} s each.\n"
+    ));
+    let v = json!({ "rows": rows, "designs": designs_json, "designs_wall_s": designs_s });
     Ok(Report { json: v, text })
 }
