@@ -4,8 +4,8 @@
 # Idempotent: installs what is missing (wasm32 target, wasm-bindgen-cli at the version in
 # Cargo.lock, npm's binaryen under web/node_modules), and skips wasm-bindgen/wasm-opt when the
 # cargo output did not change.
-# Env: BLADESIM_WASM_PROFILE (default wasm-release), BLADESIM_WASM_OPT (default -O1; "off"
-# skips wasm-opt).
+# Env: BLADESIM_WASM_PROFILE (default wasm-release), BLADESIM_WASM_OPT (wasm-opt's optimisation
+# flags, default below; "off" skips wasm-opt).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -40,15 +40,28 @@ if [ "$WASM_OPT_LEVEL" != off ] && [ ! -x "$WASM_OPT" ]; then
   echo "build: npm ci in web/ (binaryen)"
   (cd web && npm ci --no-audit --no-fund --loglevel=error)
 fi
+# The features rustc enables for wasm32-unknown-unknown (plus simd128, below).
+WASM_OPT_FEATURES=(--enable-bulk-memory --enable-mutable-globals --enable-nontrapping-float-to-int
+  --enable-sign-ext --enable-reference-types --enable-multivalue --enable-simd)
 
+# simd128: egui's glyph rasteriser (vello_cpu via fearless_simd) otherwise compiles a scalar
+# fallback of every vector op (1.7 MB of code); every current browser runs wasm SIMD (index.html
+# checks and says so). Set through the target's rustflags so only wasm32 builds see it; a
+# global RUSTFLAGS would override it, which the check after the build catches.
+export CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS="${CARGO_TARGET_WASM32_UNKNOWN_UNKNOWN_RUSTFLAGS:--C target-feature=+simd128}"
 # The app's cdylib when it has a library (app/src/lib.rs), otherwise its binary; both are app.wasm.
 if [ -f app/src/lib.rs ]; then WHAT=(--lib); else WHAT=(--bin app); fi
 echo "build: cargo build -p app ${WHAT[*]} --target wasm32-unknown-unknown --profile $PROFILE"
 cargo build -p app "${WHAT[@]}" --target wasm32-unknown-unknown --profile "$PROFILE"
 RAW="target/wasm32-unknown-unknown/$PROFILE/app.wasm"
+# The target_features section lists "+simd128" when the module was compiled with it.
+if ! LC_ALL=C grep -aqP '\+\x07simd128' "$RAW"; then
+  echo "build: $RAW was built without +simd128 (is RUSTFLAGS set? it overrides the target's rustflags)" >&2
+  exit 1
+fi
 
 STAMP="$DIST/.built-from"
-STAMP_NOW="$(sha256sum "$RAW" | cut -d' ' -f1) $WB_VERSION $WASM_OPT_LEVEL"
+STAMP_NOW="$(sha256sum "$RAW" | cut -d' ' -f1) $WB_VERSION $WASM_OPT_LEVEL ${WASM_OPT_FEATURES[*]}"
 if [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$STAMP_NOW" ] && [ -f "$DIST/bladesim_bg.wasm" ]; then
   echo "build: wasm unchanged, keeping $DIST/bladesim_bg.wasm"
 else
@@ -58,10 +71,7 @@ else
   wasm-bindgen --target web --no-typescript --out-dir "$DIST" --out-name bladesim "$RAW"
   if [ "$WASM_OPT_LEVEL" != off ]; then
     echo "build: wasm-opt $WASM_OPT_LEVEL"
-    # The features rustc enables by default for wasm32-unknown-unknown.
-    "$WASM_OPT" "$WASM_OPT_LEVEL" \
-      --enable-bulk-memory --enable-mutable-globals --enable-nontrapping-float-to-int \
-      --enable-sign-ext --enable-reference-types --enable-multivalue \
+    "$WASM_OPT" $WASM_OPT_LEVEL "${WASM_OPT_FEATURES[@]}" \
       "$DIST/bladesim_bg.wasm" -o "$DIST/bladesim_bg.opt.wasm"
     mv "$DIST/bladesim_bg.opt.wasm" "$DIST/bladesim_bg.wasm"
   fi

@@ -20,7 +20,13 @@ fi
 #   chromium, chromium-driver: the headless browser of the browser tests (tests/browser);
 #     Playwright drives Debian's /usr/bin/chromium, no browser is downloaded.
 #   libgfortran-12-dev: openblas-src links OpenBLAS statically, which needs -lgfortran.
-APT_PACKAGES=(libopenblas-dev libgfortran-12-dev chromium chromium-driver)
+#   pkg-config: openblas-src finds the system OpenBLAS through it.
+#   nodejs, npm: run wasm-opt (npm's binaryen), the static server and the browser tests; only
+#     when the machine has no node/npm of its own (this machine kind ships Node.js 20).
+APT_PACKAGES=(pkg-config libopenblas-dev libgfortran-12-dev chromium chromium-driver)
+if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
+  APT_PACKAGES+=(nodejs npm)
+fi
 missing=()
 for p in "${APT_PACKAGES[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
@@ -34,11 +40,15 @@ if [ ${#missing[@]} -gt 0 ]; then
   "${SUDO[@]}" apt-get install -y -qq "${missing[@]}"
 fi
 
-# npm packages (versions pinned in each package-lock.json), installed where missing:
+# npm packages (versions pinned in each package-lock.json), installed where missing or when the
+# lock file changed since the last install (a stamp of its hash in node_modules):
 #   web/: binaryen (wasm-opt for web/build.sh); tests/browser/: playwright-core.
 for d in web tests/browser; do
-  if [ -f "$d/package-lock.json" ] && [ ! -d "$d/node_modules" ]; then
+  [ -f "$d/package-lock.json" ] || continue
+  lock_sha=$(sha256sum "$d/package-lock.json" | cut -d' ' -f1)
+  if [ "$(cat "$d/node_modules/.bladesim-lock-sha256" 2>/dev/null)" != "$lock_sha" ]; then
     echo "setup: npm ci in $d"
     (cd "$d" && npm ci --no-audit --no-fund --loglevel=error)
+    echo "$lock_sha" > "$d/node_modules/.bladesim-lock-sha256"
   fi
 done

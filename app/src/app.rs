@@ -68,8 +68,8 @@ impl BladeApp {
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
         let stored: Option<Settings> = cc
             .storage
-            .and_then(|s| eframe::get_value(s, APP_KEY))
-            .filter(|s: &Settings| s.validate().is_ok());
+            .and_then(|s| s.get_string(APP_KEY))
+            .and_then(|json| Settings::from_json(&json).ok());
         let mut error = None;
         let settings =
             match crate::platform::initial_fragment().map(|f| Settings::from_fragment(&f)) {
@@ -421,7 +421,9 @@ impl eframe::App for BladeApp {
     }
 
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
-        eframe::set_value(storage, APP_KEY, &self.settings);
+        // JSON, not eframe::set_value's RON: the web build has no RON (eframe's `persistence`
+        // feature is off on wasm32 for size, see app/Cargo.toml).
+        storage.set_string(APP_KEY, self.settings.to_json());
     }
 
     fn auto_save_interval(&self) -> std::time::Duration {

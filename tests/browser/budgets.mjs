@@ -1,9 +1,9 @@
 // Budgets of the web app (issue 8), measured on the bundle in web/dist:
-//   wasm size raw and gzipped (<= 7 MB raw, <= 2.8 MB gzipped; asserted with BLADESIM_ASSERT_SIZE=1),
+//   wasm size raw and gzipped (<= 7 MB raw, <= 2.8 MB gzipped; asserted: a test fails when over),
 //   time to first frame on localhost (target <= 2 s, reported),
 //   steady frame time in headless Chromium with every panel open (reported),
 //   the simulation's real-time factor in the browser for the `reference` scenario
-//   (target >= 300x, reported; needs bladesim.benchmark from the sim engine).
+//   (target >= 300x, reported; a floor of 100x is asserted, loose enough for a loaded machine).
 // Standalone: node tests/browser/budgets.mjs   (or bash web/budgets.sh). Prints a table.
 import { readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
@@ -28,10 +28,9 @@ export async function measureBudgets(browser, url) {
 
   const wasm = readFileSync(join(DIST, "bladesim_bg.wasm"));
   const gz = gzipSync(wasm, { level: 9 }).length;
-  // Asserted only with BLADESIM_ASSERT_SIZE=1 until the app's real size is known (see report).
-  const strict = process.env.BLADESIM_ASSERT_SIZE === "1";
-  row("wasm size, raw", wasm.length / MB, `${(wasm.length / MB).toFixed(2)} MB`, 7, "7 MB", strict);
-  row("wasm size, gzip -9", gz / MB, `${(gz / MB).toFixed(2)} MB`, 2.8, "2.8 MB", strict);
+  // Asserted (issue 8's budget): every feature must pay for its bytes.
+  row("wasm size, raw", wasm.length / MB, `${(wasm.length / MB).toFixed(2)} MB`, 7, "7 MB", true);
+  row("wasm size, gzip -9", gz / MB, `${(gz / MB).toFixed(2)} MB`, 2.8, "2.8 MB", true);
 
   // Time to first frame: navigation start -> first frame the app publishes, fresh profile
   // (nothing cached), median of 3 loads.
@@ -72,31 +71,38 @@ export async function measureBudgets(browser, url) {
   row("frame CPU time, all panels (median)", cpuMedian, `${cpuMedian.toFixed(2)} ms`, 16.7, "16.7 ms", false);
   row("frame interval, all panels (1 s mean)", interval, `${interval.toFixed(2)} ms`, 16.7 * 1.1, "~16.7 ms (60 fps)", false);
 
-  // Real-time factor of the reference scenario, run flat out in the page's wasm.
-  const rtf = await p.evaluate(() =>
+  // Real-time factor of the reference scenario, run flat out in the page's wasm: 3 runs of 30
+  // simulated seconds (~0.1 s each); the median is reported against the 300x target.
+  const runs = await p.evaluate(() =>
     typeof window.bladesim.benchmark === "function"
-      ? JSON.parse(window.bladesim.benchmark("reference", 10))
-      : null,
+      ? [0, 1, 2].map(() => JSON.parse(window.bladesim.benchmark("reference", 30)))
+      : [{ error: "bladesim.benchmark is missing" }],
   );
-  if (rtf && Number.isFinite(rtf.real_time_factor)) {
-    rows.push({
-      name: "real-time factor, reference scenario",
-      value: rtf.real_time_factor,
-      value_text: `${rtf.real_time_factor.toFixed(0)}x (${rtf.sim_s} s simulated in ${rtf.wall_ms.toFixed(0)} ms)`,
-      target_text: ">= 300x",
-      ok: rtf.real_time_factor >= 300,
-      asserted: false,
-    });
-  } else {
-    rows.push({
-      name: "real-time factor, reference scenario",
-      value: null,
-      value_text: `not measured: ${rtf?.error ?? "bladesim.benchmark is not built yet"}`,
-      target_text: ">= 300x",
-      ok: false,
-      asserted: false,
-    });
-  }
+  const good = runs.filter((r) => Number.isFinite(r.real_time_factor));
+  good.sort((a, b) => a.real_time_factor - b.real_time_factor);
+  const median = good.length === runs.length ? good[Math.floor(good.length / 2)] : null;
+  const best = median ? good[good.length - 1] : null;
+  const rtfText = (r) =>
+    `${r.real_time_factor.toFixed(0)}x (${r.sim_s.toFixed(0)} s simulated in ${r.wall_ms.toFixed(0)} ms)`;
+  const unmeasured = `not measured: ${runs.find((r) => r.error)?.error ?? "no result"}`;
+  rows.push({
+    name: "real-time factor, reference scenario (median of 3)",
+    value: median ? median.real_time_factor : null,
+    value_text: median ? rtfText(median) : unmeasured,
+    target_text: ">= 300x",
+    ok: Boolean(median) && median.real_time_factor >= 300,
+    asserted: false,
+  });
+  // The target is reported; a floor far below it is asserted on the best run, so that a large
+  // regression (or a missing benchmark) fails while a busy CI machine (a preempted run) does not.
+  rows.push({
+    name: "real-time factor, reference scenario (best of 3)",
+    value: best ? best.real_time_factor : null,
+    value_text: best ? rtfText(best) : unmeasured,
+    target_text: ">= 100x floor",
+    ok: Boolean(best) && best.real_time_factor >= 100,
+    asserted: true,
+  });
   await ctx.close();
   return rows;
 }

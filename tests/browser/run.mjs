@@ -243,6 +243,33 @@ await test("without WebGL2 and WebGPU the page says so", async () => {
   }
 });
 
+await test("without WebAssembly SIMD the page says so", async () => {
+  // The bundle needs wasm SIMD (web/build.sh); index.html probes it before loading the module.
+  const ctx = await browser.newContext({ viewport: { width: 1280, height: 720 } });
+  try {
+    // A browser without wasm SIMD: only index.html's probe calls WebAssembly.validate.
+    await ctx.addInitScript(() => {
+      WebAssembly.validate = () => false;
+    });
+    const p = await ctx.newPage();
+    await p.goto(url);
+    const text = await until(
+      () => p.evaluate(() => {
+        const e = document.getElementById("bladesim_error");
+        return e && !e.hidden ? e.innerText : null;
+      }),
+      "error box without SIMD",
+      20000,
+    );
+    assert(/SIMD/.test(text), `message: ${text}`);
+    const started = await p.evaluate(() => typeof window.bladesim === "object");
+    assert(!started, "the wasm module is not loaded without SIMD");
+    return text.split("\n")[0];
+  } finally {
+    await ctx.close();
+  }
+});
+
 await page.close();
 await context.close();
 
@@ -253,7 +280,7 @@ if (process.env.BLADESIM_SKIP_BUDGETS !== "1") {
   });
   if (budgets.length) printBudgets(budgets);
   for (const b of budgets.filter((x) => x.asserted)) {
-    await test(`budget: ${b.name} ${b.value_text} <= ${b.target_text}`, async () => {
+    await test(`budget: ${b.name} ${b.value_text} (budget ${b.target_text})`, async () => {
       assert(b.ok, `${b.name} = ${b.value_text}, budget ${b.target_text}`);
     });
   }
