@@ -147,7 +147,12 @@ impl BladeApp {
             match c {
                 Command::SetSettings(s) => {
                     let rebuild = self.settings.needs_rebuild(&s);
-                    let controller_changed = self.settings.controller != s.controller;
+                    let controller_changed = self.settings.controller != s.controller
+                        || self.settings.design != s.design;
+                    if self.settings.design != s.design {
+                        // Edited weights belong to one weighting design.
+                        self.model.overrides.weights = None;
+                    }
                     self.settings = *s;
                     self.settings_error = None;
                     if rebuild {
@@ -206,6 +211,11 @@ impl BladeApp {
         self.stats.cpu_ms = cpu_ms.map_or(0.0, |c| f64::from(c) * 1e3);
 
         // Simulation first, then draw what it computed.
+        self.model.poll_designs();
+        if self.model.design_pending() {
+            // Keep polling a design running on a worker thread even when paused.
+            ctx.request_repaint_after(std::time::Duration::from_millis(100));
+        }
         if !self.settings.paused {
             self.model
                 .advance(frame_dt_s, self.settings.sim_speed, self.sim_budget_s);
@@ -386,7 +396,9 @@ impl BladeApp {
             control_input: run.map_or(0.0, |r| r.last().u),
             blade: name(serde_json::to_value(self.settings.blade).unwrap_or_default()),
             actuator: self.settings.blade.actuator_label().to_owned(),
-            controller: name(serde_json::to_value(self.settings.controller).unwrap_or_default()),
+            controller: self.settings.controller.id().to_owned(),
+            design: self.settings.design,
+            controller_source: controller_source(&self.model),
             air_speed_m_s: self.settings.air_speed_m_s,
             paused: self.settings.paused,
             frame_time_ms: self.stats.frame_time_ms,
@@ -397,7 +409,8 @@ impl BladeApp {
             error: self
                 .settings_error
                 .clone()
-                .or_else(|| self.model.error.clone()),
+                .or_else(|| self.model.error.clone())
+                .or_else(|| self.model.design_error()),
             fragment: self.last_fragment.clone(),
             controllers: ids(&crate::settings::ControllerChoice::ALL),
             blades: ids(&crate::settings::BladeConfig::ALL),
@@ -405,6 +418,21 @@ impl BladeApp {
             renderer: self.renderer.clone(),
         }
     }
+}
+
+/// `state().controller_source`: "none" | "velocity-feedback" | "shipped" | "live" | "pending"
+/// | "failed" (of the main run).
+fn controller_source(model: &Model) -> String {
+    use crate::model::ControllerState as S;
+    match model.runs.first().map(|r| &r.controller) {
+        None | Some(S::None) => "none",
+        Some(S::VelocityFeedback) => "velocity-feedback",
+        Some(S::Design(m)) if m.info.shipped.is_some() => "shipped",
+        Some(S::Design(_)) => "live",
+        Some(S::Pending { .. }) => "pending",
+        Some(S::Failed(_)) => "failed",
+    }
+    .to_owned()
 }
 
 fn ids<T: serde::Serialize>(items: &[T]) -> Vec<String> {

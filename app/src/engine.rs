@@ -4,12 +4,16 @@
 //! and the panels do not depend on the engine's exact API. [`build_run`] builds one run
 //! (one blade configuration with its controller, and the engine's uncontrolled twin on the
 //! same disturbance given by the seed) from a `sim_core::scenario` preset with the user's
-//! settings applied ([`scenario`]).
+//! settings applied ([`scenario`]). The controller is designed by [`crate::control`] and
+//! installed with [`EngineRun::install`].
 
-use sim_core::scenario::{ActuatorSection, Scenario};
+use sim_core::control::Controller;
+use sim_core::scenario::{
+    ActuatorSection, ControllerSection, Scenario, VelocityFeedbackMethod, VelocityFeedbackSection,
+};
 use sim_core::sim::{SimState, Simulation};
 
-use crate::settings::{BladeConfig, ControllerChoice, Schedule, Settings};
+use crate::settings::{BladeConfig, Schedule, Settings};
 
 /// The text shown when no run exists and no error says why.
 pub const ENGINE_MISSING: &str = "no simulation run (press Reset)";
@@ -47,28 +51,33 @@ pub trait EngineRun {
     fn actuator_position_m(&self) -> Option<f64>;
     /// Magnet gap at the static equilibrium [m] (electromagnet configurations only).
     fn gap_m(&self) -> Option<f64>;
-    /// Switches the controller of the running simulation to the one of `settings` (the new
-    /// controller starts from zero state; the twin is not affected). Returns a warning when
-    /// the choice is not available and the run continues without control.
-    fn set_controller(
-        &mut self,
-        settings: &Settings,
-        blade: BladeConfig,
-    ) -> Result<Option<String>, String>;
+    /// The run's scenario (controller section "off"; see [`scenario`]).
+    fn scenario(&self) -> &Scenario;
+    /// Controller sample time [s].
+    fn control_dt_s(&self) -> f64;
+    /// Installs `controller` in the running simulation (it starts from zero state; the
+    /// uncontrolled twin is not affected); None switches control off.
+    fn install(&mut self, controller: Option<Box<dyn Controller>>);
+    /// sim-core's built-in velocity feedback for this run.
+    fn velocity_feedback(&self) -> Result<Box<dyn Controller>, String>;
 }
 
-/// Builds one run of `blade` with the settings (the controller of the settings, the
-/// disturbance given by the seed, so every run sees the same disturbance). Returns the run
-/// and a warning when the chosen controller is not available (the run is then uncontrolled).
-pub fn build_run(
-    settings: &Settings,
-    blade: BladeConfig,
-) -> Result<(Box<dyn EngineRun>, Option<String>), String> {
-    let (sc, warning) = scenario(settings, blade)?;
-    Ok((Box::new(SimRun::new(&sc)?), warning))
+/// Damping ratio the built-in velocity feedback adds to mode 1 (assumed: 10 %, a clearly
+/// visible effect; not a thesis controller).
+pub const VF_ADDED_DAMPING: f64 = 0.1;
+/// Corner of the velocity feedback's filter [Hz] (assumed: between modes 2 and 3).
+pub const VF_FILTER_HZ: f64 = 150.0;
+
+/// Builds one run of `blade` with the settings, without a controller (the model installs
+/// the controller afterwards, see [`crate::model::Model::set_controller`]); the disturbance is
+/// given by the seed, so every run sees the same disturbance.
+pub fn build_run(settings: &Settings, blade: BladeConfig) -> Result<Box<dyn EngineRun>, String> {
+    let sc = scenario(settings, blade)?;
+    Ok(Box::new(SimRun::new(sc)?))
 }
+
 /// Name of the sim-core preset each blade configuration starts from.
-fn base_preset(blade: BladeConfig) -> &'static str {
+pub fn base_preset(blade: BladeConfig) -> &'static str {
     match blade {
         BladeConfig::Hollow | BladeConfig::MrPatch => "mr-patch-h2hinf",
         BladeConfig::MrFilled => "mr-filled-h2hinf",
@@ -76,40 +85,9 @@ fn base_preset(blade: BladeConfig) -> &'static str {
     }
 }
 
-/// The controller section for a choice, and a warning when the choice is not available.
-fn controller_section(
-    choice: ControllerChoice,
-    blade: BladeConfig,
-) -> (serde_json::Value, Option<String>) {
-    use serde_json::json;
-    match choice {
-        _ if blade == BladeConfig::Hollow => (
-            json!({"method": "off"}),
-            (choice != ControllerChoice::Off)
-                .then(|| "the hollow blade has no actuator: running without control".to_owned()),
-        ),
-        ControllerChoice::Off => (json!({"method": "off"}), None),
-        ControllerChoice::VelocityFeedback => (
-            json!({"method": "velocity_feedback", "added_damping_ratio": 0.1, "filter_hz": 150.0}),
-            None,
-        ),
-        other => (
-            json!({"method": "off"}),
-            Some(format!(
-                "{} is not available yet (controller synthesis is not wired into the engine): \
-                 running WITHOUT control; choose \"{}\" for a working controller",
-                other.label(),
-                ControllerChoice::VelocityFeedback.label()
-            )),
-        ),
-    }
-}
-
-/// The sim-core scenario for the settings and a blade configuration.
-pub fn scenario(
-    settings: &Settings,
-    blade: BladeConfig,
-) -> Result<(Scenario, Option<String>), String> {
+/// The sim-core scenario for the settings and a blade configuration, with the controller
+/// section "off" (the controller is designed and installed separately).
+pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, String> {
     let base = Scenario::preset(base_preset(blade)).map_err(|e| e.to_string())?;
     let mut v: serde_json::Value =
         serde_json::from_str(&base.to_json_string()).map_err(|e| e.to_string())?;
@@ -123,8 +101,7 @@ pub fn scenario(
     if v["actuator"]["kind"] == "electromagnet" {
         v["actuator"]["bias_current_a"] = settings.bias_current_a.into();
     }
-    let (controller, warning) = controller_section(settings.controller, blade);
-    v["controller"] = controller;
+    v["controller"] = serde_json::json!({"method": "off"});
     v["schedule"] = match settings.schedule {
         Schedule::Continuous => serde_json::json!({"kind": "continuous", "start_s": 0.0}),
         Schedule::Repeated => serde_json::json!({
@@ -135,12 +112,12 @@ pub fn scenario(
         }),
     };
     v["seed"] = settings.seed.into();
-    let sc = Scenario::from_json_str(&v.to_string()).map_err(|e| e.to_string())?;
-    Ok((sc, warning))
+    Scenario::from_json_str(&v.to_string()).map_err(|e| e.to_string())
 }
 
 /// A run of the sim-core engine.
 struct SimRun {
+    sc: Scenario,
     sim: Simulation,
     state: SimState,
     /// Mode shapes at [`VIEW_STATIONS`] stations: `shapes[station][mode]`.
@@ -155,7 +132,7 @@ struct SimRun {
 pub const VIEW_STATIONS: usize = 33;
 
 impl SimRun {
-    fn new(sc: &Scenario) -> Result<Self, String> {
+    fn new(sc: Scenario) -> Result<Self, String> {
         let (sim, state) = sc.build().map_err(|e| e.to_string())?;
         // The same blade model the engine's modal data come from (sim_core::blade).
         let modes = sc.blade_model().map_err(|e| e.to_string())?;
@@ -173,6 +150,7 @@ impl SimRun {
             ActuatorSection::Pzt { start_m, end_m } => (Some(0.5 * (start_m + end_m)), false),
         };
         Ok(Self {
+            sc,
             sim,
             state,
             shapes,
@@ -250,96 +228,27 @@ impl EngineRun for SimRun {
         self.electromagnet.then(|| self.sim.equilibrium_gap_m())
     }
 
-    fn set_controller(
-        &mut self,
-        settings: &Settings,
-        blade: BladeConfig,
-    ) -> Result<Option<String>, String> {
-        let (sc, warning) = scenario(settings, blade)?;
-        let controller = sc.controller(&self.sim).map_err(|e| e.to_string())?;
+    fn scenario(&self) -> &Scenario {
+        &self.sc
+    }
+
+    fn control_dt_s(&self) -> f64 {
+        self.sim.control_dt_s()
+    }
+
+    fn install(&mut self, controller: Option<Box<dyn Controller>>) {
         self.state.set_controller(controller);
-        Ok(warning)
     }
-}
 
-/// Open- and closed-loop frequency responses for the Bode panel.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct BodeData {
-    /// Frequencies [Hz] (log spaced).
-    pub freq_hz: Vec<f64>,
-    /// Open-loop magnitude, disturbance force to tip [dB re 1 m/N].
-    pub open_mag_db: Vec<f64>,
-    /// Open-loop phase [deg].
-    pub open_phase_deg: Vec<f64>,
-    /// Closed-loop magnitude [dB] (empty without controller).
-    pub closed_mag_db: Vec<f64>,
-    /// Closed-loop phase [deg].
-    pub closed_phase_deg: Vec<f64>,
-    /// Natural frequencies of the modes [Hz].
-    pub modes_hz: Vec<f64>,
-    /// Multiplicative uncertainty |Delta_m| (4.7) [dB], same frequencies (may be empty).
-    pub delta_m_db: Vec<f64>,
-    /// |W1| [dB] of the design, same frequencies (may be empty).
-    pub w1_db: Vec<f64>,
-    /// Where the controller comes from (e.g. "Riccati Hinf, designed live in 3 ms").
-    pub controller_source: String,
-}
-
-/// Computes the Bode data for the settings: the open loop from the engine's modal data
-/// (disturbance load at the tip to tip displacement, sum over modes of
-/// phi_tip phi_load / (w_n^2 - w^2 + 2 j zeta_n w_n w), the blade alone, i.e. without the
-/// linearised magnet stiffness). The closed loop needs the linear plant and controller
-/// (sim_core::plant, synthesis), not on main yet: left empty and said so.
-pub fn bode(settings: &Settings) -> Result<BodeData, String> {
-    let (sc, _) = scenario(settings, settings.blade)?;
-    let modes = sc.sim_config().map_err(|e| e.to_string())?.modes;
-    let n = 400;
-    let (f0, f1) = (1.0f64, 1000.0f64);
-    let freq_hz: Vec<f64> = (0..n)
-        .map(|i| f0 * (f1 / f0).powf(i as f64 / (n - 1) as f64))
-        .collect();
-    let mut open_mag_db = Vec::with_capacity(n);
-    let mut open_phase_deg = Vec::with_capacity(n);
-    let mut prev_phase: Option<f64> = None;
-    for f in &freq_hz {
-        let w = f * std::f64::consts::TAU;
-        let (mut re, mut im) = (0.0, 0.0);
-        for k in 0..modes.omega_rad_s.len() {
-            let wk = modes.omega_rad_s[k];
-            let num = modes.phi_tip[k] * modes.phi_load[k];
-            let (a, b) = (wk * wk - w * w, 2.0 * modes.zeta[k] * wk * w);
-            let d = a * a + b * b;
-            re += num * a / d;
-            im -= num * b / d;
-        }
-        open_mag_db.push(20.0 * re.hypot(im).max(1e-300).log10());
-        let mut ph = im.atan2(re).to_degrees();
-        if let Some(p) = prev_phase {
-            while ph - p > 180.0 {
-                ph -= 360.0;
-            }
-            while ph - p < -180.0 {
-                ph += 360.0;
-            }
-        }
-        prev_phase = Some(ph);
-        open_phase_deg.push(ph);
+    fn velocity_feedback(&self) -> Result<Box<dyn Controller>, String> {
+        let mut sc = self.sc.clone();
+        sc.controller = ControllerSection::VelocityFeedback(VelocityFeedbackSection {
+            method: VelocityFeedbackMethod::VelocityFeedback,
+            added_damping_ratio: VF_ADDED_DAMPING,
+            filter_hz: VF_FILTER_HZ,
+        });
+        sc.controller(&self.sim)
+            .map_err(|e| e.to_string())?
+            .ok_or_else(|| "velocity feedback: no controller built".to_owned())
     }
-    Ok(BodeData {
-        freq_hz,
-        open_mag_db,
-        open_phase_deg,
-        closed_mag_db: Vec::new(),
-        closed_phase_deg: Vec::new(),
-        modes_hz: modes
-            .omega_rad_s
-            .iter()
-            .map(|w| w / std::f64::consts::TAU)
-            .collect(),
-        delta_m_db: Vec::new(),
-        w1_db: Vec::new(),
-        controller_source: "closed loop, Delta_m and W1 not available yet (linear plant and \
-            synthesis not on main); open loop = blade alone from the engine's modes"
-            .to_owned(),
-    })
 }

@@ -10,7 +10,10 @@ use std::collections::VecDeque;
 
 use web_time::Instant;
 
-use crate::engine::{EngineRun, Sample, build_run};
+use std::sync::Arc;
+
+use crate::control::{DesignOverrides, Job, Made, Request};
+use crate::engine::{EngineRun, Sample, base_preset, build_run};
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
 
 /// History window kept for the plots [s].
@@ -83,6 +86,30 @@ impl History {
     }
 }
 
+/// The state of a run's controller.
+#[derive(Clone, Debug, Default)]
+pub enum ControllerState {
+    /// No controller (off, or nothing to drive).
+    #[default]
+    None,
+    /// sim-core's built-in velocity feedback.
+    VelocityFeedback,
+    /// A thesis design runs.
+    Design(Arc<Made>),
+    /// A design is running on a worker thread; the previous controller (if any) keeps
+    /// running meanwhile.
+    Pending {
+        /// What is being designed.
+        what: String,
+        /// When it started (wall clock).
+        since: Instant,
+        /// The job.
+        job: Job,
+    },
+    /// The design failed: the run is WITHOUT control.
+    Failed(String),
+}
+
 /// One run with its label and history.
 pub struct Run {
     /// Label in plots ("controlled", "uncontrolled", "PZT patch", ...).
@@ -95,6 +122,8 @@ pub struct Run {
     pub history: History,
     /// Recorded samples of the uncontrolled twin (same disturbance, control off).
     pub twin: History,
+    /// The run's controller.
+    pub controller: ControllerState,
     record_every: u64,
     steps: u64,
     last: [Sample; 2],
@@ -120,6 +149,7 @@ impl Run {
             engine,
             history: History::default(),
             twin: History::default(),
+            controller: ControllerState::None,
             record_every,
             steps: 0,
             last: [Sample::default(); 2],
@@ -156,8 +186,12 @@ pub struct Model {
     pub runs: Vec<Run>,
     /// Why there are no runs, or the last engine error.
     pub error: Option<String>,
-    /// A warning about the runs (e.g. the chosen controller is not available).
+    /// A warning about the runs (e.g. the hollow blade has no actuator).
     pub warning: Option<String>,
+    /// The weights edited in the design panel (applied to every run's design).
+    pub overrides: DesignOverrides,
+    /// Counts controller changes (the Bode panel recomputes when it changes).
+    pub controller_generation: u64,
     accumulator_s: f64,
     /// Steps run in the last frame.
     pub steps_last_frame: u64,
@@ -175,32 +209,24 @@ impl Model {
         model
     }
 
-    /// Rebuilds every run (after a settings change or a reset); histories restart.
+    /// Rebuilds every run (after a settings change or a reset); histories restart. The
+    /// controllers are installed as [`Self::set_controller`] does.
     pub fn rebuild(&mut self, settings: &Settings) {
         self.runs.clear();
         self.error = None;
         self.warning = None;
         self.accumulator_s = 0.0;
-        let controlled_label = if settings.controller == ControllerChoice::Off {
-            "no control".to_owned()
-        } else {
-            settings.controller.label().to_owned()
-        };
-        let mut wanted = vec![(
-            format!("{}, {controlled_label}", settings.blade.label()),
-            settings.blade,
-        )];
+        let mut wanted = vec![settings.blade];
         for blade in &settings.compare {
-            if *blade != settings.blade {
-                wanted.push((format!("{}, {controlled_label}", blade.label()), *blade));
+            if !wanted.contains(blade) {
+                wanted.push(*blade);
             }
         }
-        for (label, blade) in wanted {
+        for blade in wanted {
             match build_run(settings, blade) {
-                Ok((engine, warning)) => {
-                    self.warning = self.warning.take().or(warning);
-                    self.runs.push(Run::new(label, blade, engine));
-                }
+                Ok(engine) => self
+                    .runs
+                    .push(Run::new(blade.label().to_owned(), blade, engine)),
                 Err(e) => {
                     self.error = Some(e);
                     self.runs.clear();
@@ -208,22 +234,117 @@ impl Model {
                 }
             }
         }
+        self.set_controller(settings);
     }
 
-    /// Switches every run's controller to the one of `settings` without restarting.
+    /// Switches every run's controller to the one of `settings` (and of
+    /// [`Self::overrides`]) without restarting: designs that are cached or fast are installed
+    /// now; natively a mixed LMI design runs on a worker thread and is installed by
+    /// [`Self::poll_designs`] when done (the previous controller runs meanwhile).
     pub fn set_controller(&mut self, settings: &Settings) {
         self.warning = None;
+        self.controller_generation += 1;
         let label = if settings.controller == ControllerChoice::Off {
             "no control".to_owned()
         } else {
-            settings.controller.label().to_owned()
+            settings.controller.label_with_design(settings.design)
         };
         for run in &mut self.runs {
-            match run.engine.set_controller(settings, run.blade) {
-                Ok(w) => self.warning = self.warning.take().or(w),
-                Err(e) => self.error = Some(e),
-            }
             run.label = format!("{}, {label}", run.blade.label());
+            match crate::control::request(
+                settings,
+                run.blade,
+                base_preset(run.blade),
+                &self.overrides,
+            ) {
+                Request::None(w) => {
+                    run.engine.install(None);
+                    run.controller = ControllerState::None;
+                    self.warning = self.warning.take().or(w);
+                }
+                Request::VelocityFeedback => match run.engine.velocity_feedback() {
+                    Ok(c) => {
+                        run.engine.install(Some(c));
+                        run.controller = ControllerState::VelocityFeedback;
+                    }
+                    Err(e) => {
+                        run.engine.install(None);
+                        run.controller = ControllerState::Failed(e);
+                    }
+                },
+                Request::Synthesis(spec) => {
+                    let job = crate::control::start(
+                        run.engine.scenario(),
+                        &spec,
+                        run.engine.control_dt_s(),
+                    );
+                    run.controller = ControllerState::Pending {
+                        what: format!("{label} for the {}", run.blade.label()),
+                        since: Instant::now(),
+                        job,
+                    };
+                    Self::finish_design(run);
+                }
+            }
+        }
+    }
+
+    /// Installs the controller of a finished design job of `run`; returns whether it did.
+    fn finish_design(run: &mut Run) -> bool {
+        let ControllerState::Pending { job, .. } = &run.controller else {
+            return false;
+        };
+        let Some(result) = job.poll() else {
+            return false;
+        };
+        match result.and_then(|m| m.controller().map(|c| (m, c))) {
+            Ok((made, c)) => {
+                run.engine.install(Some(c));
+                run.controller = ControllerState::Design(made);
+            }
+            Err(e) => {
+                run.engine.install(None);
+                run.controller = ControllerState::Failed(e);
+            }
+        }
+        true
+    }
+
+    /// Installs the controllers of designs finished on worker threads (call every frame).
+    pub fn poll_designs(&mut self) {
+        let mut changed = false;
+        for run in &mut self.runs {
+            changed |= Self::finish_design(run);
+        }
+        if changed {
+            self.controller_generation += 1;
+        }
+    }
+
+    /// Whether a design is still running.
+    pub fn design_pending(&self) -> bool {
+        self.runs
+            .iter()
+            .any(|r| matches!(r.controller, ControllerState::Pending { .. }))
+    }
+
+    /// The first design error of the runs (a run whose controller failed runs WITHOUT
+    /// control).
+    pub fn design_error(&self) -> Option<String> {
+        self.runs.iter().find_map(|r| match &r.controller {
+            ControllerState::Failed(e) => Some(format!(
+                "{}: {e}; this run is WITHOUT control",
+                r.blade.label()
+            )),
+            _ => None,
+        })
+    }
+
+    /// The main run's design, if a thesis design runs.
+    pub fn main_design(&self) -> Option<&Arc<Made>> {
+        match &self.runs.first()?.controller {
+            ControllerState::Design(m) => Some(m),
+            _ => None,
         }
     }
 
@@ -254,6 +375,7 @@ impl Model {
     /// Advances the simulation for a frame of `frame_dt_s` wall-clock seconds at `speed`
     /// simulated seconds per second, spending at most `budget_s` wall-clock seconds.
     pub fn advance(&mut self, frame_dt_s: f64, speed: f64, budget_s: f64) {
+        self.poll_designs();
         self.steps_last_frame = 0;
         self.sim_advance_last_frame_s = 0.0;
         self.budget_hit = false;

@@ -1,25 +1,29 @@
 //! User settings: what the user chose (not what the simulation computed).
 //!
 //! [`Settings`] is (de)serialised with serde: to JSON (eframe storage, the JavaScript API) and
-//! to a URL fragment (`#v=1&blade=mr_patch&controller=design1&air_speed_m_s=10&...`, see
+//! to a URL fragment (`#v=1&blade=mr-patch&controller=mixed&design=1&air_speed_m_s=10&...`, see
 //! [`Settings::to_fragment`]). Every field has a default (`#[serde(default)]`), so old or
 //! partial inputs load.
 
 use serde::{Deserialize, Serialize};
 use sim_core::validate::check_range;
 
-/// Blade configuration (thesis chapters 3 and 5).
+/// Blade configuration (thesis chapters 3 and 5). Ids are the CLI/scenario ids (kebab-case,
+/// DECISIONS2 #3); the old snake_case ids are accepted as aliases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum BladeConfig {
     /// Hollow aluminium blade, no actuator (Table 2.1 "hollow").
     Hollow,
     /// Blade filled with 87 mL MRF-122EG, electromagnet acting on the blade (section 3.2, 5.5).
+    #[serde(alias = "mr_filled")]
     MrFilled,
     /// MR layer patch with an electromagnet (section 3.1, 5.2).
     #[default]
+    #[serde(alias = "mr_patch")]
     MrPatch,
     /// PZT patch P-876.A12 (section 5.3).
+    #[serde(alias = "pzt_patch")]
     PztPatch,
 }
 
@@ -47,57 +51,97 @@ impl BladeConfig {
     }
 }
 
-/// Controller choice (thesis chapters 4, 5).
+/// Controller method (thesis chapters 4, 5): the scenario's `controller.method` ids
+/// (DECISIONS2 #3). The weighting design (1, 2, 3) of `mixed` and `hinf` is
+/// [`Settings::design`]. Old ids are aliases: `design1|design2|design3` (mixed; the number
+/// sets [`Settings::design`] where the input is JSON or a URL), `switching_lqg`,
+/// `velocity_feedback`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum ControllerChoice {
     /// No control.
     #[default]
     Off,
-    /// Mixed H2/Hinf, weighting Design-1 (eqs 4.4-4.6).
-    Design1,
-    /// Mixed H2/Hinf, weighting Design-2 (eqs 4.9-4.11).
-    Design2,
-    /// Mixed H2/Hinf, weighting Design-3 (eqs 4.12-4.14).
-    Design3,
-    /// Riccati (central) Hinf controller.
+    /// Mixed H2/Hinf output feedback from LMIs (thesis chapter 4), weighting design 1-3.
+    #[serde(alias = "design1", alias = "design2", alias = "design3")]
+    Mixed,
+    /// Riccati (central) Hinf controller on the same generalised plant.
     Hinf,
+    /// Switching LQG with the positive-current algorithm (section 5.6).
+    #[serde(alias = "switching_lqg", alias = "switching-lqg")]
+    Lqg,
     /// Band-limited direct velocity feedback built into sim-core (adds 10 % damping to mode 1;
     /// not one of the thesis's controllers).
+    #[serde(alias = "velocity_feedback")]
     VelocityFeedback,
-    /// Switching LQG with the positive-current algorithm (section 5.6).
-    SwitchingLqg,
 }
 
 impl ControllerChoice {
-    /// All choices, in UI order.
-    pub const ALL: [Self; 7] = [
+    /// All methods (the ids of `state().controllers`).
+    pub const ALL: [Self; 5] = [
         Self::Off,
-        Self::Design1,
-        Self::Design2,
-        Self::Design3,
+        Self::Mixed,
         Self::Hinf,
-        Self::SwitchingLqg,
+        Self::Lqg,
         Self::VelocityFeedback,
     ];
 
-    /// Label shown in the UI.
+    /// The choices of the controller radio buttons, in UI order: (method, weighting design).
+    /// For `hinf` the design is the one currently set (None here).
+    pub const UI: [(Self, Option<u8>); 7] = [
+        (Self::Off, None),
+        (Self::Mixed, Some(1)),
+        (Self::Mixed, Some(2)),
+        (Self::Mixed, Some(3)),
+        (Self::Hinf, None),
+        (Self::Lqg, None),
+        (Self::VelocityFeedback, None),
+    ];
+
+    /// The method id (`"mixed"`, `"velocity-feedback"`, ...).
+    pub fn id(self) -> &'static str {
+        match self {
+            Self::Off => "off",
+            Self::Mixed => "mixed",
+            Self::Hinf => "hinf",
+            Self::Lqg => "lqg",
+            Self::VelocityFeedback => "velocity-feedback",
+        }
+    }
+
+    /// Label of the method alone.
     pub fn label(self) -> &'static str {
         match self {
             Self::Off => "Off",
-            Self::Design1 => "H2/Hinf Design 1",
-            Self::Design2 => "H2/Hinf Design 2",
-            Self::Design3 => "H2/Hinf Design 3",
+            Self::Mixed => "Mixed H2/Hinf",
             Self::Hinf => "Hinf (Riccati)",
-            Self::SwitchingLqg => "Switching LQG",
+            Self::Lqg => "Switching LQG",
             Self::VelocityFeedback => "Velocity feedback (built-in)",
         }
     }
+
+    /// Label of a radio button / run: "H2/Hinf Design 2" for mixed, else [`Self::label`].
+    pub fn label_with_design(self, design: u8) -> String {
+        match self {
+            Self::Mixed => design_label(design),
+            _ => self.label().to_owned(),
+        }
+    }
+
+    /// Whether the method uses a weighting design (1, 2, 3).
+    pub fn uses_design(self) -> bool {
+        matches!(self, Self::Mixed | Self::Hinf)
+    }
+}
+
+/// The radio label of mixed H2/Hinf with weighting design `design`.
+pub fn design_label(design: u8) -> String {
+    format!("H2/Hinf Design {design}")
 }
 
 /// Control schedule of a run.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
+#[serde(rename_all = "kebab-case")]
 pub enum Schedule {
     /// Control on all the time.
     #[default]
@@ -107,46 +151,130 @@ pub enum Schedule {
     Repeated,
 }
 
-/// Thesis experiment presets.
+/// Thesis experiment presets: the scenario presets of `sim_core::scenario` (same ids as the
+/// CLI's `--preset`, DECISIONS2 #3), plus `custom` and the app-only `power-comparison`
+/// (compare mode). Old snake_case ids are aliases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
 pub enum Preset {
     /// The user's own settings.
     #[default]
+    #[serde(rename = "custom")]
     Custom,
-    /// MR patch, Design 1, 10 m/s, 17.2 deg (section 5.2, Table 5.1).
+    /// MR patch, mixed H2/Hinf, 10 m/s, 17.2 deg (section 5.2, Table 5.1).
+    #[serde(rename = "mr-patch-h2hinf", alias = "mr_patch")]
     MrPatch,
+    /// MR patch at 19 deg (section 5.2 robustness).
+    #[serde(rename = "mr-patch-h2hinf-aoa19")]
+    MrPatchAoa19,
+    /// MR patch with added mass (section 5.2 robustness).
+    #[serde(rename = "mr-patch-h2hinf-added-mass")]
+    MrPatchAddedMass,
     /// PZT patch, mixed H2/Hinf, 10 m/s, 17.2 deg (section 5.3, Table 5.3).
+    #[serde(rename = "pzt-patch-h2hinf", alias = "pzt_patch")]
     PztPatch,
+    /// PZT patch at 19 deg.
+    #[serde(rename = "pzt-patch-h2hinf-aoa19")]
+    PztPatchAoa19,
+    /// PZT patch with added mass.
+    #[serde(rename = "pzt-patch-h2hinf-added-mass")]
+    PztPatchAddedMass,
     /// MR-filled blade, mixed H2/Hinf, 10 m/s (section 5.5, Table 5.5).
+    #[serde(rename = "mr-filled-h2hinf", alias = "mr_filled")]
     MrFilled,
+    /// MR-filled at 19 deg.
+    #[serde(rename = "mr-filled-h2hinf-aoa19")]
+    MrFilledAoa19,
+    /// MR-filled with added mass.
+    #[serde(rename = "mr-filled-h2hinf-added-mass")]
+    MrFilledAddedMass,
     /// MR-filled blade, switching LQG (section 5.6).
+    #[serde(rename = "mr-filled-switching-lqg", alias = "switching_lqg")]
     SwitchingLqg,
-    /// Repeated control for the power comparison (section 5.4, Table 5.4).
+    /// Switching LQG at 15 m/s.
+    #[serde(rename = "mr-filled-switching-lqg-15ms")]
+    SwitchingLqg15,
+    /// Switching LQG at 19 deg.
+    #[serde(rename = "mr-filled-switching-lqg-aoa19")]
+    SwitchingLqgAoa19,
+    /// Switching LQG with added mass (6 %).
+    #[serde(rename = "mr-filled-switching-lqg-added-mass")]
+    SwitchingLqgAddedMass,
+    /// Repeated control for the power comparison, MR patch vs PZT patch (section 5.4,
+    /// Table 5.4); app only (compare mode), built on `mr-patch-h2hinf`.
+    #[serde(rename = "power-comparison", alias = "power_comparison")]
     PowerComparison,
 }
 
 impl Preset {
     /// All presets, in UI order.
-    pub const ALL: [Self; 6] = [
+    pub const ALL: [Self; 15] = [
         Self::Custom,
         Self::MrPatch,
+        Self::MrPatchAoa19,
+        Self::MrPatchAddedMass,
         Self::PztPatch,
+        Self::PztPatchAoa19,
+        Self::PztPatchAddedMass,
         Self::MrFilled,
+        Self::MrFilledAoa19,
+        Self::MrFilledAddedMass,
         Self::SwitchingLqg,
+        Self::SwitchingLqg15,
+        Self::SwitchingLqgAoa19,
+        Self::SwitchingLqgAddedMass,
         Self::PowerComparison,
     ];
+
+    /// The id (`"mr-patch-h2hinf"`, ...).
+    pub fn id(self) -> String {
+        serde_json::to_value(self)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_owned))
+            .unwrap_or_default()
+    }
+
+    /// The sim-core scenario preset this preset loads (None: custom).
+    pub fn scenario_id(self) -> Option<String> {
+        match self {
+            Self::Custom => None,
+            Self::PowerComparison => Some("mr-patch-h2hinf".to_owned()),
+            other => Some(other.id()),
+        }
+    }
 
     /// Label shown in the UI.
     pub fn label(self) -> &'static str {
         match self {
             Self::Custom => "Custom",
             Self::MrPatch => "5.2 MR patch",
+            Self::MrPatchAoa19 => "5.2 MR patch, 19 deg",
+            Self::MrPatchAddedMass => "5.2 MR patch, added mass",
             Self::PztPatch => "5.3 PZT patch",
+            Self::PztPatchAoa19 => "5.3 PZT patch, 19 deg",
+            Self::PztPatchAddedMass => "5.3 PZT patch, added mass",
             Self::MrFilled => "5.5 MR-filled",
+            Self::MrFilledAoa19 => "5.5 MR-filled, 19 deg",
+            Self::MrFilledAddedMass => "5.5 MR-filled, added mass",
             Self::SwitchingLqg => "5.6 Switching LQG",
+            Self::SwitchingLqg15 => "5.6 Switching LQG, 15 m/s",
+            Self::SwitchingLqgAoa19 => "5.6 Switching LQG, 19 deg",
+            Self::SwitchingLqgAddedMass => "5.6 Switching LQG, added mass",
             Self::PowerComparison => "5.4 Power MR vs PZT",
         }
+    }
+}
+
+/// Rewrites old ids in a settings JSON object that carry more than an alias can: the
+/// controller ids `design1|design2|design3` become `controller: "mixed"` with `design: N`.
+fn normalize_old_ids(obj: &mut serde_json::Map<String, serde_json::Value>) {
+    let design = obj
+        .get("controller")
+        .and_then(|c| c.as_str())
+        .and_then(|c| c.strip_prefix("design"))
+        .and_then(|n| n.parse::<u8>().ok());
+    if let Some(n) = design {
+        obj.insert("controller".into(), "mixed".into());
+        obj.insert("design".into(), n.into());
     }
 }
 
@@ -158,8 +286,10 @@ pub struct Settings {
     pub preset: Preset,
     /// Blade configuration.
     pub blade: BladeConfig,
-    /// Controller.
+    /// Controller method.
     pub controller: ControllerChoice,
+    /// Weighting design 1, 2 or 3 (thesis 4.2) of the mixed H2/Hinf and Hinf controllers.
+    pub design: u8,
     /// Air-jet speed at the nozzle [m/s], 0 to 20 (thesis uses 10 and 15, section 5.1).
     pub air_speed_m_s: f64,
     /// Angle of attack [deg], 0 to 30 (thesis: 17.2 and 19 deg, above stall at about 14).
@@ -197,6 +327,7 @@ impl Default for Settings {
             preset: Preset::Custom,
             blade: BladeConfig::MrPatch,
             controller: ControllerChoice::Off,
+            design: 1,
             air_speed_m_s: 10.0,
             aoa_deg: 17.2,
             added_mass_pct: 0.0,
@@ -241,6 +372,12 @@ impl Settings {
         for ((field, min, max, unit), value) in RANGES.iter().zip(values) {
             check_range(field, value, *min, *max, unit).map_err(|e| e.to_string())?;
         }
+        if !(1..=3).contains(&self.design) {
+            return Err(format!(
+                "design: {} is not a weighting design, allowed 1 to 3",
+                self.design
+            ));
+        }
         if self.compare.len() > 3 {
             return Err(format!(
                 "compare: {} configurations given, allowed 0 to 3",
@@ -250,7 +387,9 @@ impl Settings {
         Ok(())
     }
 
-    /// Applies a preset (thesis experiment) and records it in `preset`.
+    /// Applies a preset (thesis experiment) and records it in `preset`: the blade, controller,
+    /// load, bias, schedule and seed of the sim-core scenario preset of the same id (values
+    /// outside the app's ranges are clamped into them), view settings kept.
     pub fn apply_preset(&mut self, preset: Preset) {
         let keep = Self {
             exaggeration: self.exaggeration,
@@ -262,31 +401,62 @@ impl Settings {
         };
         *self = keep;
         self.preset = preset;
-        match preset {
-            Preset::Custom => {}
-            Preset::MrPatch => {
-                self.blade = BladeConfig::MrPatch;
-                self.controller = ControllerChoice::Design1;
-            }
-            Preset::PztPatch => {
-                self.blade = BladeConfig::PztPatch;
-                self.controller = ControllerChoice::Design1;
-            }
-            Preset::MrFilled => {
-                self.blade = BladeConfig::MrFilled;
-                self.controller = ControllerChoice::Design1;
-            }
-            Preset::SwitchingLqg => {
-                self.blade = BladeConfig::MrFilled;
-                self.controller = ControllerChoice::SwitchingLqg;
-            }
-            Preset::PowerComparison => {
-                self.blade = BladeConfig::MrPatch;
-                self.controller = ControllerChoice::Design1;
-                self.schedule = Schedule::Repeated;
-                self.compare = vec![BladeConfig::MrPatch, BladeConfig::PztPatch];
-            }
+        if let Some(id) = preset.scenario_id()
+            && let Ok(sc) = sim_core::scenario::Scenario::preset(&id)
+        {
+            self.take_scenario(&sc);
         }
+        if preset == Preset::PowerComparison {
+            self.schedule = Schedule::Repeated;
+            self.compare = vec![BladeConfig::MrPatch, BladeConfig::PztPatch];
+        }
+    }
+
+    /// Copies what the app can show of a sim-core scenario into the settings.
+    fn take_scenario(&mut self, sc: &sim_core::scenario::Scenario) {
+        use sim_core::control::synthesis::Method;
+        use sim_core::scenario::{ActuatorSection, BladeConfiguration, ControllerSection};
+        let clamp = |field: &str, v: f64| {
+            RANGES
+                .iter()
+                .find(|r| r.0 == field)
+                .map_or(v, |r| v.clamp(r.1, r.2))
+        };
+        self.blade = match (&sc.actuator, sc.blade.configuration) {
+            (ActuatorSection::Pzt { .. }, _) => BladeConfig::PztPatch,
+            (ActuatorSection::Electromagnet { .. }, BladeConfiguration::MrFilled) => {
+                BladeConfig::MrFilled
+            }
+            (ActuatorSection::Electromagnet { .. }, BladeConfiguration::Hollow) => {
+                BladeConfig::MrPatch
+            }
+        };
+        if let ActuatorSection::Electromagnet { bias_current_a, .. } = &sc.actuator {
+            self.bias_current_a = clamp("bias_current_a", *bias_current_a);
+        }
+        (self.controller, self.design) = match &sc.controller {
+            ControllerSection::VelocityFeedback(_) => (ControllerChoice::VelocityFeedback, 1),
+            ControllerSection::Synthesis(spec) => (
+                match spec.method {
+                    Method::Off => ControllerChoice::Off,
+                    Method::Mixed => ControllerChoice::Mixed,
+                    Method::Hinf => ControllerChoice::Hinf,
+                    Method::Lqg => ControllerChoice::Lqg,
+                },
+                spec.design.clamp(1, 3),
+            ),
+        };
+        self.air_speed_m_s = clamp("air_speed_m_s", sc.load.air_speed_m_s);
+        self.aoa_deg = clamp("aoa_deg", sc.load.aoa_deg);
+        self.added_mass_pct = clamp("added_mass_pct", sc.blade.added_mass_fraction * 100.0);
+        self.schedule = match sc.schedule {
+            sim_core::sim::Schedule::Repeated { on_s, off_s, .. } => {
+                self.repeat_period_s = clamp("repeat_period_s", on_s + off_s);
+                Schedule::Repeated
+            }
+            _ => Schedule::Continuous,
+        };
+        self.seed = sc.seed;
     }
 
     /// Whether going from `self` to `other` needs new simulation runs (changes of the view, of
@@ -302,6 +472,7 @@ impl Settings {
             all_panels: false,
             preset: Preset::Custom,
             controller: ControllerChoice::Off,
+            design: 1,
             ..s.clone()
         };
         strip(self) != strip(other)
@@ -315,7 +486,12 @@ impl Settings {
     /// Parses a complete or partial JSON object (missing fields take their defaults) and
     /// validates it.
     pub fn from_json(json: &str) -> Result<Self, String> {
-        let s: Self = serde_json::from_str(json).map_err(|e| format!("settings JSON: {e}"))?;
+        let mut v: serde_json::Value =
+            serde_json::from_str(json).map_err(|e| format!("settings JSON: {e}"))?;
+        if let Some(obj) = v.as_object_mut() {
+            normalize_old_ids(obj);
+        }
+        let s: Self = serde_json::from_value(v).map_err(|e| format!("settings JSON: {e}"))?;
         s.validate()?;
         Ok(s)
     }
@@ -325,9 +501,10 @@ impl Settings {
     pub fn patched(&self, json: &str) -> Result<Self, String> {
         let patch: serde_json::Value =
             serde_json::from_str(json).map_err(|e| format!("settings JSON: {e}"))?;
-        let serde_json::Value::Object(patch) = patch else {
+        let serde_json::Value::Object(mut patch) = patch else {
             return Err("settings JSON: expected an object like {\"air_speed_m_s\": 12}".into());
         };
+        normalize_old_ids(&mut patch);
         let mut base = serde_json::to_value(self).map_err(|e| e.to_string())?;
         let Some(obj) = base.as_object_mut() else {
             return Err("settings: internal serialisation error".into());
@@ -360,7 +537,7 @@ impl Settings {
 
     /// Encodes as a URL fragment body (no leading `#`): `key=value` pairs joined by `&`,
     /// values percent-encoded, lists joined by `,`. Example:
-    /// `v=1&blade=mr_patch&controller=design1&air_speed_m_s=10&...`.
+    /// `v=1&blade=mr-patch&controller=mixed&design=1&air_speed_m_s=10&...`.
     pub fn to_fragment(&self) -> String {
         let mut out = vec![format!("v={FRAGMENT_VERSION}")];
         if let Ok(serde_json::Value::Object(obj)) = serde_json::to_value(self) {
@@ -416,6 +593,7 @@ impl Settings {
             };
             obj.insert(k.to_owned(), value);
         }
+        normalize_old_ids(&mut obj);
         let s: Self = serde_json::from_value(serde_json::Value::Object(obj))
             .map_err(|e| format!("URL: {e}"))?;
         s.validate()?;
@@ -465,7 +643,7 @@ mod tests {
     fn fragment_round_trip() {
         let s = Settings {
             air_speed_m_s: 15.0,
-            controller: ControllerChoice::SwitchingLqg,
+            controller: ControllerChoice::Lqg,
             compare: vec![BladeConfig::MrPatch, BladeConfig::PztPatch],
             paused: true,
             ..Default::default()
@@ -504,9 +682,54 @@ mod tests {
         );
         assert!(s.patched("[1]").is_err());
         assert!(s.patched("not json").is_err());
-        let p = s.patched(r#"{"preset": "switching_lqg"}"#).unwrap();
-        assert_eq!(p.controller, ControllerChoice::SwitchingLqg);
+        let p = s
+            .patched(r#"{"preset": "mr-filled-switching-lqg"}"#)
+            .unwrap();
+        assert_eq!(p.preset, Preset::SwitchingLqg);
         assert_eq!(p.blade, BladeConfig::MrFilled);
+        let sc = sim_core::scenario::Scenario::preset("mr-filled-switching-lqg").unwrap();
+        assert_eq!(p.air_speed_m_s, sc.load.air_speed_m_s);
+        // The old snake_case id is an alias.
+        assert_eq!(s.patched(r#"{"preset": "switching_lqg"}"#).unwrap(), p);
+    }
+
+    #[test]
+    fn ids_are_the_cli_ids_and_old_ids_are_aliases() {
+        let s = Settings {
+            blade: BladeConfig::MrPatch,
+            controller: ControllerChoice::VelocityFeedback,
+            preset: Preset::MrFilledAddedMass,
+            ..Default::default()
+        };
+        let f = s.to_fragment();
+        assert!(f.contains("blade=mr-patch"), "{f}");
+        assert!(f.contains("controller=velocity-feedback"), "{f}");
+        assert!(f.contains("preset=mr-filled-h2hinf-added-mass"), "{f}");
+        // Every scenario preset id of the CLI (except the reference run) is an app preset.
+        for id in sim_core::scenario::Scenario::preset_names() {
+            if *id != "reference" {
+                assert!(
+                    Preset::ALL.iter().any(|p| p.id() == *id),
+                    "preset {id} missing in the app"
+                );
+            }
+        }
+        let old = Settings::from_fragment("v=1&blade=mr_filled&controller=design3").unwrap();
+        assert_eq!(old.blade, BladeConfig::MrFilled);
+        assert_eq!((old.controller, old.design), (ControllerChoice::Mixed, 3));
+        let p = Settings::default()
+            .patched(r#"{"controller": "switching_lqg", "blade": "pzt_patch"}"#)
+            .unwrap();
+        assert_eq!(
+            (p.controller, p.blade),
+            (ControllerChoice::Lqg, BladeConfig::PztPatch)
+        );
+        let p = Settings::default()
+            .patched(r#"{"controller": "design2"}"#)
+            .unwrap();
+        assert_eq!((p.controller, p.design), (ControllerChoice::Mixed, 2));
+        let err = Settings::default().patched(r#"{"design": 4}"#).unwrap_err();
+        assert!(err.contains("design") && err.contains('4'), "{err}");
     }
 
     #[test]

@@ -29,12 +29,18 @@ pub struct StateSnapshot {
     pub tip_rms_1s_uncontrolled_m: f64,
     /// Last control input (A for the electromagnet, V for the PZT).
     pub control_input: f64,
-    /// Blade configuration (serde name, e.g. `mr_patch`).
+    /// Blade configuration id (e.g. `mr-patch`).
     pub blade: String,
     /// Actuator (`electromagnet`, `PZT`, `none`).
     pub actuator: String,
-    /// Controller (serde name, e.g. `design1`).
+    /// Controller method id (`off`, `mixed`, `hinf`, `lqg`, `velocity-feedback`).
     pub controller: String,
+    /// Weighting design 1-3 of `mixed` and `hinf`.
+    pub design: u8,
+    /// Where the main run's controller comes from: `none`, `velocity-feedback`, `shipped`
+    /// (assets/controllers), `live` (designed in this process), `pending` (designing on a
+    /// worker thread), `failed` (then `error` says why and the run is without control).
+    pub controller_source: String,
     /// Air speed [m/s].
     pub air_speed_m_s: f64,
     /// Paused.
@@ -52,7 +58,7 @@ pub struct StateSnapshot {
     pub frames: u64,
     /// Last error (bad input, engine failure), if any.
     pub error: Option<String>,
-    /// Allowed controller ids (serde names).
+    /// Allowed controller method ids.
     pub controllers: Vec<String>,
     /// Allowed blade ids.
     pub blades: Vec<String>,
@@ -112,7 +118,7 @@ impl Shared {
     }
 
     /// Applies a partial settings JSON object, e.g. `{"air_speed_m_s": 15, "controller":
-    /// "design1", "paused": false, "preset": "mr_patch"}`. Returns the error text for bad
+    /// "mixed", "design": 2, "paused": false}` or `{"preset": "mr-patch-h2hinf"}`. Returns the error text for bad
     /// input (unknown field, bad enum name, out-of-range value); nothing changes then.
     pub fn set_json(&self, json: &str) -> Result<(), String> {
         let mut inner = self.lock();

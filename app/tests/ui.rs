@@ -31,10 +31,31 @@ fn air_speed_slider_changes_the_setting() {
 fn controller_radio_switches_the_controller() {
     let mut h = harness([1280.0, 720.0]);
     assert_eq!(h.state().settings.controller, ControllerChoice::Off);
-    h.get_by_label(ControllerChoice::Design1.label()).click();
+    h.get_by_label(ControllerChoice::Lqg.label()).click();
     h.run_steps(2);
-    assert_eq!(h.state().settings.controller, ControllerChoice::Design1);
-    assert_eq!(h.state().shared().snapshot().controller, "design1");
+    assert_eq!(h.state().settings.controller, ControllerChoice::Lqg);
+    let snap = h.state().shared().snapshot();
+    assert_eq!(snap.controller, "lqg");
+    assert_eq!(snap.controller_source, "live", "{:?}", snap.error);
+    assert!(
+        snap.fragment.contains("controller=lqg"),
+        "{}",
+        snap.fragment
+    );
+    // Where the design comes from is shown next to the radio buttons.
+    assert!(
+        h.query_by_label_contains("Switching LQG, designed live")
+            .is_some()
+    );
+    // The Hinf radio shows the weighting-design choice.
+    h.get_by_label(ControllerChoice::Hinf.label()).click();
+    h.run_steps(2);
+    h.get_by_label("Design 3").click();
+    h.run_steps(2);
+    assert_eq!(
+        (h.state().settings.controller, h.state().settings.design),
+        (ControllerChoice::Hinf, 3)
+    );
 }
 
 #[test]
@@ -125,13 +146,11 @@ fn switching_the_controller_on_lowers_the_tip_rms() {
     let ratio = before.tip_rms_1s_m / before.tip_rms_1s_uncontrolled_m;
     assert!((ratio - 1.0).abs() < 0.05, "uncontrolled ratio {ratio}");
 
-    h.get_by_label(ControllerChoice::VelocityFeedback.label())
-        .click();
+    // A thesis controller: the switching LQG (section 5.6), designed live in milliseconds.
+    h.get_by_label(ControllerChoice::Lqg.label()).click();
     h.run_steps(1);
-    assert_eq!(
-        h.state().settings.controller,
-        ControllerChoice::VelocityFeedback
-    );
+    assert_eq!(h.state().settings.controller, ControllerChoice::Lqg);
+    assert_eq!(h.state().shared().snapshot().controller_source, "live");
     run_sim(&mut h, 3.0);
     let after = h.state().shared().snapshot();
     assert!(
@@ -172,4 +191,108 @@ fn air_speed_slider_changes_the_load() {
         slow.tip_rms_1s_uncontrolled_m,
         fast.tip_rms_1s_uncontrolled_m
     );
+}
+
+#[test]
+fn velocity_feedback_also_lowers_the_tip_rms() {
+    let mut h = harness([1280.0, 720.0]);
+    h.get_by_label(ControllerChoice::VelocityFeedback.label())
+        .click();
+    h.run_steps(1);
+    run_sim(&mut h, 3.0);
+    let s = h.state().shared().snapshot();
+    assert_eq!(s.controller, "velocity-feedback");
+    assert!(
+        s.tip_rms_1s_m < 0.8 * s.tip_rms_1s_uncontrolled_m,
+        "controlled {} vs uncontrolled {}",
+        s.tip_rms_1s_m,
+        s.tip_rms_1s_uncontrolled_m
+    );
+}
+
+#[test]
+fn bode_closed_loop_is_below_open_loop_at_mode_1() {
+    let mut h = harness([1280.0, 720.0]);
+    assert!(
+        h.state_mut()
+            .set_panel_open("Bode (frequency response)", true)
+    );
+    h.run_steps(2);
+    let open_only = app::panels::bode::bode_data(&h.state().settings, &h.state().model).unwrap();
+    assert!(
+        open_only.closed_mag_db.is_empty(),
+        "no controller: open loop only"
+    );
+    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.run_steps(2);
+    let b = app::panels::bode::bode_data(&h.state().settings, &h.state().model).unwrap();
+    let i = b.freq_hz.iter().position(|f| *f >= b.modes_hz[0]).unwrap();
+    assert!(
+        b.closed_mag_db[i] < b.open_mag_db[i] - 10.0,
+        "mode 1 ({} Hz): closed {} dB, open {} dB",
+        b.modes_hz[0],
+        b.closed_mag_db[i],
+        b.open_mag_db[i]
+    );
+    // The panel says which controller closes the loop.
+    assert!(
+        h.query_by_label_contains("closed loop: Switching LQG")
+            .is_some()
+    );
+    h.get_by_label(app::panels::bode::labels::SHOW_UNCERTAINTY)
+        .click();
+    h.run_steps(2);
+}
+
+#[test]
+fn a_failed_design_is_an_error_not_a_silent_no_control() {
+    let mut h = harness([1280.0, 720.0]);
+    h.state_mut().model.overrides.lqg = Some(sim_core::control::synthesis::LqgSpec {
+        measurement_noise: 0.0,
+        ..sim_core::control::synthesis::lqg::DEFAULT_LQG
+    });
+    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.run_steps(2);
+    let s = h.state().shared().snapshot();
+    assert_eq!(s.controller_source, "failed");
+    let e = s.error.unwrap_or_default();
+    assert!(
+        e.contains("measurement_noise") && e.contains("WITHOUT control"),
+        "{e}"
+    );
+    assert!(h.query_by_label_contains("WITHOUT control").is_some());
+}
+
+#[test]
+fn design_panel_redesigns_lqg_with_edited_weights() {
+    use app::panels::design::labels as d;
+    let mut h = harness([1280.0, 900.0]);
+    // Only the design panel open, so that its buttons are on screen for clicks.
+    for n in h.state().panel_names() {
+        h.state_mut().set_panel_open(n, n == "Controller design");
+    }
+    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.run_steps(2);
+    let before = h.state().model.main_design().unwrap().info.lqg.unwrap();
+    h.get_by_role_and_label(egui::accesskit::Role::SpinButton, d::LQG_R)
+        .set_value_accesskit(before.r * 100.0);
+    h.run_steps(2);
+    h.get_by_label(d::REDESIGN).click();
+    h.run_steps(2);
+    let m = h.state().model.main_design().unwrap().clone();
+    let after = m.info.lqg.unwrap();
+    assert!(
+        (after.r / before.r - 100.0).abs() < 1e-6,
+        "R {} -> {}",
+        before.r,
+        after.r
+    );
+    assert!(m.info.shipped.is_none(), "edited weights: designed live");
+    assert_eq!(h.state().model.overrides.lqg, Some(after));
+    // Back to the defaults.
+    h.get_by_label(d::DEFAULTS).click();
+    h.run_steps(2);
+    assert!(h.state().model.overrides.is_default());
+    let m = h.state().model.main_design().unwrap().clone();
+    assert_eq!(m.info.lqg.unwrap().r, before.r);
 }

@@ -109,16 +109,39 @@ const rmsAfter = async (patch, settleS = 2.5) => {
 
 await test("switching the controller on lowers the tip RMS", async () => {
   const s = await state(page);
-  // The controller to switch on: $BLADESIM_TEST_CONTROLLER, else velocity_feedback (runs without
-  // the synthesis module), else the first one that is not "off".
-  const wanted = process.env.BLADESIM_TEST_CONTROLLER ?? "velocity_feedback";
+  // The controller to switch on: $BLADESIM_TEST_CONTROLLER, else the thesis's switching LQG
+  // (section 5.6; designed live in the browser in milliseconds), else the first one that is
+  // not "off". Ids are the CLI/scenario method ids (DECISIONS2 #3).
+  const wanted = process.env.BLADESIM_TEST_CONTROLLER ?? "lqg";
   controllerOn = s.controllers.includes(wanted) ? wanted : s.controllers.find((c) => c !== "off");
   assert(s.controllers.includes("off") && controllerOn, `controllers ${s.controllers}`);
   const off = await rmsAfter({ controller: "off", air_speed_m_s: 10 });
   const on = await rmsAfter({ controller: controllerOn });
   assert(on < 0.8 * off, `rms with ${controllerOn} ${on} < 0.8 x rms off ${off}`);
+  const src = (await state(page)).controller_source;
+  assert(!["failed", "pending"].includes(src), `controller_source ${src}`);
   await shot(page, "04-controller-on.png");
   return `off ${(off * 1e3).toFixed(3)} mm -> ${controllerOn} ${(on * 1e3).toFixed(3)} mm`;
+});
+
+await test("old snake_case ids are accepted as aliases of the kebab-case ids", async () => {
+  const s = await state(page);
+  assert(s.blades.includes("mr-patch") && s.controllers.includes("velocity-feedback"), `ids ${s.blades} ${s.controllers}`);
+  assert(s.presets.includes("mr-filled-switching-lqg"), `presets ${s.presets}`);
+  const err = await set(page, { blade: "mr_patch", controller: "velocity_feedback" });
+  assert(err === "", `old ids -> ${err}`);
+  await until(async () => {
+    const t = await state(page);
+    return t.blade === "mr-patch" && t.controller === "velocity-feedback";
+  }, "state to show the kebab-case ids");
+  const e2 = await set(page, { controller: "design2" });
+  assert(e2 === "", `design2 -> ${e2}`);
+  await until(async () => {
+    const t = await state(page);
+    return t.controller === "mixed" && t.design === 2;
+  }, "design2 to become mixed, design 2");
+  await set(page, { controller: "off", design: 1 });
+  return "mr_patch -> mr-patch, velocity_feedback -> velocity-feedback, design2 -> mixed/2";
 });
 
 await test("air speed 15 m/s raises the tip RMS", async () => {

@@ -3,14 +3,39 @@
 use egui_plot::{GridMark, Legend, Line, Plot, PlotPoints, VLine};
 
 use super::{Panel, PanelContext};
-use crate::engine::{BodeData, bode};
+use crate::control::{BodeData, bode_of, bode_open};
+use crate::model::{ControllerState, Model};
 use crate::settings::Settings;
 
-/// Bode panel. Recomputes when the settings change.
+/// Bode panel. Recomputes when the blade, the plant settings or the controller change.
 #[derive(Debug, Default)]
 pub struct BodePanel {
-    cache: Option<(Settings, Result<BodeData, String>)>,
+    cache: Option<(Settings, u64, Result<BodeData, String>)>,
     show_uncertainty: bool,
+}
+
+/// The Bode data of the main run: with its thesis design (closed loop), else open loop.
+pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String> {
+    let run = model
+        .runs
+        .first()
+        .ok_or_else(|| model.error.clone().unwrap_or_else(|| "no run".to_owned()))?;
+    let why = match &run.controller {
+        ControllerState::Design(m) => return Ok(bode_of(m)),
+        ControllerState::None => "no thesis controller: open loop only",
+        ControllerState::VelocityFeedback => {
+            "velocity feedback (built-in, not a thesis design): open loop only"
+        }
+        ControllerState::Pending { .. } => "the design is still running: open loop only",
+        ControllerState::Failed(_) => "the design failed: open loop only",
+    };
+    bode_open(run.engine.scenario(), settings.design, why)
+}
+
+/// Labels of the panel's controls.
+pub mod labels {
+    /// The checkbox that shows Delta_m and W1.
+    pub const SHOW_UNCERTAINTY: &str = "Show Delta_m and W1";
 }
 
 fn log_points(f: &[f64], y: &[f64]) -> PlotPoints<'static> {
@@ -44,16 +69,19 @@ impl Panel for BodePanel {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
-        let stale = self.cache.as_ref().is_none_or(|(s, _)| {
-            s.blade != cx.settings.blade
-                || s.controller != cx.settings.controller
+        let generation = cx.model.controller_generation;
+        let stale = self.cache.as_ref().is_none_or(|(s, g, _)| {
+            *g != generation
+                || s.blade != cx.settings.blade
+                || s.design != cx.settings.design
                 || s.added_mass_pct != cx.settings.added_mass_pct
                 || s.bias_current_a != cx.settings.bias_current_a
         });
         if stale {
-            self.cache = Some((cx.settings.clone(), bode(cx.settings)));
+            let data = bode_data(cx.settings, cx.model);
+            self.cache = Some((cx.settings.clone(), generation, data));
         }
-        let Some((_, result)) = &self.cache else {
+        let Some((_, _, result)) = &self.cache else {
             return;
         };
         let data = match result {
@@ -63,10 +91,14 @@ impl Panel for BodePanel {
                 return;
             }
         };
-        ui.horizontal(|ui| {
-            ui.checkbox(&mut self.show_uncertainty, "Show Delta_m and W1");
-            ui.label(format!("controller: {}", data.controller_source));
+        ui.horizontal_wrapped(|ui| {
+            ui.checkbox(&mut self.show_uncertainty, labels::SHOW_UNCERTAINTY);
+            ui.label(format!("closed loop: {}", data.controller_source));
         });
+        ui.small(
+            "Disturbance force at the tip to the measured displacement (sensor), full-order \
+             plant.",
+        );
         let h = (ui.available_width() / 4.0).clamp(100.0, 200.0);
         let link = egui::Id::unique("bode_link");
         let modes = data.modes_hz.clone();
@@ -94,10 +126,12 @@ impl Panel for BodePanel {
                 }
                 if self.show_uncertainty {
                     p.line(Line::new(
-                        "|Delta_m|",
+                        "|Delta_m| (4.7)",
                         log_points(&data.freq_hz, &data.delta_m_db),
                     ));
-                    p.line(Line::new("|W1|", log_points(&data.freq_hz, &data.w1_db)));
+                    if !data.w1_db.is_empty() {
+                        p.line(Line::new("|W1|", log_points(&data.freq_hz, &data.w1_db)));
+                    }
                 }
                 mark_modes(p);
             });

@@ -87,13 +87,29 @@ impl Panel for ControlsPanel {
         });
         ui.strong("Controller");
         ui.horizontal_wrapped(|ui| {
-            for c in ControllerChoice::ALL {
-                ui.radio_value(&mut s.controller, c, c.label());
+            for (c, design) in ControllerChoice::UI {
+                let selected = s.controller == c && design.is_none_or(|d| d == s.design);
+                let label = c.label_with_design(design.unwrap_or(s.design));
+                if ui.radio(selected, label).clicked() {
+                    s.controller = c;
+                    if let Some(d) = design {
+                        s.design = d;
+                    }
+                }
             }
         });
+        if s.controller == ControllerChoice::Hinf {
+            ui.horizontal(|ui| {
+                ui.label("Weights of");
+                for d in 1..=3u8 {
+                    ui.radio_value(&mut s.design, d, format!("Design {d}"));
+                }
+            });
+        }
         if s.blade == BladeConfig::Hollow && s.controller != ControllerChoice::Off {
             ui.small("The hollow blade has no actuator: the controller has nothing to drive.");
         }
+        design_status_ui(ui, cx.model);
 
         ui.separator();
         ui.strong("Load");
@@ -135,14 +151,59 @@ impl Panel for ControlsPanel {
         // Changes that only affect the view or the stepping do not rebuild the runs; a new
         // controller is switched in the running simulation.
         let rebuild = before.needs_rebuild(s);
-        let controller_changed = before.controller != s.controller;
+        let controller_changed = before.controller != s.controller || before.design != s.design;
         if (rebuild || controller_changed) && s.preset == before.preset {
             s.preset = Preset::Custom;
         }
         if rebuild {
+            if before.design != s.design {
+                cx.model.overrides.weights = None;
+            }
             cx.rebuild = true;
         } else if controller_changed {
+            if before.design != cx.settings.design {
+                // Edited weights belong to one weighting design.
+                cx.model.overrides.weights = None;
+            }
             cx.model.set_controller(cx.settings);
+        }
+    }
+}
+
+/// Shows where the main run's controller comes from (shipped / live, norms), a running
+/// design, or a failed design (in the error colour: that run is without control).
+pub fn design_status_ui(ui: &mut egui::Ui, model: &crate::model::Model) {
+    use crate::model::ControllerState as S;
+    for run in &model.runs {
+        let who = run.blade.label();
+        match &run.controller {
+            S::None | S::VelocityFeedback => {}
+            S::Design(m) => {
+                ui.small(format!("{who}: {}, {}", m.info.title(), m.info.source()));
+                ui.small(m.info.norms());
+                if let Some(n) = &m.info.note {
+                    ui.small(n);
+                }
+            }
+            S::Pending { what, since, .. } => {
+                ui.horizontal(|ui| {
+                    ui.spinner();
+                    ui.colored_label(
+                        ui.visuals().warn_fg_color,
+                        format!(
+                            "designing {what} (mixed H2/Hinf LMI, takes seconds) ... {:.0} s; \
+                             the previous controller runs meanwhile",
+                            since.elapsed().as_secs_f64()
+                        ),
+                    );
+                });
+            }
+            S::Failed(e) => {
+                ui.colored_label(
+                    ui.visuals().error_fg_color,
+                    format!("{who}: {e}. This run is WITHOUT control."),
+                );
+            }
         }
     }
 }

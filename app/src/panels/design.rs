@@ -1,10 +1,104 @@
-//! Controller design: weights, live redesign.
+//! Controller design: where the design comes from, its norms, the weights (editable) and a
+//! live redesign.
+
+use sim_core::control::synthesis::lqg::DEFAULT_LQG;
+use sim_core::control::synthesis::{LqgSpec, Method, WeightFilter, WeightSpec};
 
 use super::{Panel, PanelContext};
+use crate::control::DesignOverrides;
+use crate::settings::ControllerChoice;
 
-/// Design panel.
+/// Labels of the panel's controls (the UI tests find them by these).
+pub mod labels {
+    /// Redesign button.
+    pub const REDESIGN: &str = "Redesign with these weights";
+    /// Back to the default weights.
+    pub const DEFAULTS: &str = "Default weights";
+    /// LQG input weight R.
+    pub const LQG_R: &str = "LQG R (input weight)";
+    /// Gain of W1.
+    pub const W1_GAIN: &str = "W1 gain";
+}
+
+/// Design panel: keeps the weights being edited until "redesign".
 #[derive(Debug, Default)]
-pub struct DesignPanel;
+pub struct DesignPanel {
+    weights: Option<WeightSpec>,
+    lqg: Option<LqgSpec>,
+    /// Controller generation the edit buffers were loaded at.
+    loaded_at: Option<u64>,
+}
+
+fn number(ui: &mut egui::Ui, label: &str, v: &mut f64, min: f64, max: f64) -> bool {
+    let l = ui.label(label);
+    let speed = (v.abs() * 0.01).max(1e-6);
+    let r = ui
+        .add(
+            egui::DragValue::new(v)
+                .speed(speed)
+                .range(min..=max)
+                .max_decimals(6),
+        )
+        .labelled_by(l.id);
+    ui.end_row();
+    r.changed()
+}
+
+fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w_next: f64) {
+    ui.strong(name);
+    let modal = matches!(f, WeightFilter::Modal { .. });
+    egui::ComboBox::from_id_salt(("weight_kind", name))
+        .selected_text(if modal {
+            "modal (2nd order)"
+        } else {
+            "low-pass"
+        })
+        .show_ui(ui, |ui| {
+            if ui.selectable_label(modal, "modal (2nd order)").clicked() && !modal {
+                *f = WeightFilter::Modal {
+                    gain: 0.5,
+                    zeta_num: 0.5,
+                    zeta_den: 0.015,
+                    omega_num_rad_s: Some(w_last),
+                    omega_den_rad_s: Some(w_next),
+                };
+            }
+            if ui.selectable_label(!modal, "low-pass").clicked() && modal {
+                *f = WeightFilter::LowPass {
+                    gain: 2.0,
+                    sigma: 1.3 * w_last,
+                    omega_rad_s: 1.3 * w_last,
+                };
+            }
+        });
+    ui.end_row();
+    match f {
+        WeightFilter::Modal {
+            gain,
+            zeta_num,
+            zeta_den,
+            omega_num_rad_s,
+            omega_den_rad_s,
+        } => {
+            number(ui, &format!("{name} gain"), gain, 1e-6, 1e6);
+            number(ui, &format!("{name} zeta num"), zeta_num, 1e-4, 10.0);
+            number(ui, &format!("{name} zeta den"), zeta_den, 1e-4, 10.0);
+            let wn = omega_num_rad_s.get_or_insert(w_last);
+            number(ui, &format!("{name} omega num [rad/s]"), wn, 1e-2, 1e6);
+            let wd = omega_den_rad_s.get_or_insert(w_next);
+            number(ui, &format!("{name} omega den [rad/s]"), wd, 1e-2, 1e6);
+        }
+        WeightFilter::LowPass {
+            gain,
+            sigma,
+            omega_rad_s,
+        } => {
+            number(ui, &format!("{name} gain"), gain, 1e-6, 1e6);
+            number(ui, &format!("{name} sigma"), sigma, 1e-6, 1e7);
+            number(ui, &format!("{name} omega [rad/s]"), omega_rad_s, 1e-2, 1e6);
+        }
+    }
+}
 
 impl Panel for DesignPanel {
     fn name(&self) -> &'static str {
@@ -12,17 +106,136 @@ impl Panel for DesignPanel {
     }
 
     fn help(&self) -> &'static str {
-        "Weights of the mixed H2/Hinf designs (thesis 4.4-4.14), chosen from the multiplicative \
-         uncertainty Delta_m between the full and the 2-mode model (4.7). Riccati Hinf and LQG \
-         redesign live in milliseconds; the LMI-based mixed design takes seconds natively and \
-         is shipped precomputed on the web."
+        "Weights of the mixed H2/Hinf designs (thesis 4.4-4.14; W1 bounds the multiplicative \
+         uncertainty Delta_m between the full and the 2-mode model, 4.7, shown in the Bode \
+         panel) and of the switching LQG (5.15, 5.19). The thesis gives no weight values: the \
+         defaults are assumed and place the modal weights at the last controlled and first \
+         neglected modes. Riccati Hinf and LQG redesign live in milliseconds; the LMI-based \
+         mixed design takes seconds natively (on a worker thread) and is the shipped \
+         precomputed one on the web. Thesis Table 5.1 (MR patch, Design 1): about 40 dB less \
+         at mode 1."
     }
 
-    fn ui(&mut self, ui: &mut egui::Ui, _cx: &mut PanelContext<'_>) {
-        ui.colored_label(
-            ui.visuals().warn_fg_color,
-            "Not available yet: controller synthesis (sim_core::control::synthesis) is not \
-             wired into the app in this version.",
-        );
+    fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        let choice = cx.settings.controller;
+        let method = match choice {
+            ControllerChoice::Mixed => Method::Mixed,
+            ControllerChoice::Hinf => Method::Hinf,
+            ControllerChoice::Lqg => Method::Lqg,
+            ControllerChoice::Off | ControllerChoice::VelocityFeedback => {
+                ui.label(
+                    "Choose a thesis controller (H2/Hinf Design 1-3, Hinf, switching LQG) to \
+                     see and edit its design.",
+                );
+                return;
+            }
+        };
+        super::controls::design_status_ui(ui, cx.model);
+        if cfg!(target_arch = "wasm32") && method == Method::Mixed {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                "On the web the mixed H2/Hinf design is the shipped one (assets/controllers, \
+                 made natively by the LMI solver, which is not built for wasm32): its weights \
+                 cannot be redesigned here. Edit the weights and redesign with Hinf (Riccati) \
+                 or switching LQG, or run the native app for a live mixed design.",
+            );
+        }
+
+        // Load the edit buffers from the running design (or the defaults) when it changes.
+        let generation = cx.model.controller_generation;
+        let info = cx.model.main_design().map(|m| m.info.clone());
+        if self.loaded_at != Some(generation) {
+            self.loaded_at = Some(generation);
+            self.weights = info
+                .as_ref()
+                .and_then(|i| i.weights)
+                .or(cx.model.overrides.weights);
+            self.lqg = info
+                .as_ref()
+                .and_then(|i| i.lqg)
+                .or(cx.model.overrides.lqg)
+                .or(Some(DEFAULT_LQG));
+        }
+        let (w_last, w_next) = info
+            .as_ref()
+            .map_or((f64::NAN, f64::NAN), |i| (i.w_last_rad_s, i.w_next_rad_s));
+
+        egui::Grid::new("design_weights")
+            .num_columns(2)
+            .striped(true)
+            .show(ui, |ui| {
+                if method == Method::Lqg {
+                    let l = self.lqg.get_or_insert(DEFAULT_LQG);
+                    number(ui, "LQG Q output", &mut l.q_output, 0.0, 1e15);
+                    number(ui, "LQG Q velocity", &mut l.q_velocity, 0.0, 1e15);
+                    number(ui, labels::LQG_R, &mut l.r, 1e-15, 1e15);
+                    number(ui, "LQG process noise W", &mut l.process_noise, 0.0, 1e15);
+                    number(
+                        ui,
+                        "LQG measurement noise V",
+                        &mut l.measurement_noise,
+                        1e-15,
+                        1e15,
+                    );
+                } else if let Some(w) = self.weights.as_mut() {
+                    number(
+                        ui,
+                        "epsilon (noise scaling, 4.4)",
+                        &mut w.epsilon,
+                        1e-6,
+                        1e3,
+                    );
+                    filter_ui(ui, "W1", &mut w.w1, w_last, w_next);
+                    filter_ui(ui, "W2", &mut w.w2, w_last, w_next);
+                    filter_ui(ui, "We", &mut w.we, w_last, w_next);
+                } else {
+                    ui.label("weights appear once the design is done");
+                    ui.end_row();
+                }
+            });
+        if w_last.is_finite() && method != Method::Lqg {
+            ui.small(format!(
+                "Modal weights default to the last controlled mode ({:.1} Hz) and the first \
+                 neglected mode ({:.1} Hz).",
+                w_last / std::f64::consts::TAU,
+                w_next / std::f64::consts::TAU
+            ));
+        }
+        let can_redesign = !(cfg!(target_arch = "wasm32") && method == Method::Mixed);
+        ui.horizontal_wrapped(|ui| {
+            if ui
+                .add_enabled(can_redesign, egui::Button::new(labels::REDESIGN))
+                .clicked()
+            {
+                cx.model.overrides = if method == Method::Lqg {
+                    DesignOverrides {
+                        lqg: self.lqg,
+                        ..cx.model.overrides.clone()
+                    }
+                } else {
+                    DesignOverrides {
+                        weights: self.weights,
+                        ..cx.model.overrides.clone()
+                    }
+                };
+                cx.model.set_controller(cx.settings);
+            }
+            if ui
+                .add_enabled(
+                    !cx.model.overrides.is_default(),
+                    egui::Button::new(labels::DEFAULTS),
+                )
+                .clicked()
+            {
+                cx.model.overrides = DesignOverrides::default();
+                cx.model.set_controller(cx.settings);
+            }
+        });
+        if !cx.model.overrides.is_default() {
+            ui.small(
+                "Edited weights are in use (for every run of this session; they are not part \
+                 of the share link).",
+            );
+        }
     }
 }

@@ -49,7 +49,7 @@ pub fn all_panels() -> Vec<Box<dyn Panel>> {
         Box::new(power::PowerPanel),
         Box::new(force::ForcePanel),
         Box::new(compare::ComparePanel),
-        Box::new(design::DesignPanel),
+        Box::new(design::DesignPanel::default()),
         Box::new(share::SharePanel),
     ]
 }
