@@ -51,6 +51,7 @@ pub struct BladeApp {
     show_controls_narrow: bool,
     show_controls_help: bool,
     renderer: String,
+    sound_on: bool,
 }
 
 impl std::fmt::Debug for BladeApp {
@@ -118,6 +119,7 @@ impl BladeApp {
             show_controls_narrow: false,
             show_controls_help: false,
             renderer: "none".to_owned(),
+            sound_on: false,
         }
     }
 
@@ -350,6 +352,15 @@ impl BladeApp {
 
         if self.settings.debug_overlay {
             self.debug_overlay(&ctx);
+        }
+
+        // Sound of the tip motion (web only; silence when off or paused).
+        let tone = (self.settings.sound && !self.settings.paused)
+            .then(|| crate::sound::tone(&self.model))
+            .flatten();
+        if tone.is_some() || self.sound_on {
+            crate::sound::play(tone);
+            self.sound_on = tone.is_some();
         }
 
         let fragment = self.settings.to_fragment();

@@ -29,8 +29,8 @@ use sim_core::control::synthesis::{
     weight_ss,
 };
 use sim_core::control::{Controller, LtiController, StateSpace, SysJson};
-use sim_core::scenario::Scenario;
 use sim_core::scenario::design::{plant_spec, shipped_text, stabilises};
+use sim_core::scenario::{ControllerSection, Scenario};
 
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
 
@@ -62,7 +62,10 @@ pub enum Request {
 }
 
 /// The controller request of the settings for a run of `blade` built on the scenario preset
-/// `base_preset`.
+/// `base_preset`. The spec starts from the preset's own controller section when it is a
+/// synthesis (so alpha, beta, back-off, reduced modes and, for the same method and weighting
+/// design, the shipped design and weights are the preset's), with the user's method, design
+/// and edited weights on top.
 pub fn request(
     settings: &Settings,
     blade: BladeConfig,
@@ -81,12 +84,46 @@ pub fn request(
         ControllerChoice::Hinf => Method::Hinf,
         ControllerChoice::Lqg => Method::Lqg,
     };
-    let mut spec = ControllerSpec::new(method);
-    spec.design = settings.design.clamp(1, 3);
-    spec.weights = overrides.weights;
-    spec.lqg = overrides.lqg;
-    if overrides.is_default() {
-        spec.shipped = shipped_name(base_preset, method, spec.design);
+    let design = settings.design.clamp(1, 3);
+    let preset_spec = Scenario::preset(base_preset)
+        .ok()
+        .and_then(|sc| match sc.controller {
+            ControllerSection::Synthesis(s) if s.method != Method::Off => Some(*s),
+            _ => None,
+        });
+    let mut spec = match preset_spec {
+        Some(p) => {
+            let same = p.method == method && (method == Method::Lqg || p.design == design);
+            ControllerSpec {
+                method,
+                design,
+                weights: if same && p.design == design {
+                    p.weights
+                } else {
+                    None
+                },
+                lqg: if method == Method::Lqg { p.lqg } else { None },
+                shipped: if same { p.shipped.clone() } else { None },
+                ..p
+            }
+        }
+        None => {
+            let mut s = ControllerSpec::new(method);
+            s.design = design;
+            s
+        }
+    };
+    if spec.shipped.is_none() {
+        spec.shipped = shipped_name(base_preset, method, design);
+    }
+    if overrides.weights.is_some() {
+        spec.weights = overrides.weights;
+    }
+    if overrides.lqg.is_some() {
+        spec.lqg = overrides.lqg;
+    }
+    if !overrides.is_default() {
+        spec.shipped = None;
     }
     Request::Synthesis(Box::new(spec))
 }

@@ -9,11 +9,13 @@
 mod app;
 pub mod control;
 pub mod engine;
+pub mod export;
 pub mod model;
 pub mod panels;
 pub mod platform;
 pub mod settings;
 pub mod shared;
+pub mod sound;
 
 #[cfg(target_arch = "wasm32")]
 mod web;

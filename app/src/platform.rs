@@ -35,6 +35,25 @@ pub fn save_text(name: &str, text: &str) -> Result<String, String> {
     }
 }
 
+/// Saves a binary file (`mime`: its type, for the web download): native writes `name` in the
+/// current directory, the web downloads it. Returns where it went.
+pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String, String> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        crate::web::download_bytes(name, bytes, mime)?;
+        Ok(format!("download {name}"))
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let _ = mime;
+        let path = std::env::current_dir()
+            .map_err(|e| e.to_string())?
+            .join(name);
+        std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(path.display().to_string())
+    }
+}
+
 /// The URL fragment the page was opened with (web), if any.
 pub fn initial_fragment() -> Option<String> {
     #[cfg(target_arch = "wasm32")]

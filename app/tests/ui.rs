@@ -296,3 +296,33 @@ fn design_panel_redesigns_lqg_with_edited_weights() {
     let m = h.state().model.main_design().unwrap().clone();
     assert_eq!(m.info.lqg.unwrap().r, before.r);
 }
+
+#[test]
+fn sound_tone_is_quieter_with_the_controller_on() {
+    let mut h = harness([1280.0, 720.0]);
+    h.get_by_label(labels::SOUND).click();
+    h.run_steps(1);
+    assert!(h.state().settings.sound, "sound checkbox");
+    run_sim(&mut h, 2.0);
+    let (loud, f) = app::sound::tone(&h.state().model).unwrap();
+    assert!(loud > 0.0 && f > 100.0 && f < 500.0, "gain {loud}, {f} Hz");
+    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.run_steps(1);
+    run_sim(&mut h, 2.0);
+    let (quiet, _) = app::sound::tone(&h.state().model).unwrap();
+    assert!(
+        quiet < 0.7 * loud,
+        "gain without control {loud}, with LQG {quiet}"
+    );
+}
+
+#[test]
+fn plots_offer_png_export() {
+    let mut h = harness([1280.0, 720.0]);
+    for n in h.state().panel_names() {
+        h.state_mut()
+            .set_panel_open(n, n == "Bode (frequency response)");
+    }
+    h.run_steps(3);
+    assert!(h.query_by_label(app::export::SAVE_PNG).is_some());
+}

@@ -12,6 +12,8 @@ use crate::settings::Settings;
 pub struct BodePanel {
     cache: Option<(Settings, u64, Result<BodeData, String>)>,
     show_uncertainty: bool,
+    png: crate::export::PngExport,
+    last_rect: Option<egui::Rect>,
 }
 
 /// The Bode data of the main run: with its thesis design (closed loop), else open loop.
@@ -91,8 +93,14 @@ impl Panel for BodePanel {
                 return;
             }
         };
+        if let Some(m) = self.png.poll() {
+            *cx.message = Some(m);
+        }
         ui.horizontal_wrapped(|ui| {
             ui.checkbox(&mut self.show_uncertainty, labels::SHOW_UNCERTAINTY);
+            if let Some(r) = self.last_rect {
+                self.png.button(ui, r, "bladesim-bode.png");
+            }
             ui.label(format!("closed loop: {}", data.controller_source));
         });
         ui.small(
@@ -107,7 +115,7 @@ impl Panel for BodePanel {
                 p.vline(VLine::new(format!("mode {}", i + 1), f.log10()));
             }
         };
-        Plot::new("bode_mag")
+        let mag = Plot::new("bode_mag")
             .height(h)
             .legend(Legend::default())
             .x_axis_formatter(log_axis)
@@ -135,7 +143,7 @@ impl Panel for BodePanel {
                 }
                 mark_modes(p);
             });
-        Plot::new("bode_phase")
+        let phase = Plot::new("bode_phase")
             .height(h)
             .x_axis_formatter(log_axis)
             .x_axis_label("frequency [Hz]")
@@ -154,5 +162,6 @@ impl Panel for BodePanel {
                 }
                 mark_modes(p);
             });
+        self.last_rect = Some(mag.response.rect.union(phase.response.rect));
     }
 }

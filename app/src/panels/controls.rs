@@ -25,6 +25,8 @@ pub mod labels {
     pub const STEP: &str = "Step";
     /// Reset.
     pub const RESET: &str = "Reset";
+    /// Sound checkbox.
+    pub const SOUND: &str = "Sound (tip motion)";
 }
 
 /// The controls panel (shown in the side panel, or on top on narrow screens).
@@ -147,6 +149,13 @@ impl Panel for ControlsPanel {
             ui.add(egui::DragValue::new(&mut s.seed));
         });
         ui.checkbox(&mut s.debug_overlay, "Debug overlay (frame time)");
+        ui.checkbox(&mut s.sound, labels::SOUND).on_hover_text(
+            "a tone: loudness follows the tip motion relative to the uncontrolled run, pitch \
+             follows the displacement",
+        );
+        if s.sound && !crate::sound::AVAILABLE {
+            ui.small("Sound plays in the web app only (the native app has no audio output).");
+        }
 
         // Changes that only affect the view or the stepping do not rebuild the runs; a new
         // controller is switched in the running simulation.

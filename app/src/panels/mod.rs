@@ -44,7 +44,7 @@ pub trait Panel {
 pub fn all_panels() -> Vec<Box<dyn Panel>> {
     vec![
         Box::new(blade_view::BladeView::default()),
-        Box::new(time_plots::TimePlots),
+        Box::new(time_plots::TimePlots::default()),
         Box::new(bode::BodePanel::default()),
         Box::new(power::PowerPanel),
         Box::new(force::ForcePanel),

@@ -8,7 +8,10 @@ use crate::model::History;
 
 /// Time plots panel.
 #[derive(Debug, Default)]
-pub struct TimePlots;
+pub struct TimePlots {
+    png: crate::export::PngExport,
+    last_rect: Option<egui::Rect>,
+}
 
 fn series(h: &History, f: impl Fn(&crate::engine::Sample) -> f64) -> PlotPoints<'static> {
     h.samples.iter().map(|s| [s.t_s, f(s)]).collect()
@@ -41,6 +44,12 @@ impl Panel for TimePlots {
         } else {
             0.0
         };
+        if let Some(m) = self.png.poll() {
+            *cx.message = Some(m);
+        }
+        if let Some(r) = self.last_rect {
+            self.png.button(ui, r, "bladesim-time.png");
+        }
         ui.label(format!(
             "t = {:.2} s   tip RMS (last 1 s): controlled {:.3} mm, uncontrolled {:.3} mm, reduction {:.1} dB",
             run.last().t_s,
@@ -61,6 +70,7 @@ impl Panel for TimePlots {
         };
         let unit = run.blade.actuator_label();
         let u_label = if unit == "PZT" { "u [V]" } else { "u [A]" };
+        let top = ui.cursor().min;
         ui.columns(2, |cols| {
             for (col, (hist, title)) in cols.iter_mut().zip([
                 (&run.history, "controlled"),
@@ -78,5 +88,6 @@ impl Panel for TimePlots {
                 });
             }
         });
+        self.last_rect = Some(egui::Rect::from_min_max(top, ui.min_rect().max));
     }
 }
