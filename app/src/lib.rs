@@ -7,12 +7,15 @@
 //! JavaScript API and tests), and the app frame [`BladeApp`].
 
 mod app;
+pub mod control;
 pub mod engine;
+pub mod export;
 pub mod model;
 pub mod panels;
 pub mod platform;
 pub mod settings;
 pub mod shared;
+pub mod sound;
 
 #[cfg(target_arch = "wasm32")]
 mod web;
