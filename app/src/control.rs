@@ -253,8 +253,8 @@ fn fmt_ms(ms: f64) -> String {
 
 #[derive(Debug)]
 enum Runtime {
-    Lti(StateSpace),
-    Lqg(SwitchingLqg),
+    Lti(Box<StateSpace>),
+    Lqg(Box<SwitchingLqg>),
 }
 
 /// A finished, checked design: the run-time controller's data and its [`DesignInfo`].
@@ -269,10 +269,10 @@ impl Made {
     /// A fresh run-time controller (zero state).
     pub fn controller(&self) -> Result<Box<dyn Controller>, String> {
         match &self.runtime {
-            Runtime::Lti(k) => LtiController::new(k.clone())
+            Runtime::Lti(k) => LtiController::new((**k).clone())
                 .map(|c| Box::new(c) as Box<dyn Controller>)
                 .map_err(|e| e.to_string()),
-            Runtime::Lqg(l) => Ok(Box::new(l.clone())),
+            Runtime::Lqg(l) => Ok(Box::new((**l).clone())),
         }
     }
 }
@@ -428,7 +428,7 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
                         w_next_rad_s: w_next,
                         ..info
                     },
-                    runtime: Runtime::Lti(disc),
+                    runtime: Runtime::Lti(Box::new(disc)),
                 };
                 return Ok(Arc::new(made));
             }
@@ -461,8 +461,8 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
         ));
     }
     let runtime = match &d.lqg {
-        Some(l) => Runtime::Lqg(l.clone()),
-        None => Runtime::Lti(d.discrete.clone()),
+        Some(l) => Runtime::Lqg(Box::new(l.clone())),
+        None => Runtime::Lti(Box::new(d.discrete.clone())),
     };
     Ok(Arc::new(Made {
         info: DesignInfo {

@@ -61,6 +61,7 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
                     zeta_den: 0.015,
                     omega_num_rad_s: Some(w_last),
                     omega_den_rad_s: Some(w_next),
+                    rolloff_rad_s: None,
                 };
             }
             if ui.selectable_label(!modal, "low-pass").clicked() && modal {
@@ -79,6 +80,7 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             zeta_den,
             omega_num_rad_s,
             omega_den_rad_s,
+            rolloff_rad_s,
         } => {
             number(ui, &format!("{name} gain"), gain, 1e-6, 1e6);
             number(ui, &format!("{name} zeta num"), zeta_num, 1e-4, 10.0);
@@ -87,6 +89,18 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             number(ui, &format!("{name} omega num [rad/s]"), wn, 1e-2, 1e6);
             let wd = omega_den_rad_s.get_or_insert(w_next);
             number(ui, &format!("{name} omega den [rad/s]"), wd, 1e-2, 1e6);
+            let mut rolloff = rolloff_rad_s.is_some();
+            if ui
+                .checkbox(&mut rolloff, format!("{name} roll-off"))
+                .on_hover_text("first-order roll-off in series with the modal weight")
+                .changed()
+            {
+                *rolloff_rad_s = rolloff.then_some(10.0 * w_next);
+            }
+            ui.end_row();
+            if let Some(wr) = rolloff_rad_s {
+                number(ui, &format!("{name} roll-off [rad/s]"), wr, 1e-2, 1e7);
+            }
         }
         WeightFilter::LowPass {
             gain,

@@ -227,10 +227,12 @@ fn uncontrolled_tip_rms_m(air_speed_m_s: f64, aoa_deg: f64, seconds: f64) -> f64
 
 #[test]
 fn uncontrolled_tip_vibration_is_in_the_mm_range_at_10_m_s() {
-    // Calibration of the assumed fluctuation magnitude (aero::AeroParams docs): about 1 mm RMS
-    // (a few mm peak, as the thesis's figures show) at 10 m/s, 17.2 deg; more at 19 deg.
+    // Calibration of the assumed fluctuation magnitude (aero::AeroParams::fluctuation_coeff_per_deg
+    // docs): a few tenths of a mm RMS at the tip at 10 m/s, 17.2 deg, so that the blade point
+    // under the magnet (2L/7) stays well inside the 1 mm gap as in the thesis's experiments
+    // (section 5.4); more at 19 deg.
     let r10 = uncontrolled_tip_rms_m(10.0, 17.2, 40.0);
-    assert!(r10 > 0.4e-3 && r10 < 2.5e-3, "tip RMS {r10}");
+    assert!(r10 > 0.1e-3 && r10 < 1.0e-3, "tip RMS {r10}");
     let r19 = uncontrolled_tip_rms_m(10.0, 19.0, 40.0);
     assert!(r19 > r10, "{r19} vs {r10}");
     eprintln!(
