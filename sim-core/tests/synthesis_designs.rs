@@ -221,11 +221,7 @@ fn every_preset_runs_a_thesis_controller_that_attenuates() {
     // The thesis presets run the thesis's controllers (mixed H2/Hinf or switching LQG), not
     // the built-in velocity feedback, and they reduce the sensor RMS in the nonlinear
     // simulation (magnet square law, pull only, coil lag, saturation, contact) by a clear
-    // margin. Known gap (the engine's new load, REQUESTS2 19:42): in the two aoa19 presets with
-    // a 2 A bias the blade snaps onto the magnet (before or just after control starts; the
-    // uncontrolled twin too, its RMS is 5 mm), and a pull-only magnet cannot pull it off:
-    // listed, not asserted on their reduction.
-    const ON_THE_MAGNET: [&str; 2] = ["mr-filled-h2hinf-aoa19", "mr-patch-h2hinf-aoa19"];
+    // margin.
     use sim_core::sim::Recorder;
     for name in Scenario::preset_names() {
         let sc = Scenario::preset(name).unwrap();
@@ -246,9 +242,7 @@ fn every_preset_runs_a_thesis_controller_that_attenuates() {
         let m = rec.metrics();
         eprintln!("{name}: {:.2} dB", m.reduction_db);
         assert!(m.stable, "{name}: {m:?}");
-        if !ON_THE_MAGNET.contains(name) {
-            assert!(m.reduction_db > 5.0, "{name}: {m:?}");
-        }
+        assert!(m.reduction_db > 5.0, "{name}: {m:?}");
     }
 }
 
