@@ -77,12 +77,24 @@ impl ElectromagnetParams {
     /// `saturation_force_n`); zero for a non-positive current.
     #[inline]
     pub fn force_n(&self, current_a: f64, gap_m: f64) -> f64 {
+        self.force_with_inverse_saturation_n(current_a, gap_m, 1.0 / self.saturation_force_n)
+    }
+
+    /// [`Self::force_n`] with `1 / saturation_force_n` precomputed (the engine's hot loop: one
+    /// division per evaluation instead of two).
+    #[inline(always)]
+    pub fn force_with_inverse_saturation_n(
+        &self,
+        current_a: f64,
+        gap_m: f64,
+        inverse_saturation_force_1_n: f64,
+    ) -> f64 {
         if current_a <= 0.0 {
             return 0.0;
         }
         let g = gap_m.max(self.min_force_gap_m);
         let f_lin = self.k_n_m2_a2 * current_a * current_a / (g * g);
-        let r = f_lin / self.saturation_force_n;
+        let r = f_lin * inverse_saturation_force_1_n;
         let r4 = (r * r) * (r * r);
         // (1 + r^4)^(-1/4) = 1 - r^4 / 4 + O(r^8): below r^4 = 1e-4 the series is exact to
         // 1e-8 relative and saves two square roots in the hot loop.

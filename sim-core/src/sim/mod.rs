@@ -106,7 +106,9 @@ impl Schedule {
                 if period <= 0.0 {
                     return true;
                 }
-                (t_s - start_s).rem_euclid(period) < on_s
+                // (t - start) mod period, without the libm fmod call of `rem_euclid`.
+                let x = t_s - start_s;
+                x - (x / period).floor() * period < on_s
             }
         }
     }
@@ -203,11 +205,11 @@ struct PlantState {
     dirty: bool,
 }
 
-/// Displacements (and the gap-point velocity) of one plant's current modal state.
+/// Displacements of one plant's current modal state (the gap-point velocity is only needed in
+/// contact and computed there).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Points {
     gap_m: f64,
-    gap_velocity_m_s: f64,
     tip_m: f64,
     sensor_m: f64,
 }
@@ -226,7 +228,6 @@ impl PlantState {
     fn refresh_points(&mut self, m: &ModalPoints) {
         self.points = Points {
             gap_m: dot(&m.phi_gap, &self.q),
-            gap_velocity_m_s: dot(&m.phi_gap, &self.v),
             tip_m: dot(&m.phi_tip, &self.q),
             sensor_m: dot(&m.phi_sensor, &self.q),
         };
@@ -248,6 +249,8 @@ pub struct SimState {
     aero: AeroLoad,
     noise_rng: ChaCha8Rng,
     step_index: u64,
+    /// `step_index % steps_per_control`, kept incrementally (no integer division per step).
+    control_phase: u64,
     stable: bool,
     last: StepOutput,
 }
@@ -337,6 +340,8 @@ pub struct Simulation {
     equilibrium_gap_m: f64,
     /// Steady load along `w` the equilibrium refers to (the build-time load), N.
     steady_ref_n: f64,
+    /// `1 / saturation_force_n` of the magnet, 1/N (0 for a PZT).
+    inverse_saturation_1_n: f64,
 }
 
 /// One mode's constants for the hot loop, contiguous: `Phi`, `Gamma` and the mode shape at the
@@ -423,6 +428,10 @@ impl Simulation {
             ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0),
         };
         let steady_ref_n = config.load.forces(&config.polar)?.bending_n;
+        let inverse_saturation_1_n = match &config.actuator {
+            ActuatorParams::Electromagnet(e) => 1.0 / e.saturation_force_n,
+            ActuatorParams::Pzt(_) => 0.0,
+        };
         Ok(Self {
             steps_per_control: steps_per_control as u64,
             dt_s,
@@ -432,6 +441,7 @@ impl Simulation {
             magnet_eq_force_n,
             equilibrium_gap_m,
             steady_ref_n,
+            inverse_saturation_1_n,
             config,
         })
     }
@@ -562,6 +572,7 @@ impl Simulation {
             aero,
             noise_rng,
             step_index: 0,
+            control_phase: 0,
             stable: true,
             last: StepOutput {
                 gap_m: self.equilibrium_gap_m,
@@ -666,7 +677,7 @@ impl Simulation {
                 p.refresh_points(modes);
             }
         }
-        if on && state.step_index.is_multiple_of(self.steps_per_control) {
+        if on && state.control_phase == 0 {
             let y: f64 = state.controlled.points.sensor_m;
             let noise: f64 = if cfg.sensor_noise_std_m > 0.0 {
                 state.noise_rng.sample::<f64, _>(StandardNormal) * cfg.sensor_noise_std_m
@@ -714,6 +725,10 @@ impl Simulation {
         out.sensor_uncontrolled_m = state.twin.points.sensor_m;
 
         state.step_index += 1;
+        state.control_phase += 1;
+        if state.control_phase == self.steps_per_control {
+            state.control_phase = 0;
+        }
         let ok = [
             out.tip_m,
             out.tip_uncontrolled_m,
@@ -747,10 +762,12 @@ impl Simulation {
                 let cmd = (e.bias_current_a + command).clamp(0.0, e.max_current_a);
                 let i = p.coil_current_a;
                 let gap_m = self.equilibrium_gap_m - p.points.gap_m;
-                let f_mag = e.force_n(i, gap_m);
+                let f_mag =
+                    e.force_with_inverse_saturation_n(i, gap_m, self.inverse_saturation_1_n);
                 let f_contact = if gap_m < 0.0 {
+                    let gap_velocity_m_s = dot(&self.config.modes.phi_gap, &p.v);
                     (self.contact.stiffness_n_m * gap_m
-                        - self.contact.damping_n_s_m * p.points.gap_velocity_m_s)
+                        - self.contact.damping_n_s_m * gap_velocity_m_s)
                         .min(0.0)
                 } else {
                     0.0
@@ -805,7 +822,6 @@ impl Simulation {
             *qc = q1;
             *vc = v1;
             pc.gap_m += m.gap * q1;
-            pc.gap_velocity_m_s += m.gap * v1;
             pc.tip_m += m.tip * q1;
             pc.sensor_m += m.sensor * q1;
             let (q0, v0) = (*qt, *vt);
@@ -814,7 +830,6 @@ impl Simulation {
             *qt = q1;
             *vt = v1;
             pt.gap_m += m.gap * q1;
-            pt.gap_velocity_m_s += m.gap * v1;
             pt.tip_m += m.tip * q1;
             pt.sensor_m += m.sensor * q1;
         }

@@ -42,6 +42,8 @@ pub struct Metrics {
 #[derive(Debug, Clone)]
 pub struct Recorder {
     every: u64,
+    /// `count % every`, kept incrementally (no integer division per step).
+    phase: u64,
     capacity: usize,
     samples: VecDeque<StepOutput>,
     count: u64,
@@ -68,6 +70,7 @@ impl Recorder {
         };
         Self {
             every,
+            phase: 0,
             capacity: capacity.max(1),
             samples: VecDeque::with_capacity(capacity.clamp(1, 1 << 20)),
             count: 0,
@@ -85,12 +88,17 @@ impl Recorder {
     }
 
     /// Records one plant step.
+    #[inline]
     pub fn push(&mut self, out: &StepOutput) {
-        if self.count.is_multiple_of(self.every) {
+        if self.phase == 0 {
             if self.samples.len() == self.capacity {
                 self.samples.pop_front();
             }
             self.samples.push_back(*out);
+        }
+        self.phase += 1;
+        if self.phase == self.every {
+            self.phase = 0;
         }
         self.count += 1;
         if out.in_metrics_window {
