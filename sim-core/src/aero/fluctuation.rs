@@ -19,6 +19,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use super::{AeroError, AeroForces, AeroParams, Polar};
 
+#[inline(always)]
 fn normal(rng: &mut ChaCha8Rng) -> f64 {
     StandardNormal.sample(rng)
 }

@@ -356,7 +356,9 @@ struct PackedMode {
     g1: f64,
     load: f64,
     gap: f64,
-    actuator: f64,
+    /// Modal force per unit actuator input: `phi_gap` (magnet force at the gap point, N) or
+    /// `phi_actuator` (PZT moment through the slope difference, N m).
+    input: f64,
     tip: f64,
     sensor: f64,
 }
@@ -401,7 +403,10 @@ impl Simulation {
                 g1: st.gamma[1],
                 load: m.phi_load[k],
                 gap: m.phi_gap[k],
-                actuator: m.phi_actuator[k],
+                input: match &config.actuator {
+                    ActuatorParams::Electromagnet(_) => m.phi_gap[k],
+                    ActuatorParams::Pzt(_) => m.phi_actuator[k],
+                },
                 tip: m.phi_tip[k],
                 sensor: m.phi_sensor[k],
             })
@@ -751,11 +756,11 @@ impl Simulation {
         out
     }
 
-    /// The actuator's force at the gap point (magnet, contact included, minus the equilibrium
-    /// force) and moment (PZT) on plant `p` for the command `command` (A or V), held over the
-    /// step; advances the coil current. Evaluated once per plant per step.
+    /// The actuator input on plant `p` for the command `command` (A or V), held over the step:
+    /// the force at the gap point (magnet, contact included, minus the equilibrium force, N) or
+    /// the moment (PZT, N m); advances the coil current. Evaluated once per plant per step.
     #[inline(always)]
-    fn actuator(&self, p: &mut PlantState, command: f64) -> (ActuatorStep, f64, f64) {
+    fn actuator(&self, p: &mut PlantState, command: f64) -> (ActuatorStep, f64) {
         let mut a = ActuatorStep::default();
         match &self.config.actuator {
             ActuatorParams::Electromagnet(e) => {
@@ -779,14 +784,14 @@ impl Simulation {
                 a.contact = gap_m < 0.0;
                 // Coil: the current follows its command with the L/R lag (exact per step).
                 p.coil_current_a = i + (cmd - i) * self.coil_alpha;
-                (a, f_mag - self.magnet_eq_force_n + f_contact, 0.0)
+                (a, f_mag - self.magnet_eq_force_n + f_contact)
             }
             ActuatorParams::Pzt(z) => {
                 let v = command.clamp(z.min_voltage_v, z.max_voltage_v);
                 a.voltage_v = v;
                 a.force_n = z.moment_per_volt_n_m_v * v;
                 a.power_w = std::f64::consts::PI * z.power_freq_hz * z.capacitance_f * v * v;
-                (a, 0.0, a.force_n)
+                (a, a.force_n)
             }
         }
     }
@@ -803,8 +808,8 @@ impl Simulation {
         command: f64,
         fluct_load_n: f64,
     ) -> ActuatorStep {
-        let (a, fg_c, m_c) = self.actuator(c, command);
-        let (_, fg_t, m_t) = self.actuator(t, 0.0);
+        let (a, u_c) = self.actuator(c, command);
+        let (_, u_t) = self.actuator(t, 0.0);
         let mut pc = Points::default();
         let mut pt = Points::default();
         let modes = self
@@ -814,8 +819,8 @@ impl Simulation {
             .zip(t.q.iter_mut().zip(t.v.iter_mut()));
         for ((m, (qc, vc)), (qt, vt)) in modes {
             let fl = m.load * fluct_load_n;
-            let fc = fl + m.gap * fg_c + m.actuator * m_c;
-            let ft = fl + m.gap * fg_t + m.actuator * m_t;
+            let fc = fl + m.input * u_c;
+            let ft = fl + m.input * u_t;
             let (q0, v0) = (*qc, *vc);
             let q1 = m.p00 * q0 + m.p01 * v0 + m.g0 * fc;
             let v1 = m.p10 * q0 + m.p11 * v0 + m.g1 * fc;
