@@ -29,6 +29,8 @@ fn simulate_preset_prints_the_metrics_as_json() {
     for key in [
         "rms_uncontrolled_m",
         "rms_controlled_m",
+        "mean_uncontrolled_m",
+        "mean_controlled_m",
         "reduction_db",
         "peak_m",
         "mean_power_w",

@@ -1,4 +1,10 @@
 //! Recorder: decimated time series and metrics accumulated over every plant step.
+//!
+//! The vibration metrics (`rms_*`, `reduction_db`) are RMS values about the mean over the
+//! metrics window: the vibration an optical sensor shows, which Tables 5.x compare; a static
+//! offset (the mean pull of a biased, pull-only magnet, a change of the steady jet load) is
+//! reported separately as `mean_*` (DECISIONS2 #4). Peaks are about zero (the equilibrium),
+//! so they show how close the blade comes to the magnet.
 
 use std::collections::VecDeque;
 use std::fmt::Write as _;
@@ -10,10 +16,14 @@ use super::StepOutput;
 /// Summary of a run (every plant step counts, not only the recorded ones).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct Metrics {
-    /// RMS tip displacement of the uncontrolled twin over the metrics window, m.
+    /// RMS about the mean of the twin's tip displacement over the metrics window, m.
     pub rms_uncontrolled_m: f64,
-    /// RMS tip displacement of the controlled plant over the metrics window, m.
+    /// RMS about the mean of the controlled plant's tip displacement over the metrics window, m.
     pub rms_controlled_m: f64,
+    /// Mean tip displacement of the twin over the metrics window (static offset), m.
+    pub mean_uncontrolled_m: f64,
+    /// Mean tip displacement of the controlled plant over the metrics window (static offset), m.
+    pub mean_controlled_m: f64,
     /// `20 log10(rms_uncontrolled / rms_controlled)`, dB (0 if either is zero).
     pub reduction_db: f64,
     /// Peak |tip displacement| of the controlled plant over the metrics window, m.
@@ -48,6 +58,8 @@ pub struct Recorder {
     samples: VecDeque<StepOutput>,
     count: u64,
     dt_s: f64,
+    sum_c: f64,
+    sum_u: f64,
     sum_sq_c: f64,
     sum_sq_u: f64,
     peak_c: f64,
@@ -75,6 +87,8 @@ impl Recorder {
             samples: VecDeque::with_capacity(capacity.clamp(1, 1 << 20)),
             count: 0,
             dt_s: plant_dt_s,
+            sum_c: 0.0,
+            sum_u: 0.0,
             sum_sq_c: 0.0,
             sum_sq_u: 0.0,
             peak_c: 0.0,
@@ -103,6 +117,8 @@ impl Recorder {
         self.count += 1;
         if out.in_metrics_window {
             self.window += 1;
+            self.sum_c += out.tip_m;
+            self.sum_u += out.tip_uncontrolled_m;
             self.sum_sq_c += out.tip_m * out.tip_m;
             self.sum_sq_u += out.tip_uncontrolled_m * out.tip_uncontrolled_m;
             self.peak_c = self.peak_c.max(out.tip_m.abs());
@@ -140,15 +156,19 @@ impl Recorder {
 
     /// Metrics over everything pushed so far.
     pub fn metrics(&self) -> Metrics {
-        let rms = |s: f64| {
+        let n = self.window as f64;
+        let mean = |s: f64| if self.window > 0 { s / n } else { 0.0 };
+        // sqrt(E[x^2] - E[x]^2): the offsets are at most comparable to the vibration here, so
+        // the cancellation costs a few digits of 16 at most.
+        let rms = |s: f64, sq: f64| {
             if self.window > 0 {
-                (s / self.window as f64).sqrt()
+                (sq / n - mean(s) * mean(s)).max(0.0).sqrt()
             } else {
                 0.0
             }
         };
-        let rc = rms(self.sum_sq_c);
-        let ru = rms(self.sum_sq_u);
+        let rc = rms(self.sum_c, self.sum_sq_c);
+        let ru = rms(self.sum_u, self.sum_sq_u);
         let reduction_db = if rc > 0.0 && ru > 0.0 {
             20.0 * (ru / rc).log10()
         } else {
@@ -158,6 +178,8 @@ impl Recorder {
         Metrics {
             rms_uncontrolled_m: ru,
             rms_controlled_m: rc,
+            mean_uncontrolled_m: mean(self.sum_u),
+            mean_controlled_m: mean(self.sum_c),
             reduction_db,
             peak_m: self.peak_c,
             peak_uncontrolled_m: self.peak_u,
@@ -202,5 +224,36 @@ impl Recorder {
             );
         }
         s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rms_is_about_the_mean_and_the_mean_is_reported() {
+        // tip = 1 mm offset + 0.2 mm sine, twin = 0.5 mm sine about zero; 100 full periods.
+        let dt = 1e-4;
+        let mut r = Recorder::new(dt, 1000.0, 100);
+        for k in 0..100_000 {
+            let s = (std::f64::consts::TAU * 10.0 * k as f64 * dt).sin();
+            r.push(&StepOutput {
+                tip_m: 1e-3 + 2e-4 * s,
+                tip_uncontrolled_m: 5e-4 * s,
+                in_metrics_window: true,
+                ..StepOutput::default()
+            });
+        }
+        let m = r.metrics();
+        assert!((m.mean_controlled_m - 1e-3).abs() < 1e-12, "{m:?}");
+        assert!(m.mean_uncontrolled_m.abs() < 1e-12);
+        assert!((m.rms_controlled_m / (2e-4 / 2f64.sqrt()) - 1.0).abs() < 1e-6);
+        assert!((m.rms_uncontrolled_m / (5e-4 / 2f64.sqrt()) - 1.0).abs() < 1e-6);
+        assert!((m.reduction_db - 20.0 * 2.5f64.log10()).abs() < 1e-4);
+        // Peaks are about zero (how close the blade comes to the magnet).
+        assert!((m.peak_m - 1.2e-3).abs() < 1e-9);
+        assert_eq!(r.len(), 100);
+        assert_eq!(r.decimation(), 10);
     }
 }

@@ -100,6 +100,8 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "scenario": sc.name,
         "rms_uncontrolled_m": m.rms_uncontrolled_m,
         "rms_controlled_m": m.rms_controlled_m,
+        "mean_uncontrolled_m": m.mean_uncontrolled_m,
+        "mean_controlled_m": m.mean_controlled_m,
         "reduction_db": m.reduction_db,
         "peak_m": m.peak_m,
         "peak_uncontrolled_m": m.peak_uncontrolled_m,
@@ -117,7 +119,8 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     });
     let text = format!(
         "scenario {}: {} modes, {} steps ({:.3} s simulated{})\n\
-         tip RMS uncontrolled {:.4e} m, controlled {:.4e} m, reduction {:.2} dB\n\
+         tip RMS about the mean: uncontrolled {:.4e} m, controlled {:.4e} m, reduction {:.2} dB\n\
+         tip mean: uncontrolled {:.4e} m, controlled {:.4e} m\n\
          peak {:.4e} m, mean power {:.4} W, energy {:.4} J, max current {:.3} A, max voltage {:.1} V\n\
          wall {:.3} s, {:.0} x real time",
         sc.name,
@@ -128,6 +131,8 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         m.rms_uncontrolled_m,
         m.rms_controlled_m,
         m.reduction_db,
+        m.mean_uncontrolled_m,
+        m.mean_controlled_m,
         m.peak_m,
         m.mean_power_w,
         m.energy_j,
