@@ -70,6 +70,8 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
     assert_eq!(d.len(), 4);
     for x in d {
         assert_eq!(x["closed_loop_stable"], true, "{x}");
+        let source = x["source"].as_str().unwrap();
+        assert!(source == "live" || source.starts_with("shipped `"), "{x}");
         let n = x["mode_freqs_hz"].as_array().unwrap().len();
         assert!(n >= 5 && x["gain_reduction_db"].as_array().unwrap().len() == n);
     }

@@ -2,11 +2,14 @@
 //!
 //! - Tables 2.1, 3.1: the blade model and the magnet law.
 //! - Tables 5.1, 5.3, 5.5 and the switching-LQG reductions (section 5.6.6): each thesis design
-//!   is made once on its preset's plant (`control::synthesis::presets::design_preset` +
-//!   `design_controller`, the same path as `bladesim design`), and its closed-loop gain
-//!   reduction at modes 1 and 2 on the full-order plant is compared; the largest change at
-//!   modes 3 and up (the thesis: no spillover) is listed too. The four designs run in parallel
-//!   threads (the mixed LMI takes seconds each).
+//!   comes from its preset (`control::synthesis::presets::design_preset`: the scenario's
+//!   controller section and plant), and its closed-loop gain reduction at modes 1 and 2 on the
+//!   full-order plant (`synthesis::gain_reduction`) is compared; the smallest reduction at
+//!   modes 3 and up (the thesis: no spillover) is listed too. Fast path, as in the simulator: a
+//!   preset's shipped design (`controller.shipped`, `assets/controllers/`) is re-evaluated on the
+//!   plant when it stabilises it (milliseconds); otherwise, or with `--live`, the controller is
+//!   designed with `design_controller` (the mixed LMI takes seconds to a minute each; the four
+//!   run in parallel threads).
 //! - Table 5.4: mean power of repeated-control runs of the simulator with the presets'
 //!   controllers.
 //!
@@ -17,8 +20,11 @@ use std::time::Instant;
 use serde::Serialize;
 use serde_json::json;
 use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
+use sim_core::control::synthesis::design::gain_reduction;
 use sim_core::control::synthesis::presets::design_preset;
 use sim_core::control::synthesis::{Method, design_controller};
+use sim_core::control::{StateSpace, SysJson};
+use sim_core::scenario::design::{shipped_text, stabilises};
 use sim_core::scenario::{ControllerSection, Scenario};
 use sim_core::sim::{ElectromagnetParams, Recorder, Schedule};
 
@@ -30,6 +36,10 @@ pub struct Args {
     /// Length of the repeated-control run of Table 5.4, s (thesis: 30 s).
     #[arg(long, default_value_t = 30.0)]
     pub power_run_s: f64,
+    /// Design every controller now (`design_controller`) instead of re-evaluating the presets'
+    /// shipped designs on their plants.
+    #[arg(long)]
+    pub live: bool,
 }
 
 /// One compared quantity.
@@ -123,11 +133,15 @@ struct DesignResult {
     preset: &'static str,
     method: String,
     design: u8,
+    /// "live" or "shipped `<name>`".
+    source: String,
     closed_loop_stable: bool,
     mode_freqs_hz: Vec<f64>,
     gain_reduction_db: Vec<f64>,
-    achieved_hinf: f64,
-    achieved_h2: f64,
+    /// Achieved closed-loop norms (live designs only).
+    achieved_hinf: Option<f64>,
+    achieved_h2: Option<f64>,
+    /// Time to design (live) or to check and evaluate (shipped), ms.
     solve_ms: f64,
 }
 
@@ -140,20 +154,56 @@ fn method_id(m: Method) -> &'static str {
     }
 }
 
-/// Designs the preset's controller once (as `bladesim design --preset` does).
-fn design(preset: &'static str) -> Result<DesignResult, String> {
+/// The continuous controller of a shipped design if it stabilises `full` (as the simulator's
+/// fast path checks it).
+fn shipped_on(name: &str, full: &StateSpace) -> Option<StateSpace> {
+    let v: serde_json::Value = serde_json::from_str(shipped_text(name)?).ok()?;
+    let k = serde_json::from_value::<SysJson>(v["controller"].clone())
+        .ok()?
+        .to_state_space()
+        .ok()?;
+    stabilises(full, &k).then_some(k)
+}
+
+/// The preset's controller on its plant: the shipped design re-evaluated (unless `live`), or
+/// designed now (as `bladesim design --preset` does).
+fn design(preset: &'static str, live: bool) -> Result<DesignResult, String> {
+    let t0 = Instant::now();
     let p = design_preset(preset).ok_or_else(|| format!("no design preset `{preset}`"))?;
     let plant = p.design_plant().map_err(|e| e.to_string())?;
+    let shipped = match (&p.spec.shipped, p.spec.method, live) {
+        (Some(name), m, false) if m != Method::Lqg => {
+            shipped_on(name, &plant.full).map(|k| (name.clone(), k))
+        }
+        _ => None,
+    };
+    if let Some((name, k)) = shipped {
+        let (mode_freqs_hz, gain_reduction_db) =
+            gain_reduction(&plant.full, &k).map_err(|e| e.to_string())?;
+        return Ok(DesignResult {
+            preset,
+            method: method_id(p.spec.method).to_owned(),
+            design: p.spec.design,
+            source: format!("shipped `{name}`"),
+            closed_loop_stable: true,
+            mode_freqs_hz,
+            gain_reduction_db,
+            achieved_hinf: None,
+            achieved_h2: None,
+            solve_ms: t0.elapsed().as_secs_f64() * 1e3,
+        });
+    }
     let d = design_controller(&plant, &p.spec).map_err(|e| e.to_string())?;
     Ok(DesignResult {
         preset,
         method: method_id(d.method).to_owned(),
         design: p.spec.design,
+        source: "live".to_owned(),
         closed_loop_stable: d.closed_loop_stable,
         mode_freqs_hz: d.mode_freqs_hz,
         gain_reduction_db: d.gain_reduction_db,
-        achieved_hinf: d.achieved_hinf,
-        achieved_h2: d.achieved_h2,
+        achieved_hinf: Some(d.achieved_hinf),
+        achieved_h2: Some(d.achieved_h2),
         solve_ms: d.solve_ms,
     })
 }
@@ -248,7 +298,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let designs: Vec<Result<DesignResult, String>> = std::thread::scope(|scope| {
         let handles: Vec<_> = GAIN_REDUCTION_DB
             .iter()
-            .map(|&(_, _, preset, _, _)| scope.spawn(move || design(preset)))
+            .map(|&(_, _, preset, _, _)| scope.spawn(move || design(preset, args.live)))
             .collect();
         handles
             .into_iter()
@@ -263,10 +313,15 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         match d {
             Ok(d) => {
                 let note = format!(
-                    "{} design {} on the {preset} preset's plant, peak |tip / load| open vs \
+                    "{} design {} ({}) on the {preset} preset's plant, peak |tip / load| open vs \
                      closed loop on the full-order plant ({} modes){}",
                     d.method,
                     d.design,
+                    if d.source == "live" {
+                        "designed now"
+                    } else {
+                        d.source.as_str()
+                    },
                     d.mode_freqs_hz.len(),
                     if d.closed_loop_stable {
                         ""
@@ -361,7 +416,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         })
         .collect();
     text.push_str(&format!(
-        "\nDesigns made in {designs_s:.1} s (four in parallel); power runs {secs} s each.\n"
+        "\nDesigns {} in {designs_s:.1} s; power runs {secs} s each.\n",
+        if args.live {
+            "made now (four in parallel)"
+        } else {
+            "evaluated (shipped where they stabilise the plant, else made now)"
+        }
     ));
     let v = json!({ "rows": rows, "designs": designs_json, "designs_wall_s": designs_s });
     Ok(Report { json: v, text })
