@@ -36,10 +36,25 @@ fn full_loop_stable(
 }
 
 fn check_preset(name: &str, method: Option<Method>, spillover_db: Option<f64>, robust: bool) {
+    check_weighting(name, None, method, spillover_db, robust);
+}
+
+/// As [`check_preset`], with weighting design `design` (its default weights) when given.
+fn check_weighting(
+    name: &str,
+    design: Option<u8>,
+    method: Option<Method>,
+    spillover_db: Option<f64>,
+    robust: bool,
+) {
     let preset = design_preset(name).unwrap();
     let mut spec = preset.spec.clone();
     if let Some(m) = method {
         spec.method = m;
+    }
+    if let Some(d) = design {
+        spec.design = d;
+        spec.weights = None;
     }
     assert_eq!(preset.spec.reduced_modes, 2);
     let plant = preset.design_plant().unwrap();
@@ -47,8 +62,9 @@ fn check_preset(name: &str, method: Option<Method>, spillover_db: Option<f64>, r
     assert!(plant.full.nstates() > plant.reduced.nstates());
     let d = design_controller(&plant, &spec).unwrap();
     eprintln!(
-        "{name} {:?}: gamma {:.4} >= {:.4}, nu {:.4} >= {:.4}, {:.1} ms, reduction {:?} (thesis {:?})",
+        "{name} {:?} design {}: gamma {:.4} >= {:.4}, nu {:.4} >= {:.4}, {:.1} ms, reduction {:?} (thesis {:?})",
         spec.method,
+        spec.design,
         d.gamma_bound,
         d.achieved_hinf,
         d.h2_bound,
@@ -115,6 +131,66 @@ fn riccati_hinf_designs() {
         ("mr-filled-h2hinf", 1.0),
     ] {
         check_preset(name, Some(Method::Hinf), Some(tol), true);
+    }
+}
+
+const BLADES: [&str; 3] = ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"];
+
+#[test]
+fn design2_and_design3_riccati_on_every_blade() {
+    // Default weights of Design-2 (4.11) and Design-3 (4.13): stable on the full-order plant
+    // (continuous and discrete), modes 1 and 2 attenuated, modes 3+ within 1 dB, robust to
+    // the 12 % added mass.
+    for name in BLADES {
+        for design in [2, 3] {
+            check_weighting(name, Some(design), Some(Method::Hinf), Some(1.0), true);
+        }
+    }
+}
+
+#[test]
+fn design2_mixed_mr_filled() {
+    // One LMI solve. (Known gap: on the PZT blade the mixed Design-2 lifts modes 4 and 5 by
+    // about 4 dB; the Riccati Design-2 stays within 1 dB there.)
+    check_weighting("mr-filled-h2hinf", Some(2), None, Some(1.0), false);
+}
+
+#[test]
+fn design3_mixed_mr_filled() {
+    check_weighting("mr-filled-h2hinf", Some(3), None, Some(1.0), false);
+}
+
+#[test]
+fn a_design_that_destabilises_the_full_order_plant_is_an_error() {
+    // Design-3 with the thesis's low-pass W1 (4.14) instead of the modal Delta_m weight: on
+    // the PZT blade the Riccati controller's discrete closed loop is unstable; the design must
+    // be refused with an `Unstable` error, not returned.
+    use sim_core::control::synthesis::design::default_weights;
+    use sim_core::control::synthesis::{SynthesisError, WeightFilter};
+    let preset = design_preset("pzt-patch-h2hinf").unwrap();
+    let plant = preset.design_plant().unwrap();
+    let d = design_controller(&plant, &{
+        let mut s = preset.spec.clone();
+        s.method = Method::Hinf;
+        s.design = 3;
+        s
+    })
+    .unwrap();
+    let mut spec = preset.spec.clone();
+    spec.method = Method::Hinf;
+    spec.design = 3;
+    let w = |i: usize| 2.0 * std::f64::consts::PI * d.mode_freqs_hz[i];
+    let mut ws = default_weights(3, w(0), w(1), w(2));
+    ws.w1 = WeightFilter::LowPass {
+        gain: 1.0,
+        sigma: 1.3 * w(1),
+        omega_rad_s: 1.3 * w(1),
+    };
+    spec.weights = Some(ws);
+    match design_controller(&plant, &spec) {
+        Err(SynthesisError::Unstable(msg)) => assert!(msg.contains("unstable"), "{msg}"),
+        Err(e) => panic!("expected an Unstable error, got {e}"),
+        Ok(d) => panic!("unstable design returned: {:?}", d.gain_reduction_db),
     }
 }
 

@@ -115,6 +115,8 @@ fn natural_freqs(a: &DMatrix<f64>) -> Vec<f64> {
 ///   Clarabel stop with a NumericalError on the MR-patch and PZT problems; this weight gives
 ///   stable controllers with gain margin above 3 and solves all three. It rolls off at the
 ///   first neglected mode (strictly proper, so the Riccati Hinf design applies too).
+/// - Design-2 and Design-3: the same two shapes, placed on the signals of (4.11) and (4.13),
+///   see the comments in the body.
 pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
     let modal = |gain: f64| WeightFilter::Modal {
         gain,
@@ -124,36 +126,57 @@ pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> We
         omega_den_rad_s: Some(w_next),
         rolloff_rad_s: None,
     };
-    let lowpass = |gain: f64, w: f64| WeightFilter::LowPass {
+    // Second-order performance weight of Design-1 (see above), `gain` assumed per design;
+    // with the roll-off at the first neglected mode where the weighted signal has a
+    // feedthrough from the noise.
+    let performance = |gain: f64, rolloff: bool| WeightFilter::Modal {
         gain,
-        sigma: w,
-        omega_rad_s: w,
+        zeta_num: 1.0,
+        zeta_den: 0.5,
+        omega_num_rad_s: Some(2.0 * w_first),
+        omega_den_rad_s: Some(w_last),
+        rolloff_rad_s: rolloff.then_some(w_next),
     };
     match design {
+        // Design-2 (4.11, Figure 4.3): We on u is the robust-stability / effort weight from
+        // Delta_m (the modal shape, gain 1, assumed); W1 on y_p and W2 on y are the
+        // performance weights. The thesis's low-pass W1, W2 (4.12) gave unstable controllers
+        // (session 1); in the spirit of the Design-1 fix they are the second-order
+        // performance weight, W1 gain 0.25 and W2 gain 0.5 (assumed: measured on the three
+        // blades, Riccati Hinf lifts no mode 3+ by more than 0.1 dB, modes 1/2 about 25/16 dB).
+        // W2 filters y = y_p + eps n and so rolls off (finite H2 norm, D21 = 0).
         2 => WeightSpec {
             epsilon: 0.05,
-            w1: lowpass(2.0, w_last * 1.3),
-            w2: lowpass(1.0, w_last * 1.3),
-            we: modal(0.5),
+            w1: performance(0.25, false),
+            w2: performance(0.5, true),
+            we: modal(1.0),
         },
+        // Design-3 (4.13, Figure 4.4): the control signal is penalised only in the H2 channel,
+        // W2 on u, the modal Delta_m weight of (4.14) (gain 0.5 as in Design-1, assumed). With
+        // no control penalty in the Hinf channel, the robust-stability weight must sit there:
+        // W1 on y_p (W1 eps T, W1 Tc) is the same modal Delta_m shape (gain 1, assumed;
+        // (4.8) |Delta_m| <= |W1|) instead of the low-pass of (4.14), which let the PZT design
+        // lift modes 4 to 6 by up to 3 dB or go unstable in discrete time; a roll-off at
+        // 3 times the first neglected mode (assumed) keeps it strictly proper. We on y is the
+        // second-order performance weight, gain 0.5 (assumed), rolled off (D11 = 0).
         3 => WeightSpec {
             epsilon: 0.05,
-            w1: lowpass(2.0, w_last * 1.3),
+            w1: WeightFilter::Modal {
+                gain: 1.0,
+                zeta_num: 0.5,
+                zeta_den: 0.015,
+                omega_num_rad_s: Some(w_last),
+                omega_den_rad_s: Some(w_next),
+                rolloff_rad_s: Some(3.0 * w_next),
+            },
             w2: modal(0.5),
-            we: lowpass(2.0, w_last * 1.3),
+            we: performance(0.5, true),
         },
         _ => WeightSpec {
             epsilon: 0.05,
             w1: modal(0.5),
             w2: modal(0.5),
-            we: WeightFilter::Modal {
-                gain: 0.5,
-                zeta_num: 1.0,
-                zeta_den: 0.5,
-                omega_num_rad_s: Some(2.0 * w_first),
-                omega_den_rad_s: Some(w_last),
-                rolloff_rad_s: Some(w_next),
-            },
+            we: performance(0.5, true),
         },
     }
 }
@@ -277,6 +300,7 @@ pub fn design_controller(
         }
         Method::Hinf => {
             let (g, g0) = generalized_for(plant, spec)?;
+            let g = riccati_form(g);
             let sol = hinf_riccati(&g, 1e-3, spec.backoff)?;
             let k = unnormalise(&sol.controller, g0)?;
             (k, sol.gamma, f64::NAN, Some((g, sol.controller)), None)
@@ -376,6 +400,30 @@ pub fn design_controller(
         generalized: generalized.map(|(g, _)| g),
         lqg,
     })
+}
+
+/// The generalised plant the Riccati Hinf design uses. The DGKF formulas need a control
+/// penalty on the Hinf channel (`D12` full column rank). Design-3 (4.13) penalises the control
+/// signal only in its H2 channel (`W2 K S`, `W2 T`), so its Hinf channel has `D12 = 0`; for the
+/// Riccati design the H2 outputs are then appended to the Hinf outputs (pure Hinf on
+/// `[z_inf; z_2]`, the H2 part treated as an Hinf constraint), and the achieved norms reported
+/// are those of that stacked channel. Plants with a usable `D12` are returned unchanged.
+pub fn riccati_form(mut g: GeneralizedPlant) -> GeneralizedPlant {
+    let r1 = g.d12.transpose() * &g.d12;
+    let scale = g.d22.norm().max(1.0);
+    let rank_ok = r1
+        .clone()
+        .symmetric_eigen()
+        .eigenvalues
+        .iter()
+        .all(|l| *l > 1e-12 * scale * scale);
+    if rank_ok || g.d22.norm() == 0.0 {
+        return g;
+    }
+    g.c1 = super::linalg::block(&[&[&g.c1], &[&g.c2]]);
+    g.d11 = super::linalg::block(&[&[&g.d11], &[&g.d21]]);
+    g.d12 = super::linalg::block(&[&[&g.d12], &[&g.d22]]);
+    g
 }
 
 /// `u = K~ (y / g0)`: scales the controller input by `1/g0`.
