@@ -10,9 +10,11 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 
 PROFILE="${BLADESIM_WASM_PROFILE:-wasm-release}"
-# -O1 by default: npm's binaryen runs as JavaScript, and -Os on this 9 MB module took > 9 min of
-# CPU here (unfinished) while -O1 took 28 s (9.37 MB -> 7.66 MB for the stand-in app).
-WASM_OPT_LEVEL="${BLADESIM_WASM_OPT:--O1}"
+# -Os by default. npm's binaryen runs as JavaScript (one thread); measured here on the 8.31 MB
+# wasm-bindgen output (loaded machine): -O1 30 s -> 6.54 MB (2.43 MB gz), -O2 147 s -> 6.10 MB
+# (2.41), -Os 202 s -> 5.98 MB (2.40). (Before the simd128 build, -Os took > 9 min: the scalar
+# SIMD fallback had huge functions.) For quick local iterations: BLADESIM_WASM_OPT=-O1.
+WASM_OPT_LEVEL="${BLADESIM_WASM_OPT:--Os}"
 DIST=web/dist
 START=$(date +%s)
 
