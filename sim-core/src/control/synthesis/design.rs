@@ -3,7 +3,8 @@
 //! continuous and discrete closed-loop stability, per-mode gain reduction on the full-order
 //! model.
 
-use std::time::Instant;
+// web_time: std::time::Instant panics on wasm32-unknown-unknown (no clock); same type natively.
+use web_time::Instant;
 
 use nalgebra::DMatrix;
 
