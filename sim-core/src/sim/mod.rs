@@ -106,7 +106,9 @@ impl Schedule {
                 if period <= 0.0 {
                     return true;
                 }
-                (t_s - start_s).rem_euclid(period) < on_s
+                // (t - start) mod period, without the libm fmod call of `rem_euclid`.
+                let x = t_s - start_s;
+                x - (x / period).floor() * period < on_s
             }
         }
     }
@@ -203,11 +205,11 @@ struct PlantState {
     dirty: bool,
 }
 
-/// Displacements (and the gap-point velocity) of one plant's current modal state.
+/// Displacements of one plant's current modal state (the gap-point velocity is only needed in
+/// contact and computed there).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 struct Points {
     gap_m: f64,
-    gap_velocity_m_s: f64,
     tip_m: f64,
     sensor_m: f64,
 }
@@ -226,7 +228,6 @@ impl PlantState {
     fn refresh_points(&mut self, m: &ModalPoints) {
         self.points = Points {
             gap_m: dot(&m.phi_gap, &self.q),
-            gap_velocity_m_s: dot(&m.phi_gap, &self.v),
             tip_m: dot(&m.phi_tip, &self.q),
             sensor_m: dot(&m.phi_sensor, &self.q),
         };
@@ -248,6 +249,8 @@ pub struct SimState {
     aero: AeroLoad,
     noise_rng: ChaCha8Rng,
     step_index: u64,
+    /// `step_index % steps_per_control`, kept incrementally (no integer division per step).
+    control_phase: u64,
     stable: bool,
     last: StepOutput,
 }
@@ -337,6 +340,8 @@ pub struct Simulation {
     equilibrium_gap_m: f64,
     /// Steady load along `w` the equilibrium refers to (the build-time load), N.
     steady_ref_n: f64,
+    /// `1 / saturation_force_n` of the magnet, 1/N (0 for a PZT).
+    inverse_saturation_1_n: f64,
 }
 
 /// One mode's constants for the hot loop, contiguous: `Phi`, `Gamma` and the mode shape at the
@@ -351,7 +356,9 @@ struct PackedMode {
     g1: f64,
     load: f64,
     gap: f64,
-    actuator: f64,
+    /// Modal force per unit actuator input: `phi_gap` (magnet force at the gap point, N) or
+    /// `phi_actuator` (PZT moment through the slope difference, N m).
+    input: f64,
     tip: f64,
     sensor: f64,
 }
@@ -396,7 +403,10 @@ impl Simulation {
                 g1: st.gamma[1],
                 load: m.phi_load[k],
                 gap: m.phi_gap[k],
-                actuator: m.phi_actuator[k],
+                input: match &config.actuator {
+                    ActuatorParams::Electromagnet(_) => m.phi_gap[k],
+                    ActuatorParams::Pzt(_) => m.phi_actuator[k],
+                },
                 tip: m.phi_tip[k],
                 sensor: m.phi_sensor[k],
             })
@@ -423,6 +433,10 @@ impl Simulation {
             ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0),
         };
         let steady_ref_n = config.load.forces(&config.polar)?.bending_n;
+        let inverse_saturation_1_n = match &config.actuator {
+            ActuatorParams::Electromagnet(e) => 1.0 / e.saturation_force_n,
+            ActuatorParams::Pzt(_) => 0.0,
+        };
         Ok(Self {
             steps_per_control: steps_per_control as u64,
             dt_s,
@@ -432,6 +446,7 @@ impl Simulation {
             magnet_eq_force_n,
             equilibrium_gap_m,
             steady_ref_n,
+            inverse_saturation_1_n,
             config,
         })
     }
@@ -562,6 +577,7 @@ impl Simulation {
             aero,
             noise_rng,
             step_index: 0,
+            control_phase: 0,
             stable: true,
             last: StepOutput {
                 gap_m: self.equilibrium_gap_m,
@@ -666,7 +682,7 @@ impl Simulation {
                 p.refresh_points(modes);
             }
         }
-        if on && state.step_index.is_multiple_of(self.steps_per_control) {
+        if on && state.control_phase == 0 {
             let y: f64 = state.controlled.points.sensor_m;
             let noise: f64 = if cfg.sensor_noise_std_m > 0.0 {
                 state.noise_rng.sample::<f64, _>(StandardNormal) * cfg.sensor_noise_std_m
@@ -714,6 +730,10 @@ impl Simulation {
         out.sensor_uncontrolled_m = state.twin.points.sensor_m;
 
         state.step_index += 1;
+        state.control_phase += 1;
+        if state.control_phase == self.steps_per_control {
+            state.control_phase = 0;
+        }
         let ok = [
             out.tip_m,
             out.tip_uncontrolled_m,
@@ -736,21 +756,23 @@ impl Simulation {
         out
     }
 
-    /// The actuator's force at the gap point (magnet, contact included, minus the equilibrium
-    /// force) and moment (PZT) on plant `p` for the command `command` (A or V), held over the
-    /// step; advances the coil current. Evaluated once per plant per step.
+    /// The actuator input on plant `p` for the command `command` (A or V), held over the step:
+    /// the force at the gap point (magnet, contact included, minus the equilibrium force, N) or
+    /// the moment (PZT, N m); advances the coil current. Evaluated once per plant per step.
     #[inline(always)]
-    fn actuator(&self, p: &mut PlantState, command: f64) -> (ActuatorStep, f64, f64) {
+    fn actuator(&self, p: &mut PlantState, command: f64) -> (ActuatorStep, f64) {
         let mut a = ActuatorStep::default();
         match &self.config.actuator {
             ActuatorParams::Electromagnet(e) => {
                 let cmd = (e.bias_current_a + command).clamp(0.0, e.max_current_a);
                 let i = p.coil_current_a;
                 let gap_m = self.equilibrium_gap_m - p.points.gap_m;
-                let f_mag = e.force_n(i, gap_m);
+                let f_mag =
+                    e.force_with_inverse_saturation_n(i, gap_m, self.inverse_saturation_1_n);
                 let f_contact = if gap_m < 0.0 {
+                    let gap_velocity_m_s = dot(&self.config.modes.phi_gap, &p.v);
                     (self.contact.stiffness_n_m * gap_m
-                        - self.contact.damping_n_s_m * p.points.gap_velocity_m_s)
+                        - self.contact.damping_n_s_m * gap_velocity_m_s)
                         .min(0.0)
                 } else {
                     0.0
@@ -762,14 +784,14 @@ impl Simulation {
                 a.contact = gap_m < 0.0;
                 // Coil: the current follows its command with the L/R lag (exact per step).
                 p.coil_current_a = i + (cmd - i) * self.coil_alpha;
-                (a, f_mag - self.magnet_eq_force_n + f_contact, 0.0)
+                (a, f_mag - self.magnet_eq_force_n + f_contact)
             }
             ActuatorParams::Pzt(z) => {
                 let v = command.clamp(z.min_voltage_v, z.max_voltage_v);
                 a.voltage_v = v;
                 a.force_n = z.moment_per_volt_n_m_v * v;
                 a.power_w = std::f64::consts::PI * z.power_freq_hz * z.capacitance_f * v * v;
-                (a, 0.0, a.force_n)
+                (a, a.force_n)
             }
         }
     }
@@ -786,8 +808,8 @@ impl Simulation {
         command: f64,
         fluct_load_n: f64,
     ) -> ActuatorStep {
-        let (a, fg_c, m_c) = self.actuator(c, command);
-        let (_, fg_t, m_t) = self.actuator(t, 0.0);
+        let (a, u_c) = self.actuator(c, command);
+        let (_, u_t) = self.actuator(t, 0.0);
         let mut pc = Points::default();
         let mut pt = Points::default();
         let modes = self
@@ -797,15 +819,14 @@ impl Simulation {
             .zip(t.q.iter_mut().zip(t.v.iter_mut()));
         for ((m, (qc, vc)), (qt, vt)) in modes {
             let fl = m.load * fluct_load_n;
-            let fc = fl + m.gap * fg_c + m.actuator * m_c;
-            let ft = fl + m.gap * fg_t + m.actuator * m_t;
+            let fc = fl + m.input * u_c;
+            let ft = fl + m.input * u_t;
             let (q0, v0) = (*qc, *vc);
             let q1 = m.p00 * q0 + m.p01 * v0 + m.g0 * fc;
             let v1 = m.p10 * q0 + m.p11 * v0 + m.g1 * fc;
             *qc = q1;
             *vc = v1;
             pc.gap_m += m.gap * q1;
-            pc.gap_velocity_m_s += m.gap * v1;
             pc.tip_m += m.tip * q1;
             pc.sensor_m += m.sensor * q1;
             let (q0, v0) = (*qt, *vt);
@@ -814,7 +835,6 @@ impl Simulation {
             *qt = q1;
             *vt = v1;
             pt.gap_m += m.gap * q1;
-            pt.gap_velocity_m_s += m.gap * v1;
             pt.tip_m += m.tip * q1;
             pt.sensor_m += m.sensor * q1;
         }
