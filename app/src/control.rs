@@ -29,8 +29,8 @@ use sim_core::control::synthesis::{
     weight_ss,
 };
 use sim_core::control::{Controller, LtiController, StateSpace, SysJson};
-use sim_core::scenario::design::{plant_spec, shipped_text, stabilises};
-use sim_core::scenario::{ControllerSection, Scenario};
+use sim_core::scenario::design::{LQG_DESIGN_CURRENT_A, plant_spec, shipped_text, stabilises};
+use sim_core::scenario::{ActuatorSection, ControllerSection, Scenario};
 
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
 
@@ -116,6 +116,13 @@ pub fn request(
     if spec.shipped.is_none() {
         spec.shipped = shipped_name(base_preset, method, design);
     }
+    if method == Method::Lqg {
+        // The positive-current switching (5.24-5.29) is the thesis's answer to a magnet run
+        // without bias (section 5.6); with a bias current the command is a deviation about it
+        // and may be negative, so the LQG runs linear (assumed; the thesis gives no biased
+        // switching LQG). The PZT takes both signs of voltage.
+        spec.positive_current = zero_bias(settings, blade);
+    }
     if overrides.weights.is_some() {
         spec.weights = overrides.weights;
     }
@@ -126,6 +133,11 @@ pub fn request(
         spec.shipped = None;
     }
     Request::Synthesis(Box::new(spec))
+}
+
+/// Whether the run is an electromagnet without bias current.
+fn zero_bias(settings: &Settings, blade: BladeConfig) -> bool {
+    matches!(blade, BladeConfig::MrPatch | BladeConfig::MrFilled) && settings.bias_current_a <= 0.0
 }
 
 /// Id of a method in file names and the UI (`mixed`, `hinf`, `lqg`).
@@ -185,6 +197,8 @@ pub struct DesignInfo {
     pub weights: Option<WeightSpec>,
     /// The LQG weights (LQG only).
     pub lqg: Option<LqgSpec>,
+    /// LQG with the positive-current switching (5.24-5.29).
+    pub positive_current: bool,
     /// Last controlled mode [rad/s] (default numerator frequency of modal weights).
     pub w_last_rad_s: f64,
     /// First neglected mode [rad/s] (default denominator frequency of modal weights).
@@ -197,7 +211,10 @@ impl DesignInfo {
         match self.method {
             Method::Mixed => crate::settings::design_label(self.design),
             Method::Hinf => format!("Hinf (Riccati), weights of Design {}", self.design),
-            Method::Lqg => "Switching LQG".to_owned(),
+            Method::Lqg if self.positive_current => {
+                "Switching LQG (positive current, no bias)".to_owned()
+            }
+            Method::Lqg => "LQG (linear about the bias current)".to_owned(),
             Method::Off => "off".to_owned(),
         }
     }
@@ -235,7 +252,7 @@ impl DesignInfo {
             .take(3)
             .enumerate()
         {
-            parts.push(format!("mode {} ({f:.1} Hz) -{r:.1} dB", i + 1));
+            parts.push(format!("mode {} ({f:.1} Hz) {:+.1} dB", i + 1, -r));
         }
         parts.join(", ")
     }
@@ -253,8 +270,8 @@ fn fmt_ms(ms: f64) -> String {
 
 #[derive(Debug)]
 enum Runtime {
-    Lti(StateSpace),
-    Lqg(SwitchingLqg),
+    Lti(Box<StateSpace>),
+    Lqg(Box<SwitchingLqg>),
 }
 
 /// A finished, checked design: the run-time controller's data and its [`DesignInfo`].
@@ -269,10 +286,10 @@ impl Made {
     /// A fresh run-time controller (zero state).
     pub fn controller(&self) -> Result<Box<dyn Controller>, String> {
         match &self.runtime {
-            Runtime::Lti(k) => LtiController::new(k.clone())
+            Runtime::Lti(k) => LtiController::new((**k).clone())
                 .map(|c| Box::new(c) as Box<dyn Controller>)
                 .map_err(|e| e.to_string()),
-            Runtime::Lqg(l) => Ok(Box::new(l.clone())),
+            Runtime::Lqg(l) => Ok(Box::new((**l).clone())),
         }
     }
 }
@@ -428,7 +445,7 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
                         w_next_rad_s: w_next,
                         ..info
                     },
-                    runtime: Runtime::Lti(disc),
+                    runtime: Runtime::Lti(Box::new(disc)),
                 };
                 return Ok(Arc::new(made));
             }
@@ -460,9 +477,18 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
             "the design does not stabilise the full-order plant (unstable closed loop)".into(),
         ));
     }
+    // Switching LQG on a magnet without bias: square-law output, as sim_core::scenario::design
+    // does (SwitchingLqg::with_square_law at the design current).
+    let no_bias = matches!(
+        &sc.actuator,
+        ActuatorSection::Electromagnet { bias_current_a, .. } if *bias_current_a <= 0.0
+    );
     let runtime = match &d.lqg {
-        Some(l) => Runtime::Lqg(l.clone()),
-        None => Runtime::Lti(d.discrete.clone()),
+        Some(l) if no_bias => {
+            Runtime::Lqg(Box::new(l.clone().with_square_law(LQG_DESIGN_CURRENT_A)))
+        }
+        Some(l) => Runtime::Lqg(Box::new(l.clone())),
+        None => Runtime::Lti(Box::new(d.discrete.clone())),
     };
     Ok(Arc::new(Made {
         info: DesignInfo {
@@ -481,6 +507,7 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
             plant,
             weights,
             lqg,
+            positive_current: spec.method == Method::Lqg && spec.positive_current,
             w_last_rad_s: w_last,
             w_next_rad_s: w_next,
         },
@@ -546,6 +573,7 @@ fn shipped(
             plant: plant.clone(),
             weights: None,
             lqg: None,
+            positive_current: false,
             w_last_rad_s: f64::NAN,
             w_next_rad_s: f64::NAN,
         },

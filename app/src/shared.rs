@@ -43,6 +43,8 @@ pub struct StateSnapshot {
     pub controller_source: String,
     /// Air speed [m/s].
     pub air_speed_m_s: f64,
+    /// Disturbance seed (a new seed restarts the runs).
+    pub seed: u64,
     /// Paused.
     pub paused: bool,
     /// Wall-clock time between the last two frames [ms].

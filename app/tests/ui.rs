@@ -44,7 +44,7 @@ fn controller_radio_switches_the_controller() {
     );
     // Where the design comes from is shown next to the radio buttons.
     assert!(
-        h.query_by_label_contains("Switching LQG, designed live")
+        h.query_by_label_contains("LQG (linear about the bias current), designed live")
             .is_some()
     );
     // The Hinf radio shows the weighting-design choice.
@@ -138,7 +138,10 @@ fn run_sim(h: &mut Harness<'static, BladeApp>, seconds: f64) {
 #[test]
 fn switching_the_controller_on_lowers_the_tip_rms() {
     let mut h = harness([1280.0, 720.0]);
-    run_sim(&mut h, 2.0);
+    // Switched on early: from about t = 5 s the default load drives the blade to about 5 mm
+    // RMS, where the saturated actuator (coil current 0 to 2 i0 about the bias) can no longer
+    // pull a running vibration down (it holds it down when on before).
+    run_sim(&mut h, 1.0);
     let before = h.state().shared().snapshot();
     assert!(before.engine_available, "{:?}", before.error);
     assert!(before.tip_rms_1s_m > 0.0);
@@ -151,10 +154,10 @@ fn switching_the_controller_on_lowers_the_tip_rms() {
     h.run_steps(1);
     assert_eq!(h.state().settings.controller, ControllerChoice::Lqg);
     assert_eq!(h.state().shared().snapshot().controller_source, "live");
-    run_sim(&mut h, 3.0);
+    run_sim(&mut h, 2.0);
     let after = h.state().shared().snapshot();
     assert!(
-        after.sim_time_s > before.sim_time_s + 2.9,
+        after.sim_time_s > before.sim_time_s + 1.9,
         "the run went on (no reset)"
     );
     assert!(
@@ -236,7 +239,7 @@ fn bode_closed_loop_is_below_open_loop_at_mode_1() {
     );
     // The panel says which controller closes the loop.
     assert!(
-        h.query_by_label_contains("closed loop: Switching LQG")
+        h.query_by_label_contains("closed loop: LQG (linear about the bias current)")
             .is_some()
     );
     h.get_by_label(app::panels::bode::labels::SHOW_UNCERTAINTY)
@@ -303,12 +306,12 @@ fn sound_tone_is_quieter_with_the_controller_on() {
     h.get_by_label(labels::SOUND).click();
     h.run_steps(1);
     assert!(h.state().settings.sound, "sound checkbox");
-    run_sim(&mut h, 2.0);
+    run_sim(&mut h, 1.0);
     let (loud, f) = app::sound::tone(&h.state().model).unwrap();
     assert!(loud > 0.0 && f > 100.0 && f < 500.0, "gain {loud}, {f} Hz");
     h.get_by_label(ControllerChoice::Lqg.label()).click();
     h.run_steps(1);
-    run_sim(&mut h, 2.0);
+    run_sim(&mut h, 1.5);
     let (quiet, _) = app::sound::tone(&h.state().model).unwrap();
     assert!(
         quiet < 0.7 * loud,

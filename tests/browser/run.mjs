@@ -115,13 +115,16 @@ await test("switching the controller on lowers the tip RMS", async () => {
   const wanted = process.env.BLADESIM_TEST_CONTROLLER ?? "lqg";
   controllerOn = s.controllers.includes(wanted) ? wanted : s.controllers.find((c) => c !== "off");
   assert(s.controllers.includes("off") && controllerOn, `controllers ${s.controllers}`);
-  const off = await rmsAfter({ controller: "off", air_speed_m_s: 10 });
-  const on = await rmsAfter({ controller: controllerOn });
-  assert(on < 0.8 * off, `rms with ${controllerOn} ${on} < 0.8 x rms off ${off}`);
-  const src = (await state(page)).controller_source;
-  assert(!["failed", "pending"].includes(src), `controller_source ${src}`);
+  const off = await rmsAfter({ controller: "off", air_speed_m_s: 10, seed: 2 });
+  // A new seed restarts the runs, so the controller is on from the start: a vibration already
+  // grown large saturates the actuator (coil current 0 to 2 i0), which cannot pull it down.
+  const on = await rmsAfter({ controller: controllerOn, seed: 1 });
+  const after = await state(page);
+  const twin = after.tip_rms_1s_uncontrolled_m;
+  assert(on < 0.8 * twin, `rms with ${controllerOn} ${on} < 0.8 x rms of the uncontrolled twin ${twin}`);
+  assert(!["failed", "pending"].includes(after.controller_source), `controller_source ${after.controller_source}: ${after.error}`);
   await shot(page, "04-controller-on.png");
-  return `off ${(off * 1e3).toFixed(3)} mm -> ${controllerOn} ${(on * 1e3).toFixed(3)} mm`;
+  return `off ${(off * 1e3).toFixed(3)} mm (seed 2); ${controllerOn} ${(on * 1e3).toFixed(3)} mm vs its uncontrolled twin ${(twin * 1e3).toFixed(3)} mm (${after.controller_source})`;
 });
 
 await test("old snake_case ids are accepted as aliases of the kebab-case ids", async () => {

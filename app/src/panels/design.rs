@@ -61,6 +61,7 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
                     zeta_den: 0.015,
                     omega_num_rad_s: Some(w_last),
                     omega_den_rad_s: Some(w_next),
+                    rolloff_rad_s: None,
                 };
             }
             if ui.selectable_label(!modal, "low-pass").clicked() && modal {
@@ -79,6 +80,7 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             zeta_den,
             omega_num_rad_s,
             omega_den_rad_s,
+            rolloff_rad_s,
         } => {
             number(ui, &format!("{name} gain"), gain, 1e-6, 1e6);
             number(ui, &format!("{name} zeta num"), zeta_num, 1e-4, 10.0);
@@ -87,6 +89,16 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             number(ui, &format!("{name} omega num [rad/s]"), wn, 1e-2, 1e6);
             let wd = omega_den_rad_s.get_or_insert(w_next);
             number(ui, &format!("{name} omega den [rad/s]"), wd, 1e-2, 1e6);
+            let mut on = rolloff_rad_s.is_some();
+            ui.checkbox(&mut on, format!("{name} roll-off"));
+            ui.end_row();
+            match (on, rolloff_rad_s.as_mut()) {
+                (true, Some(r)) => {
+                    number(ui, &format!("{name} roll-off [rad/s]"), r, 1e-2, 1e7);
+                }
+                (true, None) => *rolloff_rad_s = Some(w_next),
+                (false, _) => *rolloff_rad_s = None,
+            }
         }
         WeightFilter::LowPass {
             gain,
