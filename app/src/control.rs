@@ -471,7 +471,7 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
         Some(n) => err(format!("{e} ({n})")),
         None => err(e),
     };
-    let d = design_controller(&plant, &spec).map_err(|e| with_note(e.to_string()))?;
+    let d = live_design(&plant, &spec).map_err(with_note)?;
     if !d.closed_loop_stable {
         return Err(with_note(
             "the design does not stabilise the full-order plant (unstable closed loop)".into(),
@@ -513,6 +513,59 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
         },
         runtime,
     }))
+}
+
+/// A live design. Natively `synthesis::design_controller`. On wasm32 that function panics
+/// (it times itself with `std::time::Instant`, which wasm32 lacks; reported to synth), so the
+/// web designs the LQG with `synthesis::lqg::lqg_design` and checks it here (continuous
+/// closed loop with the full-order plant, per-mode reduction), and has no live Hinf.
+fn live_design(
+    plant: &DesignPlant,
+    spec: &ControllerSpec,
+) -> Result<sim_core::control::synthesis::Design, String> {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        design_controller(plant, spec).map_err(|e| e.to_string())
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = design_controller;
+        if spec.method != Method::Lqg {
+            return Err(
+                "live Hinf/mixed designs are not available in the web build yet \
+                 (sim-core's design_controller uses std::time, which panics on wasm32): \
+                 choose Switching LQG or a shipped H2/Hinf Design 1"
+                    .into(),
+            );
+        }
+        let t0 = web_time::Instant::now();
+        let l = sim_core::control::synthesis::lqg::lqg_design(plant, spec)
+            .map_err(|e| e.to_string())?;
+        let k = l.continuous_equivalent().map_err(|e| e.to_string())?;
+        let stable = stabilises(&plant.full, &k);
+        let (mode_freqs_hz, gain_reduction_db) =
+            sim_core::control::synthesis::design::gain_reduction(&plant.full, &k)
+                .map_err(|e| e.to_string())?;
+        let discrete = sim_core::control::synthesis::linalg::tustin(&k, 1.0 / spec.sample_rate_hz)
+            .map_err(|e| e.to_string())?;
+        Ok(sim_core::control::synthesis::Design {
+            method: Method::Lqg,
+            continuous: k,
+            discrete,
+            gamma_bound: f64::NAN,
+            h2_bound: f64::NAN,
+            achieved_hinf: f64::NAN,
+            achieved_h2: f64::NAN,
+            objective: f64::NAN,
+            closed_loop_stable: stable,
+            discrete_spectral_radius: f64::NAN,
+            mode_freqs_hz,
+            gain_reduction_db,
+            solve_ms: t0.elapsed().as_secs_f64() * 1e3,
+            generalized: None,
+            lqg: Some(l),
+        })
+    }
 }
 
 /// Loads a shipped design and checks it on `plant` (sample rate, full-order stability).
