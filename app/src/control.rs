@@ -29,8 +29,8 @@ use sim_core::control::synthesis::{
     weight_ss,
 };
 use sim_core::control::{Controller, LtiController, StateSpace, SysJson};
-use sim_core::scenario::design::{plant_spec, shipped_text, stabilises};
-use sim_core::scenario::{ControllerSection, Scenario};
+use sim_core::scenario::design::{LQG_DESIGN_CURRENT_A, plant_spec, shipped_text, stabilises};
+use sim_core::scenario::{ActuatorSection, ControllerSection, Scenario};
 
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
 
@@ -116,6 +116,13 @@ pub fn request(
     if spec.shipped.is_none() {
         spec.shipped = shipped_name(base_preset, method, design);
     }
+    if method == Method::Lqg {
+        // The positive-current switching (5.24-5.29) is the thesis's answer to a magnet run
+        // without bias (section 5.6); with a bias current the command is a deviation about it
+        // and may be negative, so the LQG runs linear (assumed; the thesis gives no biased
+        // switching LQG). The PZT takes both signs of voltage.
+        spec.positive_current = zero_bias(settings, blade);
+    }
     if overrides.weights.is_some() {
         spec.weights = overrides.weights;
     }
@@ -126,6 +133,11 @@ pub fn request(
         spec.shipped = None;
     }
     Request::Synthesis(Box::new(spec))
+}
+
+/// Whether the run is an electromagnet without bias current.
+fn zero_bias(settings: &Settings, blade: BladeConfig) -> bool {
+    matches!(blade, BladeConfig::MrPatch | BladeConfig::MrFilled) && settings.bias_current_a <= 0.0
 }
 
 /// Id of a method in file names and the UI (`mixed`, `hinf`, `lqg`).
@@ -185,6 +197,8 @@ pub struct DesignInfo {
     pub weights: Option<WeightSpec>,
     /// The LQG weights (LQG only).
     pub lqg: Option<LqgSpec>,
+    /// LQG with the positive-current switching (5.24-5.29).
+    pub positive_current: bool,
     /// Last controlled mode [rad/s] (default numerator frequency of modal weights).
     pub w_last_rad_s: f64,
     /// First neglected mode [rad/s] (default denominator frequency of modal weights).
@@ -197,7 +211,10 @@ impl DesignInfo {
         match self.method {
             Method::Mixed => crate::settings::design_label(self.design),
             Method::Hinf => format!("Hinf (Riccati), weights of Design {}", self.design),
-            Method::Lqg => "Switching LQG".to_owned(),
+            Method::Lqg if self.positive_current => {
+                "Switching LQG (positive current, no bias)".to_owned()
+            }
+            Method::Lqg => "LQG (linear about the bias current)".to_owned(),
             Method::Off => "off".to_owned(),
         }
     }
@@ -235,7 +252,7 @@ impl DesignInfo {
             .take(3)
             .enumerate()
         {
-            parts.push(format!("mode {} ({f:.1} Hz) -{r:.1} dB", i + 1));
+            parts.push(format!("mode {} ({f:.1} Hz) {:+.1} dB", i + 1, -r));
         }
         parts.join(", ")
     }
@@ -454,13 +471,22 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
         Some(n) => err(format!("{e} ({n})")),
         None => err(e),
     };
-    let d = design_controller(&plant, &spec).map_err(|e| with_note(e.to_string()))?;
+    let d = live_design(&plant, &spec).map_err(with_note)?;
     if !d.closed_loop_stable {
         return Err(with_note(
             "the design does not stabilise the full-order plant (unstable closed loop)".into(),
         ));
     }
+    // Switching LQG on a magnet without bias: square-law output, as sim_core::scenario::design
+    // does (SwitchingLqg::with_square_law at the design current).
+    let no_bias = matches!(
+        &sc.actuator,
+        ActuatorSection::Electromagnet { bias_current_a, .. } if *bias_current_a <= 0.0
+    );
     let runtime = match &d.lqg {
+        Some(l) if no_bias => {
+            Runtime::Lqg(Box::new(l.clone().with_square_law(LQG_DESIGN_CURRENT_A)))
+        }
         Some(l) => Runtime::Lqg(Box::new(l.clone())),
         None => Runtime::Lti(Box::new(d.discrete.clone())),
     };
@@ -481,11 +507,65 @@ pub fn design(sc: &Scenario, spec: &ControllerSpec, control_dt_s: f64) -> Design
             plant,
             weights,
             lqg,
+            positive_current: spec.method == Method::Lqg && spec.positive_current,
             w_last_rad_s: w_last,
             w_next_rad_s: w_next,
         },
         runtime,
     }))
+}
+
+/// A live design. Natively `synthesis::design_controller`. On wasm32 that function panics
+/// (it times itself with `std::time::Instant`, which wasm32 lacks; reported to synth), so the
+/// web designs the LQG with `synthesis::lqg::lqg_design` and checks it here (continuous
+/// closed loop with the full-order plant, per-mode reduction), and has no live Hinf.
+fn live_design(
+    plant: &DesignPlant,
+    spec: &ControllerSpec,
+) -> Result<sim_core::control::synthesis::Design, String> {
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        design_controller(plant, spec).map_err(|e| e.to_string())
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        let _ = design_controller;
+        if spec.method != Method::Lqg {
+            return Err(
+                "live Hinf/mixed designs are not available in the web build yet \
+                 (sim-core's design_controller uses std::time, which panics on wasm32): \
+                 choose Switching LQG or a shipped H2/Hinf Design 1"
+                    .into(),
+            );
+        }
+        let t0 = web_time::Instant::now();
+        let l = sim_core::control::synthesis::lqg::lqg_design(plant, spec)
+            .map_err(|e| e.to_string())?;
+        let k = l.continuous_equivalent().map_err(|e| e.to_string())?;
+        let stable = stabilises(&plant.full, &k);
+        let (mode_freqs_hz, gain_reduction_db) =
+            sim_core::control::synthesis::design::gain_reduction(&plant.full, &k)
+                .map_err(|e| e.to_string())?;
+        let discrete = sim_core::control::synthesis::linalg::tustin(&k, 1.0 / spec.sample_rate_hz)
+            .map_err(|e| e.to_string())?;
+        Ok(sim_core::control::synthesis::Design {
+            method: Method::Lqg,
+            continuous: k,
+            discrete,
+            gamma_bound: f64::NAN,
+            h2_bound: f64::NAN,
+            achieved_hinf: f64::NAN,
+            achieved_h2: f64::NAN,
+            objective: f64::NAN,
+            closed_loop_stable: stable,
+            discrete_spectral_radius: f64::NAN,
+            mode_freqs_hz,
+            gain_reduction_db,
+            solve_ms: t0.elapsed().as_secs_f64() * 1e3,
+            generalized: None,
+            lqg: Some(l),
+        })
+    }
 }
 
 /// Loads a shipped design and checks it on `plant` (sample rate, full-order stability).
@@ -546,6 +626,7 @@ fn shipped(
             plant: plant.clone(),
             weights: None,
             lqg: None,
+            positive_current: false,
             w_last_rad_s: f64::NAN,
             w_next_rad_s: f64::NAN,
         },

@@ -89,17 +89,15 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             number(ui, &format!("{name} omega num [rad/s]"), wn, 1e-2, 1e6);
             let wd = omega_den_rad_s.get_or_insert(w_next);
             number(ui, &format!("{name} omega den [rad/s]"), wd, 1e-2, 1e6);
-            let mut rolloff = rolloff_rad_s.is_some();
-            if ui
-                .checkbox(&mut rolloff, format!("{name} roll-off"))
-                .on_hover_text("first-order roll-off in series with the modal weight")
-                .changed()
-            {
-                *rolloff_rad_s = rolloff.then_some(10.0 * w_next);
-            }
+            let mut on = rolloff_rad_s.is_some();
+            ui.checkbox(&mut on, format!("{name} roll-off"));
             ui.end_row();
-            if let Some(wr) = rolloff_rad_s {
-                number(ui, &format!("{name} roll-off [rad/s]"), wr, 1e-2, 1e7);
+            match (on, rolloff_rad_s.as_mut()) {
+                (true, Some(r)) => {
+                    number(ui, &format!("{name} roll-off [rad/s]"), r, 1e-2, 1e7);
+                }
+                (true, None) => *rolloff_rad_s = Some(w_next),
+                (false, _) => *rolloff_rad_s = None,
             }
         }
         WeightFilter::LowPass {
