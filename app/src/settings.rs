@@ -8,8 +8,8 @@
 use serde::{Deserialize, Serialize};
 use sim_core::validate::check_range;
 
-/// Blade configuration (thesis chapters 3 and 5). Ids are the CLI/scenario ids (kebab-case,
-/// DECISIONS2 #3); the old snake_case ids are accepted as aliases.
+/// Blade configuration (thesis chapters 3 and 5). Ids are the CLI/scenario ids (kebab-case);
+/// the old snake_case ids are accepted as aliases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 #[serde(rename_all = "kebab-case")]
 pub enum BladeConfig {
@@ -51,8 +51,8 @@ impl BladeConfig {
     }
 }
 
-/// Controller method (thesis chapters 4, 5): the scenario's `controller.method` ids
-/// (DECISIONS2 #3). The weighting design (1, 2, 3) of `mixed` and `hinf` is
+/// Controller method (thesis chapters 4, 5): the scenario's `controller.method` ids.
+/// The weighting design (1, 2, 3) of `mixed` and `hinf` is
 /// [`Settings::design`]. Old ids are aliases: `design1|design2|design3` (mixed; the number
 /// sets [`Settings::design`] where the input is JSON or a URL), `switching_lqg`,
 /// `velocity_feedback`.
@@ -152,7 +152,7 @@ pub enum Schedule {
 }
 
 /// Thesis experiment presets: the scenario presets of `sim_core::scenario` (same ids as the
-/// CLI's `--preset`, DECISIONS2 #3), plus `custom` and the app-only `power-comparison`
+/// CLI's `--preset`), plus `custom` and the app-only `power-comparison`
 /// (compare mode). Old snake_case ids are aliases.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
 pub enum Preset {

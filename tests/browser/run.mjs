@@ -111,7 +111,7 @@ await test("switching the controller on lowers the tip RMS", async () => {
   const s = await state(page);
   // The controller to switch on: $BLADESIM_TEST_CONTROLLER, else the thesis's switching LQG
   // (section 5.6; designed live in the browser in milliseconds), else the first one that is
-  // not "off". Ids are the CLI/scenario method ids (DECISIONS2 #3).
+  // not "off". Ids are the CLI/scenario method ids.
   const wanted = process.env.BLADESIM_TEST_CONTROLLER ?? "lqg";
   controllerOn = s.controllers.includes(wanted) ? wanted : s.controllers.find((c) => c !== "off");
   assert(s.controllers.includes("off") && controllerOn, `controllers ${s.controllers}`);

@@ -3,7 +3,7 @@
 //! The vibration metrics (`rms_*`, `reduction_db`) are RMS values about the mean over the
 //! metrics window: the vibration an optical sensor shows, which Tables 5.x compare; a static
 //! offset (the mean pull of a biased, pull-only magnet, a change of the steady jet load) is
-//! reported separately as `mean_*` (DECISIONS2 #4). Peaks are about zero (the equilibrium),
+//! reported separately as `mean_*`. Peaks are about zero (the equilibrium),
 //! so they show how close the blade comes to the magnet.
 
 use std::collections::VecDeque;

@@ -111,7 +111,7 @@ fn natural_freqs(a: &DMatrix<f64>) -> Vec<f64> {
 ///   (zeta 0.5), gain 0.5: about (w_last / 2 w_first)^2 more weight at mode 2 than at mode 1, so
 ///   both modes are attenuated by similar amounts as in Tables 5.1, 5.3, 5.5 instead of mode 1
 ///   taking all the loop gain. Measured on the real plants (sensor at 0.7 m): the low-pass
-///   performance weight of session 1 gave 40 / 11 dB on the MR-filled blade with an unstable
+///   performance weight of the first version gave 40 / 11 dB on the MR-filled blade with an unstable
 ///   controller that drove the magnet into saturation and contact in the simulation, and made
 ///   Clarabel stop with a NumericalError on the MR-patch and PZT problems; this weight gives
 ///   stable controllers with gain margin above 3 and solves all three. It rolls off at the
@@ -142,7 +142,7 @@ pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> We
         // Design-2 (4.11, Figure 4.3): We on u is the robust-stability / effort weight from
         // Delta_m (the modal shape, gain 1, assumed); W1 on y_p and W2 on y are the
         // performance weights. The thesis's low-pass W1, W2 (4.12) gave unstable controllers
-        // (session 1); in the spirit of the Design-1 fix they are the second-order
+        // (first version); in the spirit of the Design-1 fix they are the second-order
         // performance weight, W1 gain 0.25 and W2 gain 0.5 (assumed: measured on the three
         // blades, Riccati Hinf lifts no mode 3+ by more than 0.1 dB, modes 1/2 about 25/16 dB).
         // W2 filters y = y_p + eps n and so rolls off (finite H2 norm, D21 = 0).

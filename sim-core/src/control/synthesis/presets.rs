@@ -72,7 +72,7 @@ pub fn design_preset(name: &str) -> Option<DesignPreset> {
         }
     };
     // The same scenario -> plant mapping the simulator's designs use (sensor at the preset's
-    // 0.7 m, DECISIONS2 #1).
+    // 0.7 m).
     let plant = crate::scenario::design::plant_spec(&scenario, &spec);
     Some(DesignPreset {
         name,
