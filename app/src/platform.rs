@@ -17,22 +17,10 @@ pub fn share_url(fragment: &str) -> String {
     format!("http://127.0.0.1:8080/#{fragment}")
 }
 
-/// Saves a text file: native writes `name` in the current directory, the web downloads it.
-/// Returns where it went.
+/// Saves a text file (CSV): native writes `name` in the current directory, the web downloads
+/// it. Returns where it went.
 pub fn save_text(name: &str, text: &str) -> Result<String, String> {
-    #[cfg(target_arch = "wasm32")]
-    {
-        crate::web::download(name, text)?;
-        Ok(format!("download {name}"))
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let path = std::env::current_dir()
-            .map_err(|e| e.to_string())?
-            .join(name);
-        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
-        Ok(path.display().to_string())
-    }
+    save_bytes(name, text.as_bytes(), "text/csv")
 }
 
 /// Saves a binary file (`mime`: its type, for the web download): native writes `name` in the

@@ -1,12 +1,10 @@
 //! `bladesim bode`: frequency response of disturbance to displacement on the full-order model,
 //! open loop or closed with the preset's controller.
 
-use anyhow::Context;
 use serde_json::json;
 use sim_core::control::StateSpace;
 use sim_core::control::synthesis::design_controller;
 use sim_core::control::synthesis::linalg::{freqresp, lft_lower};
-use sim_core::control::synthesis::presets::{PRESET_NAMES, design_preset};
 
 use crate::Report;
 
@@ -35,13 +33,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     sim_core::validate::check_range("fmin_hz", args.fmin_hz, 1e-3, 1e5, "Hz")?;
     sim_core::validate::check_range("fmax_hz", args.fmax_hz, args.fmin_hz, 1e5, "Hz")?;
     sim_core::validate::check_range("points", args.points as f64, 2.0, 100_000.0, "")?;
-    let preset = design_preset(&args.preset).with_context(|| {
-        format!(
-            "unknown preset {:?}; known: {} (and their -aoa19, -added-mass, -15ms variants)",
-            args.preset,
-            PRESET_NAMES.join(", ")
-        )
-    })?;
+    let preset = crate::design::preset(&args.preset)?;
     let plant = preset.design_plant()?;
     let full = &plant.full;
     // d -> y, with u as the control channel: inputs [d, u], outputs [y, y].

@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use serde_json::json;
-use sim_core::control::synthesis::presets::{PRESET_NAMES, design_preset};
+use sim_core::control::synthesis::presets::{DesignPreset, PRESET_NAMES, design_preset};
 use sim_core::control::synthesis::{DesignPlant, Method, design_controller, generalized_for};
 
 use crate::Report;
@@ -26,15 +26,19 @@ pub struct Args {
     pub export_generalized: Option<std::path::PathBuf>,
 }
 
-/// Runs `bladesim design`.
-pub fn run(args: &Args) -> anyhow::Result<Report> {
-    let preset = design_preset(&args.preset).with_context(|| {
+/// The design preset `name`, or an error listing the known ones (`design` and `bode`).
+pub fn preset(name: &str) -> anyhow::Result<DesignPreset> {
+    design_preset(name).with_context(|| {
         format!(
-            "unknown preset {:?}; known: {} (and their -aoa19, -added-mass, -15ms variants)",
-            args.preset,
+            "unknown preset {name:?}; known: {} (and their -aoa19, -added-mass, -15ms variants)",
             PRESET_NAMES.join(", ")
         )
-    })?;
+    })
+}
+
+/// Runs `bladesim design`.
+pub fn run(args: &Args) -> anyhow::Result<Report> {
+    let preset = preset(&args.preset)?;
     let mut spec = preset.spec.clone();
     if let Some(m) = &args.method {
         spec.method = match m.as_str() {
