@@ -363,6 +363,22 @@ struct PackedMode {
     sensor: f64,
 }
 
+impl PackedMode {
+    /// One exact (ZOH) step of this mode's `(q, v)` under the modal force `f`, adding the new
+    /// displacement's contribution to the gap, tip and sensor points.
+    #[inline(always)]
+    fn advance(&self, q: &mut f64, v: &mut f64, f: f64, points: &mut Points) {
+        let (q0, v0) = (*q, *v);
+        let q1 = self.p00 * q0 + self.p01 * v0 + self.g0 * f;
+        let v1 = self.p10 * q0 + self.p11 * v0 + self.g1 * f;
+        *q = q1;
+        *v = v1;
+        points.gap_m += self.gap * q1;
+        points.tip_m += self.tip * q1;
+        points.sensor_m += self.sensor * q1;
+    }
+}
+
 impl Simulation {
     /// Precomputes the per-mode exact steps and the actuator constants.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
@@ -821,22 +837,8 @@ impl Simulation {
             let fl = m.load * fluct_load_n;
             let fc = fl + m.input * u_c;
             let ft = fl + m.input * u_t;
-            let (q0, v0) = (*qc, *vc);
-            let q1 = m.p00 * q0 + m.p01 * v0 + m.g0 * fc;
-            let v1 = m.p10 * q0 + m.p11 * v0 + m.g1 * fc;
-            *qc = q1;
-            *vc = v1;
-            pc.gap_m += m.gap * q1;
-            pc.tip_m += m.tip * q1;
-            pc.sensor_m += m.sensor * q1;
-            let (q0, v0) = (*qt, *vt);
-            let q1 = m.p00 * q0 + m.p01 * v0 + m.g0 * ft;
-            let v1 = m.p10 * q0 + m.p11 * v0 + m.g1 * ft;
-            *qt = q1;
-            *vt = v1;
-            pt.gap_m += m.gap * q1;
-            pt.tip_m += m.tip * q1;
-            pt.sensor_m += m.sensor * q1;
+            m.advance(qc, vc, fc, &mut pc);
+            m.advance(qt, vt, ft, &mut pt);
         }
         c.points = pc;
         t.points = pt;
