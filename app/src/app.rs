@@ -148,14 +148,10 @@ impl BladeApp {
         for c in self.shared.take_commands() {
             match c {
                 Command::SetSettings(s) => {
+                    let s = s.weights_for_design(&self.settings);
                     let rebuild = self.settings.needs_rebuild(&s);
-                    let controller_changed = self.settings.controller != s.controller
-                        || self.settings.design != s.design;
-                    if self.settings.design != s.design {
-                        // Edited weights belong to one weighting design.
-                        self.model.overrides.weights = None;
-                    }
-                    self.settings = *s;
+                    let controller_changed = self.settings.controller_changed(&s);
+                    self.settings = s;
                     self.settings_error = None;
                     if rebuild {
                         self.model.rebuild(&self.settings);

@@ -34,22 +34,6 @@ use sim_core::scenario::{ActuatorSection, ControllerSection, Scenario};
 
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
 
-/// Weights edited in the design panel, on top of the defaults of the chosen design.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct DesignOverrides {
-    /// Weights W1, W2, We and epsilon of the mixed and Hinf designs (None: the defaults).
-    pub weights: Option<WeightSpec>,
-    /// LQG weights (None: the defaults).
-    pub lqg: Option<LqgSpec>,
-}
-
-impl DesignOverrides {
-    /// Whether nothing is overridden.
-    pub fn is_default(&self) -> bool {
-        self.weights.is_none() && self.lqg.is_none()
-    }
-}
-
 /// What a run's controller is to be.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Request {
@@ -65,13 +49,9 @@ pub enum Request {
 /// `base_preset`. The spec starts from the preset's own controller section when it is a
 /// synthesis (so alpha, beta, back-off, reduced modes and, for the same method and weighting
 /// design, the shipped design and weights are the preset's), with the user's method, design
-/// and edited weights on top.
-pub fn request(
-    settings: &Settings,
-    blade: BladeConfig,
-    base_preset: &str,
-    overrides: &DesignOverrides,
-) -> Request {
+/// and the weights edited in the design panel ([`Settings::weights`],
+/// [`Settings::lqg_weights`]) on top.
+pub fn request(settings: &Settings, blade: BladeConfig, base_preset: &str) -> Request {
     let method = match settings.controller {
         ControllerChoice::Off => return Request::None(None),
         _ if blade == BladeConfig::Hollow => {
@@ -123,13 +103,14 @@ pub fn request(
         // switching LQG). The PZT takes both signs of voltage.
         spec.positive_current = zero_bias(settings, blade);
     }
-    if overrides.weights.is_some() {
-        spec.weights = overrides.weights;
-    }
-    if overrides.lqg.is_some() {
-        spec.lqg = overrides.lqg;
-    }
-    if !overrides.is_default() {
+    // Edited weights of this method: designed live, not the shipped design.
+    if method == Method::Lqg {
+        if let Some(l) = settings.lqg_weights {
+            spec.lqg = Some(l);
+            spec.shipped = None;
+        }
+    } else if let Some(w) = settings.weights {
+        spec.weights = Some(w);
         spec.shipped = None;
     }
     Request::Synthesis(Box::new(spec))
@@ -756,12 +737,7 @@ mod tests {
     use crate::engine::{base_preset, scenario};
 
     fn spec_for(settings: &Settings, blade: BladeConfig) -> ControllerSpec {
-        match request(
-            settings,
-            blade,
-            base_preset(blade),
-            &DesignOverrides::default(),
-        ) {
+        match request(settings, blade, base_preset(blade)) {
             Request::Synthesis(s) => *s,
             other => panic!("not a synthesis request: {other:?}"),
         }
@@ -854,14 +830,14 @@ mod tests {
         };
         assert!(Arc::ptr_eq(&a, &b), "second request from the cache");
         // Bad weights: an error naming the field, not a silent no-control.
-        let o = DesignOverrides {
-            lqg: Some(LqgSpec {
+        let o = Settings {
+            lqg_weights: Some(LqgSpec {
                 measurement_noise: 0.0,
                 ..DEFAULT_LQG
             }),
-            ..DesignOverrides::default()
+            ..s.clone()
         };
-        let Request::Synthesis(bad) = request(&s, s.blade, base_preset(s.blade), &o) else {
+        let Request::Synthesis(bad) = request(&o, s.blade, base_preset(s.blade)) else {
             panic!("synthesis request");
         };
         assert!(

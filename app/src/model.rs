@@ -12,7 +12,7 @@ use web_time::Instant;
 
 use std::sync::Arc;
 
-use crate::control::{DesignOverrides, Job, Made, Request};
+use crate::control::{Job, Made, Request};
 use crate::engine::{EngineRun, Sample, base_preset, build_run};
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
 
@@ -188,8 +188,6 @@ pub struct Model {
     pub error: Option<String>,
     /// A warning about the runs (e.g. the hollow blade has no actuator).
     pub warning: Option<String>,
-    /// The weights edited in the design panel (applied to every run's design).
-    pub overrides: DesignOverrides,
     /// Counts controller changes (the Bode panel recomputes when it changes).
     pub controller_generation: u64,
     accumulator_s: f64,
@@ -237,8 +235,8 @@ impl Model {
         self.set_controller(settings);
     }
 
-    /// Switches every run's controller to the one of `settings` (and of
-    /// [`Self::overrides`]) without restarting: designs that are cached or fast are installed
+    /// Switches every run's controller to the one of `settings` (with its edited weights)
+    /// without restarting: designs that are cached or fast are installed
     /// now; natively a mixed LMI design runs on a worker thread and is installed by
     /// [`Self::poll_designs`] when done (the previous controller runs meanwhile).
     pub fn set_controller(&mut self, settings: &Settings) {
@@ -251,12 +249,7 @@ impl Model {
         };
         for run in &mut self.runs {
             run.label = format!("{}, {label}", run.blade.label());
-            match crate::control::request(
-                settings,
-                run.blade,
-                base_preset(run.blade),
-                &self.overrides,
-            ) {
+            match crate::control::request(settings, run.blade, base_preset(run.blade)) {
                 Request::None(w) => {
                     run.engine.install(None);
                     run.controller = ControllerState::None;

@@ -6,6 +6,7 @@
 //! partial inputs load.
 
 use serde::{Deserialize, Serialize};
+use sim_core::control::synthesis::{LqgSpec, WeightSpec};
 use sim_core::validate::check_range;
 
 /// Blade configuration (thesis chapters 3 and 5). Ids are the CLI/scenario ids (kebab-case);
@@ -319,6 +320,12 @@ pub struct Settings {
     pub sound: bool,
     /// Open every panel (for frame-time budgets).
     pub all_panels: bool,
+    /// Weights W1, W2, We and epsilon of the mixed and Hinf designs as edited in the design
+    /// panel (`None`: the defaults of the weighting design). They belong to one weighting
+    /// design: changing `design` drops them.
+    pub weights: Option<WeightSpec>,
+    /// LQG weights as edited in the design panel (`None`: the defaults).
+    pub lqg_weights: Option<LqgSpec>,
 }
 
 impl Default for Settings {
@@ -342,6 +349,8 @@ impl Default for Settings {
             debug_overlay: false,
             sound: false,
             all_panels: false,
+            weights: None,
+            lqg_weights: None,
         }
     }
 }
@@ -377,6 +386,12 @@ impl Settings {
                 "design: {} is not a weighting design, allowed 1 to 3",
                 self.design
             ));
+        }
+        if let Some(w) = &self.weights {
+            w.validate("weights").map_err(|e| e.to_string())?;
+        }
+        if let Some(l) = &self.lqg_weights {
+            l.validate("lqg_weights").map_err(|e| e.to_string())?;
         }
         if self.compare.len() > 3 {
             return Err(format!(
@@ -473,9 +488,30 @@ impl Settings {
             preset: Preset::Custom,
             controller: ControllerChoice::Off,
             design: 1,
+            weights: None,
+            lqg_weights: None,
             ..s.clone()
         };
         strip(self) != strip(other)
+    }
+
+    /// Whether going from `self` to `other` changes the controller (method, weighting design
+    /// or edited weights): the running simulation switches controller.
+    pub fn controller_changed(&self, other: &Self) -> bool {
+        self.controller != other.controller
+            || self.design != other.design
+            || self.weights != other.weights
+            || self.lqg_weights != other.lqg_weights
+    }
+
+    /// `self` with the edited weights dropped when `before` had another weighting design and
+    /// the same weights (edited weights belong to one design; weights given together with a
+    /// new design, as a shared link does, are kept).
+    pub fn weights_for_design(mut self, before: &Self) -> Self {
+        if self.design != before.design && self.weights == before.weights {
+            self.weights = None;
+        }
+        self
     }
 
     /// Serialises to JSON.
@@ -543,6 +579,8 @@ impl Settings {
         if let Ok(serde_json::Value::Object(obj)) = serde_json::to_value(self) {
             for (k, v) in obj {
                 let text = match v {
+                    // Absent keys take their defaults; only the unset options are null.
+                    serde_json::Value::Null => continue,
                     serde_json::Value::String(s) => s,
                     serde_json::Value::Array(items) => items
                         .iter()
@@ -730,6 +768,52 @@ mod tests {
         assert_eq!((p.controller, p.design), (ControllerChoice::Mixed, 2));
         let err = Settings::default().patched(r#"{"design": 4}"#).unwrap_err();
         assert!(err.contains("design") && err.contains('4'), "{err}");
+    }
+
+    #[test]
+    fn edited_weights_travel_in_the_link_and_belong_to_one_design() {
+        use sim_core::control::synthesis::design::default_weights;
+        use sim_core::control::synthesis::lqg::DEFAULT_LQG;
+        let mut w = default_weights(2, 40.0, 250.0, 700.0);
+        w.epsilon = 0.125;
+        let s = Settings {
+            controller: ControllerChoice::Hinf,
+            design: 2,
+            weights: Some(w),
+            lqg_weights: Some(LqgSpec {
+                r: 3.5,
+                ..DEFAULT_LQG
+            }),
+            ..Default::default()
+        };
+        let f = s.to_fragment();
+        assert!(f.contains("weights=") && f.contains("lqg_weights="), "{f}");
+        assert_eq!(Settings::from_fragment(&f), Ok(s.clone()));
+        assert_eq!(Settings::from_json(&s.to_json()), Ok(s.clone()));
+        // Unset weights are not written (short links).
+        assert!(!Settings::default().to_fragment().contains("weights"));
+        // A new design drops the weights edited for the old one; weights sent with the new
+        // design (a link) are kept.
+        let other = Settings {
+            design: 3,
+            ..s.clone()
+        };
+        assert_eq!(other.clone().weights_for_design(&s).weights, None);
+        let sent = Settings {
+            weights: Some(default_weights(3, 40.0, 250.0, 700.0)),
+            ..other
+        };
+        assert!(sent.clone().weights_for_design(&s).weights.is_some());
+        // Editing weights switches the controller without new runs.
+        assert!(!s.needs_rebuild(&sent) && s.controller_changed(&sent));
+        // Bad weights are refused with the field and the value.
+        let err = s
+            .patched(r#"{"lqg_weights": {"q_output": 1, "q_velocity": 0, "r": -2, "process_noise": 1, "measurement_noise": 0.1}}"#)
+            .unwrap_err();
+        assert!(err.contains("lqg_weights.r = -2"), "{err}");
+        let bad = f.replace("0.125", "-0.125");
+        let err = Settings::from_fragment(&bad).unwrap_err();
+        assert!(err.contains("weights.epsilon = -0.125"), "{err}");
     }
 
     #[test]

@@ -250,7 +250,7 @@ fn bode_closed_loop_is_below_open_loop_at_mode_1() {
 #[test]
 fn a_failed_design_is_an_error_not_a_silent_no_control() {
     let mut h = harness([1280.0, 720.0]);
-    h.state_mut().model.overrides.lqg = Some(sim_core::control::synthesis::LqgSpec {
+    h.state_mut().settings.lqg_weights = Some(sim_core::control::synthesis::LqgSpec {
         measurement_noise: 0.0,
         ..sim_core::control::synthesis::lqg::DEFAULT_LQG
     });
@@ -291,11 +291,15 @@ fn design_panel_redesigns_lqg_with_edited_weights() {
         after.r
     );
     assert!(m.info.shipped.is_none(), "edited weights: designed live");
-    assert_eq!(h.state().model.overrides.lqg, Some(after));
+    assert_eq!(h.state().settings.lqg_weights, Some(after));
+    // The edited weights are part of the share link.
+    let link = h.state().settings.to_fragment();
+    let restored = Settings::from_fragment(&link).unwrap();
+    assert_eq!(restored.lqg_weights, Some(after));
     // Back to the defaults.
     h.get_by_label(d::DEFAULTS).click();
     h.run_steps(2);
-    assert!(h.state().model.overrides.is_default());
+    assert!(h.state().settings.lqg_weights.is_none() && h.state().settings.weights.is_none());
     let m = h.state().model.main_design().unwrap().clone();
     assert_eq!(m.info.lqg.unwrap().r, before.r);
 }

@@ -159,21 +159,15 @@ impl Panel for ControlsPanel {
 
         // Changes that only affect the view or the stepping do not rebuild the runs; a new
         // controller is switched in the running simulation.
+        *s = std::mem::take(s).weights_for_design(&before);
         let rebuild = before.needs_rebuild(s);
-        let controller_changed = before.controller != s.controller || before.design != s.design;
+        let controller_changed = before.controller_changed(s);
         if (rebuild || controller_changed) && s.preset == before.preset {
             s.preset = Preset::Custom;
         }
         if rebuild {
-            if before.design != s.design {
-                cx.model.overrides.weights = None;
-            }
             cx.rebuild = true;
         } else if controller_changed {
-            if before.design != cx.settings.design {
-                // Edited weights belong to one weighting design.
-                cx.model.overrides.weights = None;
-            }
             cx.model.set_controller(cx.settings);
         }
     }

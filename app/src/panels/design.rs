@@ -5,8 +5,7 @@ use sim_core::control::synthesis::lqg::DEFAULT_LQG;
 use sim_core::control::synthesis::{LqgSpec, Method, WeightFilter, WeightSpec};
 
 use super::{Panel, PanelContext};
-use crate::control::DesignOverrides;
-use crate::settings::ControllerChoice;
+use crate::settings::{ControllerChoice, Preset};
 
 /// Labels of the panel's controls (the UI tests find them by these).
 pub mod labels {
@@ -161,11 +160,11 @@ impl Panel for DesignPanel {
             self.weights = info
                 .as_ref()
                 .and_then(|i| i.weights)
-                .or(cx.model.overrides.weights);
+                .or(cx.settings.weights);
             self.lqg = info
                 .as_ref()
                 .and_then(|i| i.lqg)
-                .or(cx.model.overrides.lqg)
+                .or(cx.settings.lqg_weights)
                 .or(Some(DEFAULT_LQG));
         }
         let (w_last, w_next) = info
@@ -219,34 +218,28 @@ impl Panel for DesignPanel {
                 .add_enabled(can_redesign, egui::Button::new(labels::REDESIGN))
                 .clicked()
             {
-                cx.model.overrides = if method == Method::Lqg {
-                    DesignOverrides {
-                        lqg: self.lqg,
-                        ..cx.model.overrides.clone()
-                    }
+                if method == Method::Lqg {
+                    cx.settings.lqg_weights = self.lqg;
                 } else {
-                    DesignOverrides {
-                        weights: self.weights,
-                        ..cx.model.overrides.clone()
-                    }
-                };
+                    cx.settings.weights = self.weights;
+                }
+                cx.settings.preset = Preset::Custom;
                 cx.model.set_controller(cx.settings);
             }
+            let edited = cx.settings.weights.is_some() || cx.settings.lqg_weights.is_some();
             if ui
-                .add_enabled(
-                    !cx.model.overrides.is_default(),
-                    egui::Button::new(labels::DEFAULTS),
-                )
+                .add_enabled(edited, egui::Button::new(labels::DEFAULTS))
                 .clicked()
             {
-                cx.model.overrides = DesignOverrides::default();
+                cx.settings.weights = None;
+                cx.settings.lqg_weights = None;
                 cx.model.set_controller(cx.settings);
             }
         });
-        if !cx.model.overrides.is_default() {
+        if cx.settings.weights.is_some() || cx.settings.lqg_weights.is_some() {
             ui.small(
-                "Edited weights are in use (for every run of this session; they are not part \
-                 of the share link).",
+                "Edited weights are in use for every run (they are part of the share link and \
+                 are kept across reloads; changing the weighting design drops them).",
             );
         }
     }

@@ -223,21 +223,7 @@ pub fn lqg_design(
     spec: &ControllerSpec,
 ) -> Result<SwitchingLqg, SynthesisError> {
     let w = spec.lqg.unwrap_or(DEFAULT_LQG);
-    for (name, v) in [
-        ("lqg.q_output", w.q_output),
-        ("lqg.q_velocity", w.q_velocity),
-        ("lqg.process_noise", w.process_noise),
-    ] {
-        crate::validate::check_range(name, v, 0.0, 1e15, "")?;
-    }
-    crate::validate::check_range("lqg.r", w.r, 1e-15, 1e15, "")?;
-    crate::validate::check_range(
-        "lqg.measurement_noise",
-        w.measurement_noise,
-        1e-15,
-        1e15,
-        "",
-    )?;
+    w.validate("lqg")?;
     let p = &plant.reduced;
     let n = p.nstates();
     let g0 = freqresp(p, 0.0)[(0, 0)].norm();

@@ -2,6 +2,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::validate::{RangeError, check_range};
+
 /// Synthesis method.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
@@ -142,6 +144,86 @@ pub struct ControllerSpec {
     pub shipped: Option<String>,
 }
 
+impl WeightFilter {
+    /// Checks every parameter (`field` prefixes the names in the error, e.g. `weights.w1`).
+    /// Ranges: gains 0 to 1e6, damping 1e-4 to 10, frequencies 1e-2 to 1e7 rad/s, sigma 0 to
+    /// 1e7 (wide enough for any sensible weight, narrow enough to keep the plant finite).
+    pub fn validate(&self, field: &str) -> Result<(), RangeError> {
+        match *self {
+            Self::Modal {
+                gain,
+                zeta_num,
+                zeta_den,
+                omega_num_rad_s,
+                omega_den_rad_s,
+                rolloff_rad_s,
+            } => {
+                check_range(&format!("{field}.gain"), gain, 0.0, 1e6, "")?;
+                check_range(&format!("{field}.zeta_num"), zeta_num, 1e-4, 10.0, "")?;
+                check_range(&format!("{field}.zeta_den"), zeta_den, 1e-4, 10.0, "")?;
+                for (name, w) in [
+                    ("omega_num_rad_s", omega_num_rad_s),
+                    ("omega_den_rad_s", omega_den_rad_s),
+                    ("rolloff_rad_s", rolloff_rad_s),
+                ] {
+                    if let Some(w) = w {
+                        check_range(&format!("{field}.{name}"), w, 1e-2, 1e7, "rad/s")?;
+                    }
+                }
+            }
+            Self::LowPass {
+                gain,
+                sigma,
+                omega_rad_s,
+            } => {
+                check_range(&format!("{field}.gain"), gain, 0.0, 1e6, "")?;
+                check_range(&format!("{field}.sigma"), sigma, 0.0, 1e7, "")?;
+                check_range(
+                    &format!("{field}.omega_rad_s"),
+                    omega_rad_s,
+                    1e-2,
+                    1e7,
+                    "rad/s",
+                )?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl WeightSpec {
+    /// Checks epsilon (1e-6 to 1e3) and the three filters; errors are prefixed with `field`.
+    pub fn validate(&self, field: &str) -> Result<(), RangeError> {
+        check_range(&format!("{field}.epsilon"), self.epsilon, 1e-6, 1e3, "")?;
+        self.w1.validate(&format!("{field}.w1"))?;
+        self.w2.validate(&format!("{field}.w2"))?;
+        self.we.validate(&format!("{field}.we"))
+    }
+}
+
+impl LqgSpec {
+    /// Checks the weights: state weights and process noise 0 to 1e15, R and the measurement
+    /// noise 1e-15 to 1e15 (both must be positive for the Riccati equations to be solvable).
+    pub fn validate(&self, field: &str) -> Result<(), RangeError> {
+        for (name, v) in [
+            ("q_output", self.q_output),
+            ("q_velocity", self.q_velocity),
+            ("process_noise", self.process_noise),
+        ] {
+            check_range(&format!("{field}.{name}"), v, 0.0, 1e15, "")?;
+        }
+        check_range(&format!("{field}.r"), self.r, 1e-15, 1e15, "")?;
+        check_range(
+            &format!("{field}.measurement_noise"),
+            self.measurement_noise,
+            1e-15,
+            1e15,
+            "",
+        )?;
+        Ok(())
+    }
+}
+
 impl ControllerSpec {
     /// A spec with every default for `method`.
     pub fn new(method: Method) -> Self {
@@ -161,8 +243,7 @@ impl ControllerSpec {
     }
 
     /// Checks the ranges of every field (errors name field, value and range).
-    pub fn validate(&self) -> Result<(), crate::validate::RangeError> {
-        use crate::validate::check_range;
+    pub fn validate(&self) -> Result<(), RangeError> {
         check_range("controller.design", f64::from(self.design), 1.0, 3.0, "")?;
         check_range(
             "controller.sample_rate_hz",
@@ -181,6 +262,56 @@ impl ControllerSpec {
             "",
         )?;
         check_range("controller.backoff", self.backoff, 0.0, 1.0, "")?;
+        if let Some(w) = &self.weights {
+            w.validate("controller.weights")?;
+        }
+        if let Some(l) = &self.lqg {
+            l.validate("controller.lqg")?;
+        }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::control::synthesis::design::default_weights;
+    use crate::control::synthesis::lqg::DEFAULT_LQG;
+
+    #[test]
+    fn default_weights_of_every_design_are_valid() {
+        for design in 1..=3 {
+            let w = default_weights(design, 40.0, 250.0, 700.0);
+            assert_eq!(w.validate("weights"), Ok(()), "design {design}");
+        }
+        assert_eq!(DEFAULT_LQG.validate("lqg"), Ok(()));
+    }
+
+    #[test]
+    fn bad_weights_name_the_field_and_value() {
+        let mut spec = ControllerSpec::new(Method::Mixed);
+        let mut w = default_weights(1, 40.0, 250.0, 700.0);
+        w.w1 = WeightFilter::LowPass {
+            gain: -1.0,
+            sigma: 1.0,
+            omega_rad_s: 10.0,
+        };
+        spec.weights = Some(w);
+        let err = spec.validate().unwrap_err();
+        assert_eq!(err.field, "controller.weights.w1.gain");
+        assert_eq!(err.value, -1.0);
+
+        let mut spec = ControllerSpec::new(Method::Lqg);
+        spec.lqg = Some(LqgSpec {
+            r: 0.0,
+            ..DEFAULT_LQG
+        });
+        let err = spec.validate().unwrap_err();
+        assert_eq!(err.field, "controller.lqg.r");
+        assert!(
+            err.to_string()
+                .starts_with("controller.lqg.r = 0 is out of range"),
+            "{err}"
+        );
     }
 }
