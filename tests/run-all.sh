@@ -20,7 +20,9 @@ cargo clippy --workspace --all-targets -- -D warnings
 echo "== sim-core for wasm32-unknown-unknown"
 cargo build -p sim-core --lib --target wasm32-unknown-unknown
 echo "== cargo test"
-cargo test --workspace
+# The blade view's wgpu pipeline test must find an adapter here (lavapipe, from setup.sh)
+# instead of skipping.
+BLADESIM_REQUIRE_GPU=1 cargo test --workspace
 echo "== clippy for the web build (app on wasm32)"
 cargo clippy -p app --target wasm32-unknown-unknown -- -D warnings
 echo "== web bundle (web/build.sh) and browser tests + budgets (tests/browser/run.mjs)"

@@ -21,9 +21,12 @@ fi
 #     Playwright drives Debian's /usr/bin/chromium, no browser is downloaded.
 #   libgfortran-12-dev: openblas-src links OpenBLAS statically, which needs -lgfortran.
 #   pkg-config: openblas-src finds the system OpenBLAS through it.
+#   mesa-vulkan-drivers, libvulkan1: Mesa's software Vulkan (lavapipe), on which the app's test
+#     renders the blade view's own wgpu pipeline offscreen (no GPU needed).
 #   nodejs, npm: run wasm-opt (npm's binaryen), the static server and the browser tests; only
 #     when the machine has no node/npm of its own (this machine kind ships Node.js 20).
-APT_PACKAGES=(pkg-config libopenblas-dev libgfortran-12-dev chromium chromium-driver)
+APT_PACKAGES=(pkg-config libopenblas-dev libgfortran-12-dev chromium chromium-driver
+  mesa-vulkan-drivers libvulkan1)
 if ! command -v node >/dev/null 2>&1 || ! command -v npm >/dev/null 2>&1; then
   APT_PACKAGES+=(nodejs npm)
 fi

@@ -52,97 +52,143 @@ pub fn init(render_state: Option<&egui_wgpu::RenderState>) -> bool {
     let Some(rs) = render_state else {
         return false;
     };
-    let device = &rs.device;
-    let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("blade shader"),
-        source: wgpu::ShaderSource::Wgsl(SHADER.into()),
-    });
-    let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-        label: Some("blade uniforms"),
-        entries: &[wgpu::BindGroupLayoutEntry {
-            binding: 0,
-            visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Uniform,
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        }],
-    });
-    let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-        label: Some("blade layout"),
-        bind_group_layouts: &[Some(&bgl)],
-        immediate_size: 0,
-    });
-    let stride = (FLOATS_PER_VERTEX * 4) as u64;
-    let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
-    let depth_format = egui_wgpu::depth_format_from_bits(DEPTH_BITS, 0);
-    let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-        label: Some("blade pipeline"),
-        layout: Some(&layout),
-        vertex: wgpu::VertexState {
-            module: &shader,
-            entry_point: Some("vs_main"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            buffers: &[Some(wgpu::VertexBufferLayout {
-                array_stride: stride,
-                step_mode: wgpu::VertexStepMode::Vertex,
-                attributes: &attributes,
-            })],
-        },
-        primitive: wgpu::PrimitiveState::default(),
-        depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
-            format,
-            depth_write_enabled: Some(true),
-            depth_compare: Some(wgpu::CompareFunction::Less),
-            stencil: wgpu::StencilState::default(),
-            bias: wgpu::DepthBiasState::default(),
-        }),
-        multisample: wgpu::MultisampleState::default(),
-        fragment: Some(wgpu::FragmentState {
-            module: &shader,
-            entry_point: Some("fs_main"),
-            compilation_options: wgpu::PipelineCompilationOptions::default(),
-            targets: &[Some(wgpu::ColorTargetState {
-                format: rs.target_format,
-                blend: Some(wgpu::BlendState::ALPHA_BLENDING),
-                write_mask: wgpu::ColorWrites::ALL,
-            })],
-        }),
-        multiview_mask: None,
-        cache: None,
-    });
-    let uniform = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("blade uniforms"),
-        size: 80,
-        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-        label: Some("blade bind group"),
-        layout: &bgl,
-        entries: &[wgpu::BindGroupEntry {
-            binding: 0,
-            resource: uniform.as_entire_binding(),
-        }],
-    });
-    let capacity_bytes = 1 << 20;
-    let vertices = device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("blade vertices"),
-        size: capacity_bytes,
-        usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-        mapped_at_creation: false,
-    });
-    rs.renderer.write().callback_resources.insert(BladeGpu {
-        pipeline,
-        uniform,
-        bind_group,
-        vertices,
-        capacity_bytes,
-        vertex_count: 0,
-    });
+    let gpu = BladeGpu::new(
+        &rs.device,
+        rs.target_format,
+        egui_wgpu::depth_format_from_bits(DEPTH_BITS, 0),
+    );
+    rs.renderer.write().callback_resources.insert(gpu);
     true
+}
+
+impl BladeGpu {
+    /// Builds the pipeline for a colour target of `color_format` and, when given, a depth
+    /// buffer of `depth_format` (the formats of the render pass it will draw in).
+    pub fn new(
+        device: &wgpu::Device,
+        color_format: wgpu::TextureFormat,
+        depth_format: Option<wgpu::TextureFormat>,
+    ) -> Self {
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("blade shader"),
+            source: wgpu::ShaderSource::Wgsl(SHADER.into()),
+        });
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("blade uniforms"),
+            entries: &[wgpu::BindGroupLayoutEntry {
+                binding: 0,
+                visibility: wgpu::ShaderStages::VERTEX | wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            }],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("blade layout"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let stride = (FLOATS_PER_VERTEX * 4) as u64;
+        let attributes = wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x4];
+        let pipeline = device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+            label: Some("blade pipeline"),
+            layout: Some(&layout),
+            vertex: wgpu::VertexState {
+                module: &shader,
+                entry_point: Some("vs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                buffers: &[Some(wgpu::VertexBufferLayout {
+                    array_stride: stride,
+                    step_mode: wgpu::VertexStepMode::Vertex,
+                    attributes: &attributes,
+                })],
+            },
+            primitive: wgpu::PrimitiveState::default(),
+            depth_stencil: depth_format.map(|format| wgpu::DepthStencilState {
+                format,
+                depth_write_enabled: Some(true),
+                depth_compare: Some(wgpu::CompareFunction::Less),
+                stencil: wgpu::StencilState::default(),
+                bias: wgpu::DepthBiasState::default(),
+            }),
+            multisample: wgpu::MultisampleState::default(),
+            fragment: Some(wgpu::FragmentState {
+                module: &shader,
+                entry_point: Some("fs_main"),
+                compilation_options: wgpu::PipelineCompilationOptions::default(),
+                targets: &[Some(wgpu::ColorTargetState {
+                    format: color_format,
+                    blend: Some(wgpu::BlendState::ALPHA_BLENDING),
+                    write_mask: wgpu::ColorWrites::ALL,
+                })],
+            }),
+            multiview_mask: None,
+            cache: None,
+        });
+        let uniform = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blade uniforms"),
+            size: 80,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("blade bind group"),
+            layout: &bgl,
+            entries: &[wgpu::BindGroupEntry {
+                binding: 0,
+                resource: uniform.as_entire_binding(),
+            }],
+        });
+        let capacity_bytes = 1 << 20;
+        let vertices = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("blade vertices"),
+            size: capacity_bytes,
+            usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        Self {
+            pipeline,
+            uniform,
+            bind_group,
+            vertices,
+            capacity_bytes,
+            vertex_count: 0,
+        }
+    }
+
+    /// Uploads one frame's matrix, light and mesh (growing the vertex buffer when needed).
+    pub fn upload(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, frame: &BladeCallback) {
+        let mut uniforms = [0f32; 20];
+        uniforms[..16].copy_from_slice(&frame.view_proj);
+        uniforms[16..].copy_from_slice(&frame.light_dir);
+        queue.write_buffer(&self.uniform, 0, bytemuck::cast_slice(&uniforms));
+        let bytes: &[u8] = bytemuck::cast_slice(&frame.vertices);
+        if bytes.len() as u64 > self.capacity_bytes {
+            self.capacity_bytes = (bytes.len() as u64).next_power_of_two();
+            self.vertices = device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some("blade vertices"),
+                size: self.capacity_bytes,
+                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
+                mapped_at_creation: false,
+            });
+        }
+        queue.write_buffer(&self.vertices, 0, bytes);
+        self.vertex_count = (frame.vertices.len() / FLOATS_PER_VERTEX) as u32;
+    }
+
+    /// Draws the uploaded mesh into `pass` (nothing when empty).
+    pub fn draw(&self, pass: &mut wgpu::RenderPass<'_>) {
+        if self.vertex_count == 0 {
+            return;
+        }
+        pass.set_pipeline(&self.pipeline);
+        pass.set_bind_group(0, &self.bind_group, &[]);
+        pass.set_vertex_buffer(0, self.vertices.slice(..));
+        pass.draw(0..self.vertex_count, 0..1);
+    }
 }
 
 /// One frame's blade mesh for the GPU.
@@ -165,25 +211,9 @@ impl CallbackTrait for BladeCallback {
         _egui_encoder: &mut wgpu::CommandEncoder,
         resources: &mut CallbackResources,
     ) -> Vec<wgpu::CommandBuffer> {
-        let Some(gpu) = resources.get_mut::<BladeGpu>() else {
-            return Vec::new();
-        };
-        let mut uniforms = [0f32; 20];
-        uniforms[..16].copy_from_slice(&self.view_proj);
-        uniforms[16..].copy_from_slice(&self.light_dir);
-        queue.write_buffer(&gpu.uniform, 0, bytemuck::cast_slice(&uniforms));
-        let bytes: &[u8] = bytemuck::cast_slice(&self.vertices);
-        if bytes.len() as u64 > gpu.capacity_bytes {
-            gpu.capacity_bytes = (bytes.len() as u64).next_power_of_two();
-            gpu.vertices = device.create_buffer(&wgpu::BufferDescriptor {
-                label: Some("blade vertices"),
-                size: gpu.capacity_bytes,
-                usage: wgpu::BufferUsages::VERTEX | wgpu::BufferUsages::COPY_DST,
-                mapped_at_creation: false,
-            });
+        if let Some(gpu) = resources.get_mut::<BladeGpu>() {
+            gpu.upload(device, queue, self);
         }
-        queue.write_buffer(&gpu.vertices, 0, bytes);
-        gpu.vertex_count = (self.vertices.len() / FLOATS_PER_VERTEX) as u32;
         Vec::new()
     }
 
@@ -193,16 +223,9 @@ impl CallbackTrait for BladeCallback {
         render_pass: &mut wgpu::RenderPass<'static>,
         resources: &CallbackResources,
     ) {
-        let Some(gpu) = resources.get::<BladeGpu>() else {
-            return;
-        };
-        if gpu.vertex_count == 0 {
-            return;
+        if let Some(gpu) = resources.get::<BladeGpu>() {
+            gpu.draw(render_pass);
         }
-        render_pass.set_pipeline(&gpu.pipeline);
-        render_pass.set_bind_group(0, &gpu.bind_group, &[]);
-        render_pass.set_vertex_buffer(0, gpu.vertices.slice(..));
-        render_pass.draw(0..gpu.vertex_count, 0..1);
     }
 }
 

@@ -86,6 +86,18 @@ struct Camera {
 }
 
 impl Camera {
+    /// The view of a blade of length `l` [m] filling `rect`, from yaw and pitch [rad].
+    fn new(yaw: f32, pitch: f32, l: f32, rect: Rect) -> Self {
+        Self {
+            yaw,
+            pitch,
+            center: [l * 0.5, 0.0, CHORD_M as f32 * 0.5],
+            scale: rect.width() * 0.85 / (l * 1.1),
+            origin: rect.center(),
+            dist: 2.0 * l,
+        }
+    }
+
     /// World (x span, y up, z chord) to camera space (x right, y up, z depth away).
     fn to_cam(&self, p: [f32; 3]) -> [f32; 3] {
         let (x, y, z) = (
@@ -157,6 +169,101 @@ fn add_box(quads: &mut Vec<Quad>, lo: [f32; 3], hi: [f32; 3], color: Color32) {
     }
 }
 
+/// What the blade view draws: configuration, deflection w(x) and the actuator.
+struct Scene<'a> {
+    blade: BladeConfig,
+    /// Span stations [m], clamp at 0, tip last.
+    xs: &'a [f64],
+    /// Deflection at the stations [m], positive towards the magnet.
+    w: &'a [f64],
+    /// Drawn deflection per true deflection.
+    exaggeration: f32,
+    actuator_x_m: f32,
+    gap_m: f32,
+}
+
+/// Lower surface of the section at the magnet, in chords (roughly, NACA 4415).
+const BOTTOM_Y_CHORDS: f32 = -0.06;
+/// Chordwise position of the air nozzle's exit [m] (ahead of the leading edge).
+const NOZZLE_Z_M: f32 = -0.12;
+
+/// The blade's quads (deflected profile surface, clamp, magnet, nozzle) in world
+/// coordinates, shared by the GPU and CPU paths.
+fn build_quads(sc: &Scene<'_>) -> Vec<Quad> {
+    let l = sc.xs.last().copied().unwrap_or(LENGTH_M) as f32;
+    let exaggeration = sc.exaggeration;
+    let actuator_x = sc.actuator_x_m;
+    let n_span = sc.xs.len().saturating_sub(1);
+    let deflect = |i: usize| -(sc.w.get(i).copied().unwrap_or(0.0) as f32) * exaggeration;
+    let profile = naca4(0.04, 0.4, 0.15, N_PROFILE);
+    let c = CHORD_M as f32;
+    let blade_color = match sc.blade {
+        BladeConfig::MrFilled => Color32::from_rgb(150, 120, 90),
+        _ => Color32::from_rgb(190, 195, 205),
+    };
+    let mut quads = Vec::with_capacity(n_span * N_PROFILE + 64);
+    for i in 0..n_span {
+        let (x0, x1) = (sc.xs[i] as f32, sc.xs[i + 1] as f32);
+        let (d0, d1) = (deflect(i), deflect(i + 1));
+        for j in 0..profile.len() {
+            let a = profile[j];
+            let b = profile[(j + 1) % profile.len()];
+            let (za, ya) = (a.0 as f32 * c, a.1 as f32 * c);
+            let (zb, yb) = (b.0 as f32 * c, b.1 as f32 * c);
+            let mid = 0.5 * (x0 + x1);
+            let lower = ya < 0.0 && yb < 0.0;
+            let color = match sc.blade {
+                BladeConfig::MrPatch if lower && (mid - actuator_x).abs() < 0.03 => {
+                    Color32::from_rgb(120, 70, 30)
+                }
+                BladeConfig::PztPatch if !lower && (0.01..0.06).contains(&mid) => {
+                    Color32::from_rgb(60, 80, 170)
+                }
+                _ => blade_color,
+            };
+            quads.push(Quad {
+                p: [
+                    [x0, ya + d0, za],
+                    [x1, ya + d1, za],
+                    [x1, yb + d1, zb],
+                    [x0, yb + d0, zb],
+                ],
+                color,
+            });
+        }
+    }
+    // Clamp.
+    add_box(
+        &mut quads,
+        [-0.05, -0.03, -0.02],
+        [0.0, 0.03, c + 0.02],
+        Color32::from_rgb(90, 90, 95),
+    );
+    // Electromagnet below the blade, gap drawn with the same exaggeration.
+    let magnet = matches!(sc.blade, BladeConfig::MrPatch | BladeConfig::MrFilled);
+    let ax = actuator_x;
+    let bottom_y = BOTTOM_Y_CHORDS * c;
+    let magnet_top = bottom_y - sc.gap_m * exaggeration;
+    if magnet {
+        add_box(
+            &mut quads,
+            [ax - 0.015, magnet_top - 0.05, c * 0.3],
+            [ax + 0.015, magnet_top, c * 0.7],
+            Color32::from_rgb(170, 90, 40),
+        );
+    }
+    // Air nozzle ahead of the leading edge at the tip.
+    let nozzle_z = NOZZLE_Z_M;
+    add_box(
+        &mut quads,
+        [l - 0.05, -0.02, nozzle_z - 0.04],
+        [l, 0.02, nozzle_z],
+        Color32::from_rgb(80, 110, 80),
+    );
+
+    quads
+}
+
 /// CPU path: project, sort back to front, shade, one egui mesh.
 fn cpu_mesh(quads: &[Quad], cam: &Camera) -> Mesh {
     let light_len = (LIGHT[0] * LIGHT[0] + LIGHT[1] * LIGHT[1] + LIGHT[2] * LIGHT[2]).sqrt();
@@ -198,8 +305,10 @@ fn gpu_callback(quads: &[Quad], cam: &Camera, rect: Rect) -> super::blade_gpu::B
     let mut vertices = Vec::with_capacity(quads.len() * 6 * super::blade_gpu::FLOATS_PER_VERTEX);
     for q in quads {
         let n = normal(q);
-        let rgba = egui::Rgba::from(q.color);
-        let col = [rgba.r(), rgba.g(), rgba.b(), rgba.a()];
+        // Gamma-space colour, as egui's painter writes it: eframe renders into a non-sRGB
+        // target, so a linear `egui::Rgba` here would draw the GPU blade darker than the CPU
+        // one (caught by the offscreen render test below).
+        let col = q.color.to_array().map(|c| f32::from(c) / 255.0);
         for i in [0, 1, 2, 0, 2, 3] {
             vertices.extend_from_slice(&q.p[i]);
             vertices.extend_from_slice(&n);
@@ -325,81 +434,21 @@ impl Panel for BladeView {
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
         let l = length_m as f32;
-        let cam = Camera {
-            yaw: self.yaw_rad,
-            pitch: self.pitch_rad,
-            center: [l * 0.5, 0.0, CHORD_M as f32 * 0.5],
-            scale: rect.width() * 0.85 / (l * 1.1),
-            origin: rect.center(),
-            dist: 2.0 * l,
-        };
-        let profile = naca4(0.04, 0.4, 0.15, N_PROFILE);
-        let c = CHORD_M as f32;
+        let cam = Camera::new(self.yaw_rad, self.pitch_rad, l, rect);
         let deflect = |i: usize| -(self.w[i] as f32) * exaggeration; // positive w: towards the magnet (down)
-        let blade_color = match settings.blade {
-            BladeConfig::MrFilled => Color32::from_rgb(150, 120, 90),
-            _ => Color32::from_rgb(190, 195, 205),
-        };
-        let mut quads = Vec::with_capacity(N_SPAN * N_PROFILE + 64);
-        for i in 0..N_SPAN {
-            let (x0, x1) = (self.xs[i] as f32, self.xs[i + 1] as f32);
-            let (d0, d1) = (deflect(i), deflect(i + 1));
-            for j in 0..profile.len() {
-                let a = profile[j];
-                let b = profile[(j + 1) % profile.len()];
-                let (za, ya) = (a.0 as f32 * c, a.1 as f32 * c);
-                let (zb, yb) = (b.0 as f32 * c, b.1 as f32 * c);
-                let mid = 0.5 * (x0 + x1);
-                let lower = ya < 0.0 && yb < 0.0;
-                let color = match settings.blade {
-                    BladeConfig::MrPatch if lower && (mid - actuator_x as f32).abs() < 0.03 => {
-                        Color32::from_rgb(120, 70, 30)
-                    }
-                    BladeConfig::PztPatch if !lower && (0.01..0.06).contains(&mid) => {
-                        Color32::from_rgb(60, 80, 170)
-                    }
-                    _ => blade_color,
-                };
-                quads.push(Quad {
-                    p: [
-                        [x0, ya + d0, za],
-                        [x1, ya + d1, za],
-                        [x1, yb + d1, zb],
-                        [x0, yb + d0, zb],
-                    ],
-                    color,
-                });
-            }
-        }
-        // Clamp.
-        add_box(
-            &mut quads,
-            [-0.05, -0.03, -0.02],
-            [0.0, 0.03, c + 0.02],
-            Color32::from_rgb(90, 90, 95),
-        );
-        // Electromagnet below the blade, gap drawn with the same exaggeration.
+        let c = CHORD_M as f32;
         let magnet = matches!(settings.blade, BladeConfig::MrPatch | BladeConfig::MrFilled);
         let ax = actuator_x as f32;
-        let bottom_y = -0.06 * c; // lower surface of the section, roughly
-        let magnet_top = bottom_y - gap_m as f32 * exaggeration;
-        if magnet {
-            add_box(
-                &mut quads,
-                [ax - 0.015, magnet_top - 0.05, c * 0.3],
-                [ax + 0.015, magnet_top, c * 0.7],
-                Color32::from_rgb(170, 90, 40),
-            );
-        }
-        // Air nozzle ahead of the leading edge at the tip.
-        let nozzle_z = -0.12;
-        add_box(
-            &mut quads,
-            [l - 0.05, -0.02, nozzle_z - 0.04],
-            [l, 0.02, nozzle_z],
-            Color32::from_rgb(80, 110, 80),
-        );
-
+        let quads = build_quads(&Scene {
+            blade: settings.blade,
+            xs: &self.xs,
+            w: &self.w,
+            exaggeration,
+            actuator_x_m: ax,
+            gap_m: gap_m as f32,
+        });
+        let bottom_y = BOTTOM_Y_CHORDS * c;
+        let nozzle_z = NOZZLE_Z_M;
         if self.use_gpu && super::blade_gpu::available(ui.ctx()) {
             painter.add(super::blade_gpu::paint_callback(
                 rect,
@@ -473,6 +522,304 @@ impl Panel for BladeView {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Size of the test image [px].
+    const W: u32 = 320;
+    const H: u32 = 160;
+
+    fn test_rect() -> Rect {
+        Rect::from_min_size(Pos2::ZERO, Vec2::new(W as f32, H as f32))
+    }
+
+    fn test_camera() -> Camera {
+        Camera::new(-0.5, 0.35, LENGTH_M as f32, test_rect())
+    }
+
+    /// The MR-patch blade in the cantilever's static deflection shape, tip `tip_m`, drawn 20x.
+    fn scene_quads(tip_m: f64) -> Vec<Quad> {
+        let xs: Vec<f64> = (0..=N_SPAN)
+            .map(|i| LENGTH_M * i as f64 / N_SPAN as f64)
+            .collect();
+        let w: Vec<f64> = xs
+            .iter()
+            .map(|x| {
+                let r = x / LENGTH_M;
+                tip_m * r * r * (3.0 - r) / 2.0
+            })
+            .collect();
+        build_quads(&Scene {
+            blade: BladeConfig::MrPatch,
+            xs: &xs,
+            w: &w,
+            exaggeration: 20.0,
+            actuator_x_m: MAGNET_X_M as f32,
+            gap_m: GAP_M as f32,
+        })
+    }
+
+    #[test]
+    fn view_proj_reproduces_the_cpu_projection() {
+        let rect = test_rect();
+        let cam = test_camera();
+        let m = cam.view_proj(rect);
+        for q in scene_quads(2e-3) {
+            for p in q.p {
+                let clip: Vec<f32> = (0..4)
+                    .map(|row| (0..3).map(|k| m[k * 4 + row] * p[k]).sum::<f32>() + m[12 + row])
+                    .collect();
+                let (x, y, z) = (clip[0] / clip[3], clip[1] / clip[3], clip[2] / clip[3]);
+                let px = Pos2::new(
+                    rect.center().x + x * rect.width() * 0.5,
+                    rect.center().y - y * rect.height() * 0.5,
+                );
+                let want = cam.project(cam.to_cam(p));
+                assert!((px - want).length() < 1e-2, "{p:?}: {px:?} vs {want:?}");
+                assert!((0.0..=1.0).contains(&z), "depth {z} of {p:?}");
+            }
+        }
+    }
+
+    /// Bounding box (x0, y0, x1, y1) [px] of the CPU projection of every quad corner.
+    fn cpu_bbox(quads: &[Quad], cam: &Camera) -> [f32; 4] {
+        let mut b = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
+        for q in quads {
+            for p in q.p {
+                let s = cam.project(cam.to_cam(p));
+                b = [b[0].min(s.x), b[1].min(s.y), b[2].max(s.x), b[3].max(s.y)];
+            }
+        }
+        b
+    }
+
+    /// Coverage mask of the CPU projection: pixel centres inside a projected triangle.
+    fn cpu_mask(quads: &[Quad], cam: &Camera) -> Vec<bool> {
+        let mut mask = vec![false; (W * H) as usize];
+        let edge =
+            |a: Pos2, b: Pos2, p: Pos2| (b.x - a.x) * (p.y - a.y) - (b.y - a.y) * (p.x - a.x);
+        for q in quads {
+            let s = q.p.map(|p| cam.project(cam.to_cam(p)));
+            for t in [[s[0], s[1], s[2]], [s[0], s[2], s[3]]] {
+                let x0 = t
+                    .iter()
+                    .map(|p| p.x)
+                    .fold(f32::MAX, f32::min)
+                    .floor()
+                    .max(0.0) as u32;
+                let x1 = t
+                    .iter()
+                    .map(|p| p.x)
+                    .fold(f32::MIN, f32::max)
+                    .ceil()
+                    .min(W as f32) as u32;
+                let y0 = t
+                    .iter()
+                    .map(|p| p.y)
+                    .fold(f32::MAX, f32::min)
+                    .floor()
+                    .max(0.0) as u32;
+                let y1 = t
+                    .iter()
+                    .map(|p| p.y)
+                    .fold(f32::MIN, f32::max)
+                    .ceil()
+                    .min(H as f32) as u32;
+                for y in y0..y1 {
+                    for x in x0..x1 {
+                        let p = Pos2::new(x as f32 + 0.5, y as f32 + 0.5);
+                        let e = [
+                            edge(t[0], t[1], p),
+                            edge(t[1], t[2], p),
+                            edge(t[2], t[0], p),
+                        ];
+                        if e.iter().all(|v| *v >= 0.0) || e.iter().all(|v| *v <= 0.0) {
+                            mask[(y * W + x) as usize] = true;
+                        }
+                    }
+                }
+            }
+        }
+        mask
+    }
+
+    /// Pixels set in exactly one of the masks, relative to the pixels set in either.
+    fn mismatch(a: &[bool], b: &[bool]) -> f64 {
+        let either = a.iter().zip(b).filter(|(x, y)| **x || **y).count();
+        let one = a.iter().zip(b).filter(|(x, y)| *x != *y).count();
+        one as f64 / either.max(1) as f64
+    }
+
+    /// Renders `quads` with the app's own wgpu pipeline into an offscreen Rgba8Unorm target
+    /// with the app's depth format; `None` when the machine has no wgpu adapter.
+    #[cfg(not(target_arch = "wasm32"))]
+    fn render_gpu(quads: &[Quad], cam: &Camera) -> Option<Vec<[u8; 4]>> {
+        use eframe::egui_wgpu::{self, wgpu};
+        let instance =
+            wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let adapter =
+            pollster::block_on(instance.request_adapter(&wgpu::RequestAdapterOptions::default()))
+                .ok()?;
+        eprintln!("wgpu adapter: {:?}", adapter.get_info());
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor::default())).ok()?;
+        let color_format = wgpu::TextureFormat::Rgba8Unorm;
+        let depth_format =
+            egui_wgpu::depth_format_from_bits(super::super::blade_gpu::DEPTH_BITS, 0);
+        let mut gpu = super::super::blade_gpu::BladeGpu::new(&device, color_format, depth_format);
+        gpu.upload(&device, &queue, &gpu_callback(quads, cam, test_rect()));
+        let size = wgpu::Extent3d {
+            width: W,
+            height: H,
+            depth_or_array_layers: 1,
+        };
+        let texture = |format, usage| {
+            device.create_texture(&wgpu::TextureDescriptor {
+                label: None,
+                size,
+                mip_level_count: 1,
+                sample_count: 1,
+                dimension: wgpu::TextureDimension::D2,
+                format,
+                usage,
+                view_formats: &[],
+            })
+        };
+        let color = texture(
+            color_format,
+            wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+        );
+        let depth = depth_format.map(|f| texture(f, wgpu::TextureUsages::RENDER_ATTACHMENT));
+        let color_view = color.create_view(&wgpu::TextureViewDescriptor::default());
+        let depth_view = depth
+            .as_ref()
+            .map(|d| d.create_view(&wgpu::TextureViewDescriptor::default()));
+        let row_bytes = (W * 4).next_multiple_of(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: None,
+            size: u64::from(row_bytes * H),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+        {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: None,
+                color_attachments: &[Some(wgpu::RenderPassColorAttachment {
+                    view: &color_view,
+                    depth_slice: None,
+                    resolve_target: None,
+                    ops: wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(wgpu::Color::TRANSPARENT),
+                        store: wgpu::StoreOp::Store,
+                    },
+                })],
+                depth_stencil_attachment: depth_view.as_ref().map(|view| {
+                    wgpu::RenderPassDepthStencilAttachment {
+                        view,
+                        depth_ops: Some(wgpu::Operations {
+                            load: wgpu::LoadOp::Clear(1.0),
+                            store: wgpu::StoreOp::Discard,
+                        }),
+                        stencil_ops: None,
+                    }
+                }),
+                ..Default::default()
+            });
+            gpu.draw(&mut pass);
+        }
+        encoder.copy_texture_to_buffer(
+            color.as_image_copy(),
+            wgpu::TexelCopyBufferInfo {
+                buffer: &readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(row_bytes),
+                    rows_per_image: Some(H),
+                },
+            },
+            size,
+        );
+        queue.submit([encoder.finish()]);
+        let slice = readback.slice(..);
+        slice.map_async(wgpu::MapMode::Read, |r| r.expect("map the readback buffer"));
+        device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .expect("GPU finished");
+        let data = slice.get_mapped_range().expect("mapped readback");
+        let mut out = Vec::with_capacity((W * H) as usize);
+        for row in data.chunks(row_bytes as usize) {
+            for p in row[..(W * 4) as usize].chunks(4) {
+                out.push([p[0], p[1], p[2], p[3]]);
+            }
+        }
+        Some(out)
+    }
+
+    /// The native wgpu path (the pipeline the app uses when eframe runs on wgpu) drawn
+    /// offscreen on whatever adapter the machine has (CI: Mesa's lavapipe), compared with the
+    /// CPU projection that the egui-painter fallback uses.
+    #[cfg(not(target_arch = "wasm32"))]
+    #[test]
+    fn wgpu_pipeline_draws_the_blade_where_the_cpu_path_does() {
+        let cam = test_camera();
+        let rest = scene_quads(0.0);
+        let Some(img) = render_gpu(&rest, &cam) else {
+            assert!(
+                std::env::var_os("BLADESIM_REQUIRE_GPU").is_none(),
+                "no wgpu adapter (CI installs Mesa's lavapipe: mesa-vulkan-drivers)"
+            );
+            eprintln!("skipped: no wgpu adapter on this machine");
+            return;
+        };
+        let bent = scene_quads(3e-3);
+        let img_bent = render_gpu(&bent, &cam).expect("adapter found before");
+        let mut masks = Vec::new();
+        for (quads, img) in [(&rest, &img), (&bent, &img_bent)] {
+            let gpu: Vec<bool> = img.iter().map(|p| p[3] > 0).collect();
+            let cpu = cpu_mask(quads, &cam);
+            let covered = gpu.iter().filter(|c| **c).count() as f64 / gpu.len() as f64;
+            assert!((0.05..0.9).contains(&covered), "covered {covered}");
+            // Edge pixels may go either way (rasterisation rules); nothing else may.
+            let m = mismatch(&gpu, &cpu);
+            assert!(
+                m < 0.03,
+                "GPU and CPU coverage differ in {:.1} % of the pixels",
+                m * 100.0
+            );
+            masks.push(gpu);
+        }
+        // Bending the blade 3 mm (60 mm drawn) towards the magnet moves it on the screen.
+        let moved = mismatch(&masks[0], &masks[1]);
+        assert!(moved > 0.05, "bent blade covers the same pixels ({moved})");
+        // Colour: every pixel is one of the faces Lambert-shaded exactly as the CPU path
+        // shades it (gamma-space colour, k 0.35 to 1); a linear-space colour would be darker.
+        let light_len = (LIGHT[0] * LIGHT[0] + LIGHT[1] * LIGHT[1] + LIGHT[2] * LIGHT[2]).sqrt();
+        let mut shades: Vec<[u8; 4]> = rest
+            .iter()
+            .map(|q| {
+                let n = normal(q);
+                let lambert =
+                    ((n[0] * LIGHT[0] + n[1] * LIGHT[1] + n[2] * LIGHT[2]) / light_len).abs();
+                shade(q.color, 0.35 + 0.65 * lambert).to_array()
+            })
+            .collect();
+        shades.sort_unstable();
+        shades.dedup();
+        let close = |a: &[u8; 4], b: &[u8; 4]| {
+            a.iter()
+                .zip(b)
+                .all(|(x, y)| (i32::from(*x) - i32::from(*y)).abs() <= 2)
+        };
+        let covered: Vec<&[u8; 4]> = img.iter().filter(|p| p[3] > 0).collect();
+        let matching = covered
+            .iter()
+            .filter(|p| shades.iter().any(|s| close(p, s)))
+            .count();
+        assert!(
+            matching as f64 > 0.99 * covered.len() as f64,
+            "{matching} of {} GPU pixels have a CPU face colour",
+            covered.len()
+        );
+    }
 
     #[test]
     fn naca_thickness_is_15_percent() {
