@@ -195,15 +195,23 @@ await test("a reload keeps the settings", async () => {
 });
 
 await test("a shared URL restores the state in a fresh browser profile", async () => {
-  await rmsAfter({ controller: "off", air_speed_m_s: 7.5 }, 0.1);
+  // Weights edited in the design panel travel with the link (here the LQG's R).
+  const lqg_weights = { q_output: 10, q_velocity: 0, r: 0.25, process_noise: 1, measurement_noise: 0.1 };
+  const err = await set(page, { lqg_weights });
+  assert(err === "", `set lqg_weights -> ${JSON.stringify(err)}`);
+  await rmsAfter({ controller: "lqg", air_speed_m_s: 7.5 }, 0.1);
   const link = await page.evaluate(() => window.bladesim.shareUrl());
   assert(link.startsWith(url) && link.includes("#") && link.includes("7.5"), `share URL ${link}`);
+  assert(link.includes("lqg_weights=") && link.includes("0.25"), `share URL without the weights: ${link}`);
   const fresh = await browser.newContext({ viewport: { width: 1280, height: 720 } });
   try {
     const p2 = await fresh.newPage();
     const errs2 = watchErrors(p2);
     const s = await openApp(p2, link, 3);
-    assert(s.air_speed_m_s === 7.5 && s.controller === "off", `restored ${s.air_speed_m_s} ${s.controller}`);
+    assert(s.air_speed_m_s === 7.5 && s.controller === "lqg", `restored ${s.air_speed_m_s} ${s.controller}`);
+    assert(s.fragment.includes("lqg_weights=") && s.fragment.includes("0.25"), `restored fragment ${s.fragment}`);
+    // Edited weights: designed live in the page, not the shipped design.
+    assert(s.controller_source === "live", `controller_source ${s.controller_source} (${s.error})`);
     assert(errs2.length === 0, `console errors: ${errs2.join("; ")}`);
     await shot(p2, "06-shared-url.png");
     return link.slice(url.length);

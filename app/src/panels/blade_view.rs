@@ -579,18 +579,6 @@ mod tests {
         }
     }
 
-    /// Bounding box (x0, y0, x1, y1) [px] of the CPU projection of every quad corner.
-    fn cpu_bbox(quads: &[Quad], cam: &Camera) -> [f32; 4] {
-        let mut b = [f32::MAX, f32::MAX, f32::MIN, f32::MIN];
-        for q in quads {
-            for p in q.p {
-                let s = cam.project(cam.to_cam(p));
-                b = [b[0].min(s.x), b[1].min(s.y), b[2].max(s.x), b[3].max(s.y)];
-            }
-        }
-        b
-    }
-
     /// Coverage mask of the CPU projection: pixel centres inside a projected triangle.
     fn cpu_mask(quads: &[Quad], cam: &Camera) -> Vec<bool> {
         let mut mask = vec![false; (W * H) as usize];
@@ -599,30 +587,11 @@ mod tests {
         for q in quads {
             let s = q.p.map(|p| cam.project(cam.to_cam(p)));
             for t in [[s[0], s[1], s[2]], [s[0], s[2], s[3]]] {
-                let x0 = t
-                    .iter()
-                    .map(|p| p.x)
-                    .fold(f32::MAX, f32::min)
-                    .floor()
-                    .max(0.0) as u32;
-                let x1 = t
-                    .iter()
-                    .map(|p| p.x)
-                    .fold(f32::MIN, f32::max)
-                    .ceil()
-                    .min(W as f32) as u32;
-                let y0 = t
-                    .iter()
-                    .map(|p| p.y)
-                    .fold(f32::MAX, f32::min)
-                    .floor()
-                    .max(0.0) as u32;
-                let y1 = t
-                    .iter()
-                    .map(|p| p.y)
-                    .fold(f32::MIN, f32::max)
-                    .ceil()
-                    .min(H as f32) as u32;
+                let b = Rect::from_points(&t);
+                let x0 = b.min.x.floor().max(0.0) as u32;
+                let x1 = b.max.x.ceil().min(W as f32) as u32;
+                let y0 = b.min.y.floor().max(0.0) as u32;
+                let y1 = b.max.y.ceil().min(H as f32) as u32;
                 for y in y0..y1 {
                     for x in x0..x1 {
                         let p = Pos2::new(x as f32 + 0.5, y as f32 + 0.5);
