@@ -4,11 +4,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
-# A cold build needs about 6 GB in target/ (debug, release tools, wasm); say so before the
+# A cold build needs about 3 GB in target/ (debug, wasm, release tools); say so before the
 # linker dies of a full disk with a bare "signal 7 [Bus error]".
 avail_kb=$(df -Pk . | awk 'NR == 2 { print $4 }')
-if [ -n "$avail_kb" ] && [ "$avail_kb" -lt 8000000 ]; then
-  echo "warning: only $((avail_kb / 1024)) MB free on $(pwd); a cold build needs about 6 GB" >&2
+if [ -n "$avail_kb" ] && [ "$avail_kb" -lt 5000000 ]; then
+  echo "warning: only $((avail_kb / 1024)) MB free on $(pwd); a cold build needs about 3 GB" >&2
 fi
 
 bash web/setup.sh
