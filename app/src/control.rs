@@ -29,7 +29,9 @@ use sim_core::control::synthesis::{
     weight_ss,
 };
 use sim_core::control::{Controller, LtiController, StateSpace, SysJson};
-use sim_core::scenario::design::{LQG_DESIGN_CURRENT_A, plant_spec, shipped_text, stabilises};
+use sim_core::scenario::design::{
+    LQG_DESIGN_CURRENT_A, plant_spec, shipped_mixed_name, shipped_text, stabilises,
+};
 use sim_core::scenario::{ActuatorSection, ControllerSection, Scenario};
 
 use crate::settings::{BladeConfig, ControllerChoice, Settings};
@@ -132,13 +134,14 @@ pub fn method_id(m: Method) -> &'static str {
 }
 
 /// The shipped design for a preset, method and weighting design, if `assets/controllers/`
-/// has one (LQG designs are shipped for reference only: the switching LQG is designed live,
-/// as `sim_core::scenario::design` does).
+/// has one: mixed H2/Hinf Designs 1 to 3 (the LMI solver is not built for the web). Riccati
+/// Hinf and the switching LQG are designed live in milliseconds, as
+/// `sim_core::scenario::design` does (the LQG file is for reference).
 pub fn shipped_name(base_preset: &str, method: Method, design: u8) -> Option<String> {
-    if method == Method::Lqg {
+    if method != Method::Mixed {
         return None;
     }
-    let name = format!("{base_preset}.{}", method_id(method));
+    let name = shipped_mixed_name(base_preset, design);
     let text = shipped_text(&name)?;
     let v: serde_json::Value = serde_json::from_str(text).ok()?;
     (v["design"].as_u64() == Some(u64::from(design))).then_some(name)
@@ -846,6 +849,47 @@ mod tests {
         );
         let e = design(&sc, &bad, 1.0 / 2000.0).unwrap_err();
         assert!(e.contains("measurement_noise"), "{e}");
+    }
+
+    #[test]
+    fn every_blade_and_weighting_design_of_mixed_has_a_shipped_design() {
+        // The web build has no LMI solver: each (blade, Design 1-3) must find its file and
+        // run it (the shipped design passes the check on the app's plant, no live LMI).
+        for blade in [
+            BladeConfig::MrPatch,
+            BladeConfig::PztPatch,
+            BladeConfig::MrFilled,
+        ] {
+            for weighting in 1..=3u8 {
+                let s = Settings {
+                    design: weighting,
+                    ..settings(blade, ControllerChoice::Mixed)
+                };
+                let spec = spec_for(&s, blade);
+                let name = spec.shipped.clone().unwrap_or_default();
+                assert!(
+                    name.ends_with(if weighting == 1 { ".mixed" } else { "-d2" })
+                        || (weighting == 3 && name.ends_with("-d3")),
+                    "{blade:?} design {weighting}: shipped {name:?}"
+                );
+                let sc = scenario(&s, blade).unwrap();
+                let m = design(&sc, &spec, 1.0 / 2000.0)
+                    .unwrap_or_else(|e| panic!("{blade:?} design {weighting}: {e}"));
+                assert_eq!(m.info.shipped.as_deref(), Some(name.as_str()));
+                assert_eq!(m.info.design, weighting);
+                assert!(
+                    m.info.gain_reduction_db[0] > 20.0,
+                    "{:?}",
+                    m.info.gain_reduction_db
+                );
+                // Edited weights: no shipped design (designed live, natively on a worker).
+                let edited = Settings {
+                    weights: m.info.weights,
+                    ..s
+                };
+                assert_eq!(spec_for(&edited, blade).shipped, None);
+            }
+        }
     }
 
     #[test]

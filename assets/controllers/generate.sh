@@ -4,21 +4,28 @@
 # (sim_core::plant built from assets/presets/<preset>.json), without the evaluation plant
 # ("plant" key, dropped with jq to keep the files small). Run from the repo root:
 #   bash assets/controllers/generate.sh
+# Files: P.mixed.json (Design-1, named by the presets), P.mixed-d2.json, P.mixed-d3.json
+# (sim_core::scenario::design::shipped_mixed_name) and the LQG for reference.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 cargo build -p sim-core --bin bladesim
-for p in mr-patch-h2hinf pzt-patch-h2hinf mr-filled-h2hinf mr-filled-switching-lqg; do
-  # mixed: what the presets ship for the web; hinf (Riccati) and lqg design live everywhere in
-  # milliseconds (the lqg file is for reference: the switching controller is built live).
-  for m in mixed; do
-    [ "$p" = mr-filled-switching-lqg ] && m=lqg
-    if ./target/debug/bladesim --json design --preset "$p" --method "$m" | jq 'del(.plant)' > "assets/controllers/$p.$m.json.tmp" 2> "assets/controllers/$p.$m.err"; then
-      mv "assets/controllers/$p.$m.json.tmp" "assets/controllers/$p.$m.json"; rm -f "assets/controllers/$p.$m.err"
-    else
-      # a failed design ships nothing (no stale file from an earlier plant)
-      rm -f "assets/controllers/$p.$m.json.tmp" "assets/controllers/$p.$m.json"
-      echo "$p $m failed: $(cat "assets/controllers/$p.$m.err")"; rm -f "assets/controllers/$p.$m.err"
-    fi
-    [ "$p" = mr-filled-switching-lqg ] && break
-  done
+out=assets/controllers
+# One design: preset, method, design, file stem. A failed design ships nothing (no stale file
+# from an earlier plant).
+ship() {
+  local p=$1 m=$2 d=$3 name=$4
+  if ./target/debug/bladesim --json design --preset "$p" --method "$m" --design "$d" \
+    | jq 'del(.plant)' > "$out/$name.json.tmp" 2> "$out/$name.err"; then
+    mv "$out/$name.json.tmp" "$out/$name.json"; rm -f "$out/$name.err"
+  else
+    rm -f "$out/$name.json.tmp" "$out/$name.json"
+    echo "$name failed: $(cat "$out/$name.err")"; rm -f "$out/$name.err"
+  fi
+}
+for p in mr-patch-h2hinf pzt-patch-h2hinf mr-filled-h2hinf; do
+  ship "$p" mixed 1 "$p.mixed"
+  ship "$p" mixed 2 "$p.mixed-d2"
+  ship "$p" mixed 3 "$p.mixed-d3"
 done
+# Reference only: the switching LQG is designed live (milliseconds).
+ship mr-filled-switching-lqg lqg 1 mr-filled-switching-lqg.lqg

@@ -12,7 +12,7 @@ use sim_core::control::synthesis::lqg::positive_current;
 use sim_core::control::synthesis::presets::design_preset;
 use sim_core::control::synthesis::{Method, design_controller};
 use sim_core::scenario::design::{
-    DesignSource, controller_for, plant_spec, shipped_text, stabilises,
+    DesignSource, controller_for, plant_spec, shipped_mixed_name, shipped_text, stabilises,
 };
 use sim_core::scenario::{ControllerSection, Scenario};
 
@@ -222,6 +222,60 @@ fn every_mixed_preset_runs_a_checked_shipped_design() {
         n += 1;
     }
     assert!(n >= 10, "only {n} mixed presets");
+}
+
+#[test]
+fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
+    // The web app runs mixed Designs 2 and 3 from these files (no LMI solver on wasm32).
+    // Recomputed here on the full-order plant, independently of the numbers in the file.
+    for preset in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
+        let plant = design_preset(preset).unwrap().design_plant().unwrap();
+        for design in [2u8, 3] {
+            let name = shipped_mixed_name(preset, design);
+            let text = shipped_text(&name).unwrap_or_else(|| panic!("{name} not embedded"));
+            let v: serde_json::Value = serde_json::from_str(text).unwrap();
+            assert_eq!(v["design"].as_u64(), Some(u64::from(design)), "{name}");
+            assert_eq!(v["method"].as_str(), Some("mixed"), "{name}");
+            let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
+                .unwrap()
+                .to_state_space()
+                .unwrap();
+            assert!(stabilises(&plant.full, &k), "{name}: unstable closed loop");
+            let (_, red) = gain_reduction(&plant.full, &k).unwrap();
+            let stored: Vec<f64> = v["gain_reduction_db"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .map(|x| x.as_f64().unwrap())
+                .collect();
+            assert_eq!(red.len(), stored.len(), "{name}");
+            for (a, b) in red.iter().zip(&stored) {
+                assert!((a - b).abs() < 0.01, "{name}: {red:?} vs file {stored:?}");
+            }
+            assert!(red[0] > 20.0 && red[1] > 10.0, "{name}: modes 1/2 {red:?}");
+            // Known gap: mixed Design-2 on the PZT patch lifts modes 4 and 5 by about 3.9 dB
+            // (its Riccati Hinf design does not); every other design stays within 1 dB.
+            let spill = if name == "pzt-patch-h2hinf.mixed-d2" {
+                4.5
+            } else {
+                1.0
+            };
+            assert!(
+                red[2..].iter().all(|r| *r > -spill),
+                "{name}: spillover {red:?}"
+            );
+            // Achieved norms never above their bounds.
+            let num = |k: &str| v[k].as_f64().unwrap();
+            assert!(
+                num("achieved_hinf") <= num("gamma_bound") * (1.0 + 1e-6),
+                "{name}"
+            );
+            assert!(
+                num("achieved_h2") <= num("h2_bound") * (1.0 + 1e-6),
+                "{name}"
+            );
+        }
+    }
 }
 
 #[test]

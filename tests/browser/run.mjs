@@ -147,6 +147,28 @@ await test("old snake_case ids are accepted as aliases of the kebab-case ids", a
   return "mr_patch -> mr-patch, velocity_feedback -> velocity-feedback, design2 -> mixed/2";
 });
 
+await test("mixed H2/Hinf Designs 1 to 3 run their shipped designs on every actuated blade", async () => {
+  // The web build has no LMI solver: each weighting design comes from assets/controllers.
+  const seen = [];
+  for (const blade of ["mr-patch", "pzt-patch", "mr-filled"]) {
+    for (const design of [1, 2, 3]) {
+      const err = await set(page, { blade, controller: "mixed", design });
+      assert(err === "", `set ${blade} mixed ${design} -> ${err}`);
+      const s = await until(async () => {
+        const t = await state(page);
+        return t.blade === blade && t.design === design && t.controller_source !== "pending" && t;
+      }, `${blade} design ${design} to be installed`);
+      assert(s.controller_source === "shipped", `${blade} design ${design}: ${s.controller_source} (${s.error})`);
+      seen.push(`${blade}/${design}`);
+    }
+  }
+  // The last one runs: the controlled tip moves less than its uncontrolled twin.
+  const s = await waitSim(page, 2.5);
+  assert(s.tip_rms_1s_m < 0.8 * s.tip_rms_1s_uncontrolled_m, `mixed D3 ${s.tip_rms_1s_m} vs twin ${s.tip_rms_1s_uncontrolled_m}`);
+  await set(page, { blade: "mr-patch", controller: "off", design: 1 });
+  return `${seen.length} shipped: ${seen.join(", ")}`;
+});
+
 await test("air speed 15 m/s raises the tip RMS", async () => {
   const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
   const high = await rmsAfter({ air_speed_m_s: 15 });

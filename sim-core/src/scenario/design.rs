@@ -79,10 +79,27 @@ pub fn shipped_text(name: &str) -> Option<&'static str> {
     }
     shipped!(
         "mr-filled-h2hinf.mixed",
+        "mr-filled-h2hinf.mixed-d2",
+        "mr-filled-h2hinf.mixed-d3",
         "mr-filled-switching-lqg.lqg",
         "mr-patch-h2hinf.mixed",
+        "mr-patch-h2hinf.mixed-d2",
+        "mr-patch-h2hinf.mixed-d3",
         "pzt-patch-h2hinf.mixed",
+        "pzt-patch-h2hinf.mixed-d2",
+        "pzt-patch-h2hinf.mixed-d3",
     )
+}
+
+/// Name of the shipped mixed H2/Hinf design of weighting `design` (1 to 3) for the design
+/// preset `preset` (e.g. `mr-patch-h2hinf`): `P.mixed` for Design-1 (the one the presets
+/// name), `P.mixed-d2` and `P.mixed-d3` for the others (`assets/controllers/generate.sh`).
+pub fn shipped_mixed_name(preset: &str, design: u8) -> String {
+    if design == 1 {
+        format!("{preset}.mixed")
+    } else {
+        format!("{preset}.mixed-d{design}")
+    }
 }
 
 /// The plant-assembly description of a scenario (blade, actuator, sensor, bias, load length)
