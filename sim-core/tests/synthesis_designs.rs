@@ -228,7 +228,7 @@ fn every_mixed_preset_runs_a_checked_shipped_design() {
 fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
     // The web app runs mixed Designs 2 and 3 from these files (no LMI solver on wasm32).
     // Recomputed here on the full-order plant, independently of the numbers in the file.
-    for preset in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
+    for preset in BLADES {
         let plant = design_preset(preset).unwrap().design_plant().unwrap();
         for design in [2u8, 3] {
             let name = shipped_mixed_name(preset, design);
@@ -275,6 +275,29 @@ fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
                 "{name}"
             );
         }
+    }
+}
+
+#[test]
+fn shipped_controllers_are_stable_so_the_clamp_cannot_wind_up() {
+    // The command clamp (scenario::design::MAX_CURRENT_FRACTION_OF_CRITICAL) has no
+    // anti-windup; that is safe only for controllers that are stable on their own.
+    let mut names: Vec<String> = BLADES
+        .iter()
+        .flat_map(|p| (1..=3).map(move |d| shipped_mixed_name(p, d)))
+        .collect();
+    names.push("mr-filled-switching-lqg.lqg".into());
+    for name in names {
+        let v: serde_json::Value = serde_json::from_str(shipped_text(&name).unwrap()).unwrap();
+        let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
+            .unwrap()
+            .to_state_space()
+            .unwrap();
+        let abscissa = spectral_abscissa(&k.a);
+        assert!(
+            abscissa < -5.0,
+            "{name}: controller pole at Re = {abscissa} rad/s"
+        );
     }
 }
 

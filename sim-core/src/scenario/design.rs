@@ -39,6 +39,11 @@ pub const LQG_DESIGN_CURRENT_A: f64 = 2.0;
 /// may reach under control. Assumed: 0.75, so the controller cannot pull the blade into the
 /// magnet statically (snap-in of `k i^2 / g^2`); the command is clamped at
 /// `0.75 i_crit - i0` above the bias (and the driver clamps the current at 0 below).
+///
+/// The clamp has no anti-windup: every shipped controller is itself stable (slowest pole at
+/// Re = -11 rad/s, asserted by `shipped_controllers_are_stable_so_the_clamp_cannot_wind_up`),
+/// so its state stays bounded while the command is clamped and forgets the episode within
+/// about 0.1 s after it.
 pub const MAX_CURRENT_FRACTION_OF_CRITICAL: f64 = 0.75;
 
 /// The coil-current limit of [`MAX_CURRENT_FRACTION_OF_CRITICAL`] for the scenario's magnet,
