@@ -35,6 +35,18 @@ fn full_loop_stable(
     spectral_abscissa(&lft_lower(&p, k, 1, 1).unwrap().a) < 0.0
 }
 
+/// A shipped design file (`assets/controllers/<name>.json`, embedded) and its continuous
+/// controller `u = K y`.
+fn shipped(name: &str) -> (serde_json::Value, sim_core::control::StateSpace) {
+    let text = shipped_text(name).unwrap_or_else(|| panic!("{name} not embedded"));
+    let v: serde_json::Value = serde_json::from_str(text).unwrap();
+    let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
+        .unwrap()
+        .to_state_space()
+        .unwrap();
+    (v, k)
+}
+
 fn check_preset(name: &str, method: Option<Method>, spillover_db: Option<f64>, robust: bool) {
     check_weighting(name, None, method, spillover_db, robust);
 }
@@ -232,14 +244,9 @@ fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
         let plant = design_preset(preset).unwrap().design_plant().unwrap();
         for design in [2u8, 3] {
             let name = shipped_mixed_name(preset, design);
-            let text = shipped_text(&name).unwrap_or_else(|| panic!("{name} not embedded"));
-            let v: serde_json::Value = serde_json::from_str(text).unwrap();
+            let (v, k) = shipped(&name);
             assert_eq!(v["design"].as_u64(), Some(u64::from(design)), "{name}");
             assert_eq!(v["method"].as_str(), Some("mixed"), "{name}");
-            let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
-                .unwrap()
-                .to_state_space()
-                .unwrap();
             assert!(stabilises(&plant.full, &k), "{name}: unstable closed loop");
             let (_, red) = gain_reduction(&plant.full, &k).unwrap();
             let stored: Vec<f64> = v["gain_reduction_db"]
@@ -288,11 +295,7 @@ fn shipped_controllers_are_stable_so_the_clamp_cannot_wind_up() {
         .collect();
     names.push("mr-filled-switching-lqg.lqg".into());
     for name in names {
-        let v: serde_json::Value = serde_json::from_str(shipped_text(&name).unwrap()).unwrap();
-        let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
-            .unwrap()
-            .to_state_space()
-            .unwrap();
+        let (_, k) = shipped(&name);
         let abscissa = spectral_abscissa(&k.a);
         assert!(
             abscissa < -5.0,
@@ -315,12 +318,7 @@ fn a_shipped_design_is_refused_on_a_plant_it_does_not_stabilise() {
     let spec = (**spec).clone();
     let plant = sim_core::control::synthesis::DesignPlant::from_plant_spec(&plant_spec(&sc, &spec))
         .unwrap();
-    let text = shipped_text("pzt-patch-h2hinf.mixed").unwrap();
-    let v: serde_json::Value = serde_json::from_str(text).unwrap();
-    let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
-        .unwrap()
-        .to_state_space()
-        .unwrap();
+    let (_, k) = shipped("pzt-patch-h2hinf.mixed");
     assert!(
         !stabilises(&plant.full, &k),
         "the PZT design stabilises the MR patch"
