@@ -17,14 +17,29 @@ pub fn share_url(fragment: &str) -> String {
     format!("http://127.0.0.1:8080/#{fragment}")
 }
 
-/// Saves a text file (CSV): native writes `name` in the current directory, the web downloads
-/// it. Returns where it went.
+/// Saves a text file (CSV) as [`save_bytes`] does. Returns where it went.
 pub fn save_text(name: &str, text: &str) -> Result<String, String> {
     save_bytes(name, text.as_bytes(), "text/csv")
 }
 
+/// Directory of the files saved natively (`None`: the current directory).
+#[cfg(not(target_arch = "wasm32"))]
+static SAVE_DIR: std::sync::Mutex<Option<std::path::PathBuf>> = std::sync::Mutex::new(None);
+
+/// Natively, saves go to `dir` from now on instead of the current directory (the UI tests
+/// point it to a temporary directory). No effect on the web, which downloads.
+pub fn set_save_dir(dir: std::path::PathBuf) {
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Ok(mut d) = SAVE_DIR.lock() {
+        *d = Some(dir);
+    }
+    #[cfg(target_arch = "wasm32")]
+    let _ = dir;
+}
+
 /// Saves a binary file (`mime`: its type, for the web download): native writes `name` in the
-/// current directory, the web downloads it. Returns where it went.
+/// current directory (or the one of [`set_save_dir`]), the web downloads it. Returns where it
+/// went.
 pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String, String> {
     #[cfg(target_arch = "wasm32")]
     {
@@ -34,9 +49,11 @@ pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String, String
     #[cfg(not(target_arch = "wasm32"))]
     {
         let _ = mime;
-        let path = std::env::current_dir()
-            .map_err(|e| e.to_string())?
-            .join(name);
+        let dir = match SAVE_DIR.lock().ok().and_then(|d| d.clone()) {
+            Some(d) => d,
+            None => std::env::current_dir().map_err(|e| e.to_string())?,
+        };
+        let path = dir.join(name);
         std::fs::write(&path, bytes).map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(path.display().to_string())
     }

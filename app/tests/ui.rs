@@ -333,3 +333,42 @@ fn plots_offer_png_export() {
     h.run_steps(3);
     assert!(h.query_by_label(app::export::SAVE_PNG).is_some());
 }
+
+#[test]
+fn save_png_writes_the_plot_as_a_png_file() {
+    // The harness renders with wgpu (lavapipe in CI) to answer the screenshot request.
+    let dir = std::env::temp_dir().join(format!("bladesim-png-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    app::platform::set_save_dir(dir.clone());
+    let mut h = harness([1280.0, 900.0]);
+    for n in h.state().panel_names() {
+        h.state_mut()
+            .set_panel_open(n, n == "Tip motion and control input");
+    }
+    h.run_steps(30);
+    h.get_by_label(app::export::SAVE_PNG).click();
+    h.run_steps(4);
+    let path = dir.join("bladesim-time.png");
+    assert!(
+        h.query_by_label_contains("saved ").is_some(),
+        "no 'saved' message"
+    );
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut reader = png::Decoder::new(std::io::Cursor::new(bytes))
+        .read_info()
+        .unwrap();
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    let info = reader.next_frame(&mut buf).unwrap();
+    // The plot, not the whole window, and not blank.
+    assert!(
+        (200..1280).contains(&info.width) && (100..900).contains(&info.height),
+        "{}x{}",
+        info.width,
+        info.height
+    );
+    let mut colours: Vec<&[u8]> = buf[..info.buffer_size()].chunks(4).collect();
+    colours.sort_unstable();
+    colours.dedup();
+    assert!(colours.len() > 10, "only {} colours", colours.len());
+    let _ = std::fs::remove_dir_all(&dir);
+}
