@@ -76,22 +76,7 @@ pub fn lqe(
     nn: Option<&DMatrix<f64>>,
 ) -> Result<Kalman, ControlError> {
     check_lqe(a, g, c, qn, rn, nn)?;
-    let s = nn.map(|nn| g * nn);
-    let sol = care(
-        &a.transpose(),
-        &c.transpose(),
-        &(g * qn * g.transpose()),
-        rn,
-        s.as_ref(),
-    )?;
-    let l = sol.gain.transpose();
-    let poles = eigenvalues(&(a - &l * c))?;
-    Ok(Kalman {
-        l,
-        p: sol.x,
-        poles,
-        residual: sol.residual,
-    })
+    kalman_by_duality(a, g, c, qn, rn, nn, care)
 }
 
 /// Discrete Kalman gain (python-control `dlqe(A, G, C, QN, RN, NN)`): `P` solves the DARE
@@ -108,8 +93,31 @@ pub fn dlqe(
 ) -> Result<Kalman, ControlError> {
     check_lqe(a, g, c, qn, rn, nn)?;
     inverse(rn, "RN (measurement noise covariance)")?;
+    kalman_by_duality(a, g, c, qn, rn, nn, dare)
+}
+
+/// A Riccati solver of the shape of [`care`] and [`dare`].
+type RiccatiSolver = fn(
+    &DMatrix<f64>,
+    &DMatrix<f64>,
+    &DMatrix<f64>,
+    &DMatrix<f64>,
+    Option<&DMatrix<f64>>,
+) -> Result<RiccatiSolution, ControlError>;
+
+/// The Kalman gain as the dual regulator problem `(A', C', G QN G', RN, G NN)` solved by
+/// `riccati` ([`care`] or [`dare`]): `L` is the transposed gain, `P` the solution.
+fn kalman_by_duality(
+    a: &DMatrix<f64>,
+    g: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    qn: &DMatrix<f64>,
+    rn: &DMatrix<f64>,
+    nn: Option<&DMatrix<f64>>,
+    riccati: RiccatiSolver,
+) -> Result<Kalman, ControlError> {
     let s = nn.map(|nn| g * nn);
-    let sol = dare(
+    let sol = riccati(
         &a.transpose(),
         &c.transpose(),
         &(g * qn * g.transpose()),

@@ -75,6 +75,45 @@ fn check_sizes(
     Ok((n, m))
 }
 
+/// A Riccati problem with its cross term eliminated (shared by [`care`] and [`dare`]).
+struct Reduced {
+    /// `R^-1`.
+    rinv: DMatrix<f64>,
+    /// The cross term `S` (zeros when not given).
+    s0: DMatrix<f64>,
+    /// `A_s = A - B R^-1 S'`.
+    a_s: DMatrix<f64>,
+    /// `Q_s = Q - S R^-1 S'` (symmetrised).
+    q_s: DMatrix<f64>,
+    /// `G = B R^-1 B'` (symmetrised).
+    g: DMatrix<f64>,
+}
+
+/// Checks the sizes, inverts `R` (`r_name` names it in the error) and eliminates the cross
+/// term: the equation in `(A_s, G, Q_s)` has no `S`.
+fn eliminate_cross_term(
+    a: &DMatrix<f64>,
+    b: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: Option<&DMatrix<f64>>,
+    r_name: &str,
+) -> Result<Reduced, ControlError> {
+    let (n, m) = check_sizes(a, b, q, r, s)?;
+    let rinv = inverse(r, r_name)?;
+    let s0 = s.cloned().unwrap_or_else(|| DMatrix::zeros(n, m));
+    let a_s = a - b * &rinv * s0.transpose();
+    let q_s = symmetrize(&(q - &s0 * &rinv * s0.transpose()));
+    let g = symmetrize(&(b * &rinv * b.transpose()));
+    Ok(Reduced {
+        rinv,
+        s0,
+        a_s,
+        q_s,
+        g,
+    })
+}
+
 /// Continuous algebraic Riccati equation (python-control `care(A, B, Q, R, S)`):
 /// `A'X + XA - (XB + S) R^-1 (B'X + S') + Q = 0`, stabilising solution (`A - B gain` stable),
 /// `gain = R^-1 (B'X + S')`. `R` must be symmetric and nonsingular, possibly indefinite.
@@ -85,13 +124,13 @@ pub fn care(
     r: &DMatrix<f64>,
     s: Option<&DMatrix<f64>>,
 ) -> Result<RiccatiSolution, ControlError> {
-    let (n, m) = check_sizes(a, b, q, r, s)?;
-    let rinv = inverse(r, "R (CARE input weight)")?;
-    let s0 = s.cloned().unwrap_or_else(|| DMatrix::zeros(n, m));
-    // eliminate the cross term: A_s = A - B R^-1 S', Q_s = Q - S R^-1 S'
-    let a_s = a - b * &rinv * s0.transpose();
-    let q_s = symmetrize(&(q - &s0 * &rinv * s0.transpose()));
-    let g = symmetrize(&(b * &rinv * b.transpose()));
+    let Reduced {
+        rinv,
+        s0,
+        a_s,
+        q_s,
+        g,
+    } = eliminate_cross_term(a, b, q, r, s, "R (CARE input weight)")?;
     let x = care_core(&a_s, &g, &q_s)?;
     let gain = &rinv * (b.transpose() * &x + s0.transpose());
     let acl = a - b * &gain;
@@ -331,12 +370,9 @@ pub fn dare(
     r: &DMatrix<f64>,
     s: Option<&DMatrix<f64>>,
 ) -> Result<RiccatiSolution, ControlError> {
-    let (n, m) = check_sizes(a, b, q, r, s)?;
-    let rinv = inverse(r, "R (DARE input weight)")?;
-    let s0 = s.cloned().unwrap_or_else(|| DMatrix::zeros(n, m));
-    let a_s = a - b * &rinv * s0.transpose();
-    let q_s = symmetrize(&(q - &s0 * &rinv * s0.transpose()));
-    let g = symmetrize(&(b * &rinv * b.transpose()));
+    let Reduced {
+        s0, a_s, q_s, g, ..
+    } = eliminate_cross_term(a, b, q, r, s, "R (DARE input weight)")?;
     let mut x = sda(&a_s, &g, &q_s)?;
     let residual_of = |x: &DMatrix<f64>| -> Option<(f64, DMatrix<f64>, DMatrix<f64>)> {
         let w = b.transpose() * x * b + r;
