@@ -97,6 +97,20 @@ impl StateSpace {
         }
     }
 
+    /// `self` with the signal names of an interconnection: the input names of `inputs`, the
+    /// output names of `outputs`, the states of `first` then `second`.
+    fn named_after(mut self, inputs: &Self, outputs: &Self, first: &Self, second: &Self) -> Self {
+        self.input_names.clone_from(&inputs.input_names);
+        self.output_names.clone_from(&outputs.output_names);
+        self.state_names = first
+            .state_names
+            .iter()
+            .chain(&second.state_names)
+            .cloned()
+            .collect();
+        self
+    }
+
     /// Series connection, python-control `series(self, other)` = `other * self`: the outputs
     /// of `self` drive the inputs of `other`. States `[x_self; x_other]`; inputs of `self`,
     /// outputs of `other`.
@@ -118,16 +132,8 @@ impl StateSpace {
         let b = vstack(&self.b, &(&other.b * &self.d));
         let c = hstack(&(&other.d * &self.c), &other.c);
         let d = &other.d * &self.d;
-        let mut s = Self::new(a, b, c, d, self.dt)?;
-        s.input_names.clone_from(&self.input_names);
-        s.output_names.clone_from(&other.output_names);
-        s.state_names = self
-            .state_names
-            .iter()
-            .chain(&other.state_names)
-            .cloned()
-            .collect();
-        Ok(s)
+        let s = Self::new(a, b, c, d, self.dt)?;
+        Ok(s.named_after(self, other, self, other))
     }
 
     /// Parallel connection, python-control `parallel(self, other)` = `self + other`: same
@@ -147,16 +153,8 @@ impl StateSpace {
         let b = vstack(&self.b, &other.b);
         let c = hstack(&self.c, &other.c);
         let d = &self.d + &other.d;
-        let mut s = Self::new(a, b, c, d, self.dt)?;
-        s.input_names.clone_from(&self.input_names);
-        s.output_names.clone_from(&self.output_names);
-        s.state_names = self
-            .state_names
-            .iter()
-            .chain(&other.state_names)
-            .cloned()
-            .collect();
-        Ok(s)
+        let s = Self::new(a, b, c, d, self.dt)?;
+        Ok(s.named_after(self, self, self, other))
     }
 
     /// Feedback connection, python-control `feedback(self, other, sign)`: `self` in the
@@ -201,16 +199,8 @@ impl StateSpace {
         let b = vstack(&(b1 * &e), &(b2 * d1 * &e));
         let c = hstack(&y_x1, &y_x2);
         let d = d1 * &e;
-        let mut s = Self::new(a, b, c, d, self.dt)?;
-        s.input_names.clone_from(&self.input_names);
-        s.output_names.clone_from(&self.output_names);
-        s.state_names = self
-            .state_names
-            .iter()
-            .chain(&other.state_names)
-            .cloned()
-            .collect();
-        Ok(s)
+        let s = Self::new(a, b, c, d, self.dt)?;
+        Ok(s.named_after(self, self, self, other))
     }
 
     /// Lower linear fractional transformation `F_l(self, k)` (python-control `lft(P, K)` with
