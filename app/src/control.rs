@@ -867,10 +867,10 @@ mod tests {
                 };
                 let spec = spec_for(&s, blade);
                 let name = spec.shipped.clone().unwrap_or_default();
-                assert!(
-                    name.ends_with(if weighting == 1 { ".mixed" } else { "-d2" })
-                        || (weighting == 3 && name.ends_with("-d3")),
-                    "{blade:?} design {weighting}: shipped {name:?}"
+                assert_eq!(
+                    name,
+                    shipped_mixed_name(base_preset(blade), weighting),
+                    "{blade:?} design {weighting}"
                 );
                 let sc = scenario(&s, blade).unwrap();
                 let m = design(&sc, &spec, 1.0 / 2000.0)
