@@ -3,13 +3,13 @@
 //! 1280x720. No GPU rendering is included. Run: `cargo run -p app --example frame_time`.
 
 use app::BladeApp;
-use app::settings::{ControllerChoice, Settings};
+use app::settings::{DesignMethod, Settings};
 use app::shared::Shared;
 use egui_kittest::Harness;
 
 fn main() {
     let settings = Settings {
-        controller: ControllerChoice::VelocityFeedback,
+        controller: DesignMethod::VelocityFeedback,
         all_panels: true,
         ..Settings::default()
     };

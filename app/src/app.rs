@@ -4,7 +4,7 @@
 use crate::model::Model;
 use crate::panels::controls::ControlsPanel;
 use crate::panels::{Panel, PanelContext, all_panels};
-use crate::settings::Settings;
+use crate::settings::{BladeLabels, Settings};
 use crate::shared::{Command, Shared, StateSnapshot};
 
 /// eframe storage key of the settings.
@@ -364,7 +364,14 @@ impl BladeApp {
             crate::platform::set_fragment(&fragment);
             self.last_fragment = fragment;
         }
-        self.shared.publish(self.snapshot(), &self.settings);
+        self.shared.publish(
+            self.snapshot(),
+            &self.settings,
+            self.model
+                .runs
+                .first()
+                .map(crate::model::Run::recorder_handle),
+        );
         if !self.settings.paused {
             ctx.request_repaint();
         }
@@ -392,16 +399,17 @@ impl BladeApp {
     /// The state as published to the JS API.
     pub fn snapshot(&self) -> StateSnapshot {
         let run = self.model.runs.first();
-        let name = |v: serde_json::Value| v.as_str().unwrap_or_default().to_owned();
+        let recent = run.map(|r| r.recorder().recent(1.0)).unwrap_or_default();
         StateSnapshot {
             version: crate::VERSION.to_owned(),
             engine_available: self.model.available(),
             sim_time_s: self.model.time_s(),
             tip_displacement_m: run.map_or(0.0, |r| r.last().tip_m),
-            tip_rms_1s_m: run.map_or(0.0, |r| r.history.tip_rms_m(1.0)),
-            tip_rms_1s_uncontrolled_m: run.map_or(0.0, |r| r.twin.tip_rms_m(1.0)),
-            control_input: run.map_or(0.0, |r| r.last().u),
-            blade: name(serde_json::to_value(self.settings.blade).unwrap_or_default()),
+            tip_rms_1s_m: recent.rms_controlled_m,
+            tip_rms_1s_uncontrolled_m: recent.rms_uncontrolled_m,
+            control_input: run.map_or(0.0, |r| r.input(&r.last())),
+            metrics: run.map(|r| r.recorder().metrics()).unwrap_or_default(),
+            blade: self.settings.blade.as_str().to_owned(),
             actuator: self.settings.blade.actuator_label().to_owned(),
             controller: self.settings.controller.id().to_owned(),
             design: self.settings.design,
@@ -420,7 +428,7 @@ impl BladeApp {
                 .or_else(|| self.model.error.clone())
                 .or_else(|| self.model.design_error()),
             fragment: self.last_fragment.clone(),
-            controllers: ids(&crate::settings::ControllerChoice::ALL),
+            controllers: ids(&crate::settings::DesignMethod::ALL),
             blades: ids(&crate::settings::BladeConfig::ALL),
             presets: ids(&crate::settings::Preset::ALL),
             renderer: self.renderer.clone(),
@@ -434,9 +442,10 @@ fn controller_source(model: &Model) -> String {
     use crate::model::ControllerState as S;
     match model.runs.first().map(|r| &r.controller) {
         None | Some(S::None) => "none",
-        Some(S::VelocityFeedback) => "velocity-feedback",
-        Some(S::Design(m)) if m.info.shipped.is_some() => "shipped",
-        Some(S::Design(_)) => "live",
+        Some(S::Design(d)) if d.method == sim_core::synthesis::DesignMethod::VelocityFeedback => {
+            "velocity-feedback"
+        }
+        Some(S::Design(d)) => d.source.id(),
         Some(S::Pending { .. }) => "pending",
         Some(S::Failed(_)) => "failed",
     }

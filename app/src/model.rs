@@ -6,85 +6,23 @@
 //! never exceeds it (then the simulation runs slower than requested, and the real-time
 //! factor in the debug overlay shows it).
 
-use std::collections::VecDeque;
+use std::sync::{Arc, RwLock, RwLockReadGuard};
 
+use sim_core::scenario::Scenario;
+use sim_core::scenario::design::ControllerDesign;
+use sim_core::sim::{Recorder, StepOutput};
 use web_time::Instant;
 
-use std::sync::Arc;
-
-use crate::control::{Job, Made, Request};
-use crate::engine::{EngineRun, Sample, base_preset, build_run};
-use crate::settings::{BladeConfig, ControllerChoice, Settings};
+use crate::control::Job;
+use crate::engine::{EngineRun, build_run};
+use crate::settings::{BladeConfig, BladeLabels, DesignMethod, MethodLabels, Settings};
 
 /// History window kept for the plots [s].
 pub const HISTORY_S: f64 = 10.0;
-/// Rate at which samples are recorded for plots and RMS [Hz] (well above the 5th mode's
-/// 531 Hz is not needed for display; 2 kHz keeps modes 1-3 exact enough for the RMS).
-pub const RECORD_RATE_HZ: f64 = 2000.0;
 /// Largest frame interval fed to the accumulator [s] (after a stall, do not catch up).
 pub const MAX_FRAME_DT_S: f64 = 0.1;
-
-/// Recorded samples of one run (decimated to [`RECORD_RATE_HZ`]).
-#[derive(Clone, Debug, Default)]
-pub struct History {
-    /// Samples, oldest first, covering at most [`HISTORY_S`].
-    pub samples: VecDeque<Sample>,
-    /// Energy used by the actuator since the start [J].
-    pub energy_j: f64,
-}
-
-impl History {
-    fn push(&mut self, s: Sample) {
-        self.samples.push_back(s);
-        while let Some(first) = self.samples.front() {
-            if s.t_s - first.t_s > HISTORY_S {
-                self.samples.pop_front();
-            } else {
-                break;
-            }
-        }
-    }
-
-    /// RMS of the tip displacement over the last `window_s` seconds [m] (0 if empty).
-    pub fn tip_rms_m(&self, window_s: f64) -> f64 {
-        let Some(last) = self.samples.back() else {
-            return 0.0;
-        };
-        let (mut sum, mut n) = (0.0, 0usize);
-        for s in self.samples.iter().rev() {
-            if last.t_s - s.t_s > window_s {
-                break;
-            }
-            sum += s.tip_m * s.tip_m;
-            n += 1;
-        }
-        if n == 0 { 0.0 } else { (sum / n as f64).sqrt() }
-    }
-
-    /// Mean actuator power over the last `window_s` seconds [W].
-    pub fn mean_power_w(&self, window_s: f64) -> f64 {
-        let Some(last) = self.samples.back() else {
-            return 0.0;
-        };
-        let v: Vec<f64> = self
-            .samples
-            .iter()
-            .rev()
-            .take_while(|s| last.t_s - s.t_s <= window_s)
-            .map(|s| s.power_w)
-            .collect();
-        if v.is_empty() {
-            0.0
-        } else {
-            v.iter().sum::<f64>() / v.len() as f64
-        }
-    }
-
-    /// Latest sample.
-    pub fn last(&self) -> Sample {
-        self.samples.back().copied().unwrap_or_default()
-    }
-}
+/// Window of the "recent" statistics (RMS, mean power) the UI shows [s].
+pub const RECENT_S: f64 = 1.0;
 
 /// The state of a run's controller.
 #[derive(Clone, Debug, Default)]
@@ -92,10 +30,8 @@ pub enum ControllerState {
     /// No controller (off, or nothing to drive).
     #[default]
     None,
-    /// sim-core's built-in velocity feedback.
-    VelocityFeedback,
-    /// A thesis design runs.
-    Design(Arc<Made>),
+    /// A checked design of sim-core's design service runs.
+    Design(Arc<ControllerDesign>),
     /// A design is running on a worker thread; the previous controller (if any) keeps
     /// running meanwhile.
     Pending {
@@ -110,7 +46,7 @@ pub enum ControllerState {
     Failed(String),
 }
 
-/// One run with its label and history.
+/// One run with its label and recording.
 pub struct Run {
     /// Label in plots ("controlled", "uncontrolled", "PZT patch", ...).
     pub label: String,
@@ -118,15 +54,16 @@ pub struct Run {
     pub blade: BladeConfig,
     /// The engine run.
     pub engine: Box<dyn EngineRun>,
-    /// Recorded samples of the controlled run.
-    pub history: History,
-    /// Recorded samples of the uncontrolled twin (same disturbance, control off).
-    pub twin: History,
+    /// The run's scenario with the current controller section.
+    pub scenario: Scenario,
+    /// Recorded samples (sim-core's recorder at the scenario's record rate, the last
+    /// [`HISTORY_S`]) and the run's metrics: the same as `bladesim simulate` records. Shared
+    /// with the JS API's `csv()` ([`crate::shared::Shared::csv`]); a read-write lock, so any
+    /// number of readers (the panels of one frame) can hold it at once.
+    recorder: Arc<RwLock<Recorder>>,
     /// The run's controller.
     pub controller: ControllerState,
-    record_every: u64,
-    steps: u64,
-    last: [Sample; 2],
+    last: StepOutput,
 }
 
 impl std::fmt::Debug for Run {
@@ -134,48 +71,67 @@ impl std::fmt::Debug for Run {
         f.debug_struct("Run")
             .field("label", &self.label)
             .field("blade", &self.blade)
-            .field("steps", &self.steps)
+            .field("t_s", &self.last.t_s)
             .finish_non_exhaustive()
     }
 }
 
 impl Run {
     fn new(label: String, blade: BladeConfig, engine: Box<dyn EngineRun>) -> Self {
-        let dt = engine.dt_s();
-        let record_every = ((1.0 / RECORD_RATE_HZ) / dt).round().max(1.0) as u64;
+        let scenario = engine.scenario().clone();
+        let record_hz = scenario.rates.record_hz;
+        let capacity = (HISTORY_S * record_hz).ceil() as usize + 1;
         Self {
             label,
             blade,
+            recorder: Arc::new(RwLock::new(Recorder::new(
+                engine.dt_s(),
+                record_hz,
+                capacity,
+            ))),
+            scenario,
             engine,
-            history: History::default(),
-            twin: History::default(),
             controller: ControllerState::None,
-            record_every,
-            steps: 0,
-            last: [Sample::default(); 2],
+            last: StepOutput::default(),
         }
     }
 
     fn step(&mut self) -> Result<(), String> {
-        let [s, twin] = self.engine.step()?;
-        self.history.energy_j += s.power_w * self.engine.dt_s();
-        self.steps += 1;
-        self.last = [s, twin];
-        if self.steps.is_multiple_of(self.record_every) {
-            self.history.push(s);
-            self.twin.push(twin);
-        }
+        let out = self.engine.step()?;
+        self.recorder
+            .write()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
+            .push(&out);
+        self.last = out;
         Ok(())
     }
 
-    /// Latest sample of the controlled run (at full rate, not decimated).
-    pub fn last(&self) -> Sample {
-        self.last[0]
+    /// The run's recorder (read access).
+    pub fn recorder(&self) -> RwLockReadGuard<'_, Recorder> {
+        // A panic while holding the lock leaves a recorder that is still consistent.
+        self.recorder
+            .read()
+            .unwrap_or_else(std::sync::PoisonError::into_inner)
     }
 
-    /// Latest sample of the uncontrolled twin.
-    pub fn last_twin(&self) -> Sample {
-        self.last[1]
+    /// A handle on the run's recorder (for the JS API).
+    pub fn recorder_handle(&self) -> Arc<RwLock<Recorder>> {
+        self.recorder.clone()
+    }
+
+    /// Latest output (at full rate, not decimated).
+    pub fn last(&self) -> StepOutput {
+        self.last
+    }
+
+    /// The control input of an output: coil current (A) for the magnet, voltage (V) for the
+    /// PZT.
+    pub fn input(&self, o: &StepOutput) -> f64 {
+        if self.blade == BladeConfig::PztPatch {
+            o.voltage_v
+        } else {
+            o.coil_current_a
+        }
     }
 }
 
@@ -242,41 +198,31 @@ impl Model {
     pub fn set_controller(&mut self, settings: &Settings) {
         self.warning = None;
         self.controller_generation += 1;
-        let label = if settings.controller == ControllerChoice::Off {
+        let label = if settings.controller == DesignMethod::Off {
             "no control".to_owned()
         } else {
             settings.controller.label_with_design(settings.design)
         };
         for run in &mut self.runs {
             run.label = format!("{}, {label}", run.blade.label());
-            match crate::control::request(settings, run.blade, base_preset(run.blade)) {
-                Request::None(w) => {
-                    run.engine.install(None);
-                    run.controller = ControllerState::None;
-                    self.warning = self.warning.take().or(w);
-                }
-                Request::VelocityFeedback => match run.engine.velocity_feedback() {
-                    Ok(c) => {
-                        run.engine.install(Some(c));
-                        run.controller = ControllerState::VelocityFeedback;
-                    }
-                    Err(e) => {
-                        run.engine.install(None);
-                        run.controller = ControllerState::Failed(e);
-                    }
-                },
-                Request::Synthesis(spec) => {
-                    let job = crate::control::start(
-                        run.engine.scenario(),
-                        &spec,
-                        run.engine.control_dt_s(),
-                    );
+            if run.blade == BladeConfig::Hollow && settings.controller != DesignMethod::Off {
+                self.warning =
+                    Some("the hollow blade has no actuator: running without control".to_owned());
+            }
+            match crate::engine::scenario(settings, run.blade) {
+                Ok(sc) => {
+                    let job = crate::control::start(&sc);
+                    run.scenario = sc;
                     run.controller = ControllerState::Pending {
                         what: format!("{label} for the {}", run.blade.label()),
                         since: Instant::now(),
                         job,
                     };
                     Self::finish_design(run);
+                }
+                Err(e) => {
+                    run.engine.install(None);
+                    run.controller = ControllerState::Failed(e);
                 }
             }
         }
@@ -290,10 +236,21 @@ impl Model {
         let Some(result) = job.poll() else {
             return false;
         };
-        match result.and_then(|m| m.controller().map(|c| (m, c))) {
-            Ok((made, c)) => {
+        let made = result.and_then(|d| match d {
+            Some(d) => d
+                .controller()
+                .map(|c| Some((d, c)))
+                .map_err(|e| e.to_string()),
+            None => Ok(None),
+        });
+        match made {
+            Ok(Some((d, c))) => {
                 run.engine.install(Some(c));
-                run.controller = ControllerState::Design(made);
+                run.controller = ControllerState::Design(d);
+            }
+            Ok(None) => {
+                run.engine.install(None);
+                run.controller = ControllerState::None;
             }
             Err(e) => {
                 run.engine.install(None);
@@ -333,8 +290,8 @@ impl Model {
         })
     }
 
-    /// The main run's design, if a thesis design runs.
-    pub fn main_design(&self) -> Option<&Arc<Made>> {
+    /// The main run's design, if a design runs.
+    pub fn main_design(&self) -> Option<&Arc<ControllerDesign>> {
         match &self.runs.first()?.controller {
             ControllerState::Design(m) => Some(m),
             _ => None,
@@ -396,45 +353,5 @@ impl Model {
         }
         self.steps_last_frame = steps;
         self.sim_advance_last_frame_s = steps as f64 * dt;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn history_rms_of_a_sine() {
-        let mut h = History::default();
-        for i in 0..4000 {
-            let t = i as f64 / 2000.0;
-            h.push(Sample {
-                t_s: t,
-                tip_m: 2.0 * (2.0 * std::f64::consts::PI * 10.0 * t).sin(),
-                ..Sample::default()
-            });
-        }
-        // RMS of A sin = A / sqrt(2) over whole periods.
-        assert!(
-            (h.tip_rms_m(1.0) - 2.0 / 2f64.sqrt()).abs() < 0.01,
-            "{}",
-            h.tip_rms_m(1.0)
-        );
-    }
-
-    #[test]
-    fn history_window_is_bounded() {
-        let mut h = History::default();
-        for i in 0..30_000 {
-            h.push(Sample {
-                t_s: i as f64 / 1000.0,
-                ..Sample::default()
-            });
-        }
-        let span = h.last().t_s - h.samples.front().map_or(0.0, |s| s.t_s);
-        assert!(
-            span <= HISTORY_S + 1e-9 && span > HISTORY_S - 0.01,
-            "{span}"
-        );
     }
 }

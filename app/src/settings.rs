@@ -6,34 +6,28 @@
 //! partial inputs load.
 
 use serde::{Deserialize, Serialize};
-use sim_core::control::synthesis::{LqgSpec, WeightSpec};
+use sim_core::synthesis::{LqgSpec, WeightSpec};
 use sim_core::validate::check_range;
 
-/// Blade configuration (thesis chapters 3 and 5). Ids are the CLI/scenario ids (kebab-case);
-/// the old snake_case ids are accepted as aliases.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum BladeConfig {
-    /// Hollow aluminium blade, no actuator (Table 2.1 "hollow").
-    Hollow,
-    /// Blade filled with 87 mL MRF-122EG, electromagnet acting on the blade (section 3.2, 5.5).
-    #[serde(alias = "mr_filled")]
-    MrFilled,
-    /// MR layer patch with an electromagnet (section 3.1, 5.2).
-    #[default]
-    #[serde(alias = "mr_patch")]
-    MrPatch,
-    /// PZT patch P-876.A12 (section 5.3).
-    #[serde(alias = "pzt_patch")]
-    PztPatch,
+/// Blade configuration (thesis chapters 3 and 5): sim-core's, with its CLI/scenario ids
+/// (kebab-case; the old snake_case ids are aliases).
+pub use sim_core::blade::BladeConfig;
+/// Controller method (thesis chapters 4, 5): sim-core's, with the scenario's
+/// `controller.method` ids. The weighting design (1, 2, 3) of `mixed` and `hinf` is
+/// [`Settings::design`]. Old ids still read: `design1|design2|design3` (mixed; the number sets
+/// [`Settings::design`]), `switching_lqg`, `switching-lqg`, `velocity_feedback`.
+pub use sim_core::synthesis::DesignMethod;
+
+/// The UI's names of a blade configuration.
+pub trait BladeLabels {
+    /// Label shown in the UI.
+    fn label(self) -> &'static str;
+    /// Name of the actuator acting on this configuration.
+    fn actuator_label(self) -> &'static str;
 }
 
-impl BladeConfig {
-    /// All configurations, in UI order.
-    pub const ALL: [Self; 4] = [Self::Hollow, Self::MrFilled, Self::MrPatch, Self::PztPatch];
-
-    /// Label shown in the UI.
-    pub fn label(self) -> &'static str {
+impl BladeLabels for BladeConfig {
+    fn label(self) -> &'static str {
         match self {
             Self::Hollow => "Hollow",
             Self::MrFilled => "MR-filled",
@@ -42,8 +36,7 @@ impl BladeConfig {
         }
     }
 
-    /// Name of the actuator acting on this configuration.
-    pub fn actuator_label(self) -> &'static str {
+    fn actuator_label(self) -> &'static str {
         match self {
             Self::Hollow => "none",
             Self::MrFilled | Self::MrPatch => "electromagnet",
@@ -52,66 +45,16 @@ impl BladeConfig {
     }
 }
 
-/// Controller method (thesis chapters 4, 5): the scenario's `controller.method` ids.
-/// The weighting design (1, 2, 3) of `mixed` and `hinf` is
-/// [`Settings::design`]. Old ids are aliases: `design1|design2|design3` (mixed; the number
-/// sets [`Settings::design`] where the input is JSON or a URL), `switching_lqg`,
-/// `velocity_feedback`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControllerChoice {
-    /// No control.
-    #[default]
-    Off,
-    /// Mixed H2/Hinf output feedback from LMIs (thesis chapter 4), weighting design 1-3.
-    #[serde(alias = "design1", alias = "design2", alias = "design3")]
-    Mixed,
-    /// Riccati (central) Hinf controller on the same generalised plant.
-    Hinf,
-    /// Switching LQG with the positive-current algorithm (section 5.6).
-    #[serde(alias = "switching_lqg", alias = "switching-lqg")]
-    Lqg,
-    /// Band-limited direct velocity feedback built into sim-core (adds 10 % damping to mode 1;
-    /// not one of the thesis's controllers).
-    #[serde(alias = "velocity_feedback")]
-    VelocityFeedback,
+/// The UI's names of a controller method.
+pub trait MethodLabels {
+    /// Label of the method alone.
+    fn label(self) -> &'static str;
+    /// Label of a radio button / run: "H2/Hinf Design 2" for mixed, else [`Self::label`].
+    fn label_with_design(self, design: u8) -> String;
 }
 
-impl ControllerChoice {
-    /// All methods (the ids of `state().controllers`).
-    pub const ALL: [Self; 5] = [
-        Self::Off,
-        Self::Mixed,
-        Self::Hinf,
-        Self::Lqg,
-        Self::VelocityFeedback,
-    ];
-
-    /// The choices of the controller radio buttons, in UI order: (method, weighting design).
-    /// For `hinf` the design is the one currently set (None here).
-    pub const UI: [(Self, Option<u8>); 7] = [
-        (Self::Off, None),
-        (Self::Mixed, Some(1)),
-        (Self::Mixed, Some(2)),
-        (Self::Mixed, Some(3)),
-        (Self::Hinf, None),
-        (Self::Lqg, None),
-        (Self::VelocityFeedback, None),
-    ];
-
-    /// The method id (`"mixed"`, `"velocity-feedback"`, ...).
-    pub fn id(self) -> &'static str {
-        match self {
-            Self::Off => "off",
-            Self::Mixed => "mixed",
-            Self::Hinf => "hinf",
-            Self::Lqg => "lqg",
-            Self::VelocityFeedback => "velocity-feedback",
-        }
-    }
-
-    /// Label of the method alone.
-    pub fn label(self) -> &'static str {
+impl MethodLabels for DesignMethod {
+    fn label(self) -> &'static str {
         match self {
             Self::Off => "Off",
             Self::Mixed => "Mixed H2/Hinf",
@@ -121,19 +64,25 @@ impl ControllerChoice {
         }
     }
 
-    /// Label of a radio button / run: "H2/Hinf Design 2" for mixed, else [`Self::label`].
-    pub fn label_with_design(self, design: u8) -> String {
+    fn label_with_design(self, design: u8) -> String {
         match self {
             Self::Mixed => design_label(design),
             _ => self.label().to_owned(),
         }
     }
-
-    /// Whether the method uses a weighting design (1, 2, 3).
-    pub fn uses_design(self) -> bool {
-        matches!(self, Self::Mixed | Self::Hinf)
-    }
 }
+
+/// The choices of the controller radio buttons, in UI order: (method, weighting design).
+/// For `hinf` the design is the one currently set (None here).
+pub const CONTROLLER_UI: [(DesignMethod, Option<u8>); 7] = [
+    (DesignMethod::Off, None),
+    (DesignMethod::Mixed, Some(1)),
+    (DesignMethod::Mixed, Some(2)),
+    (DesignMethod::Mixed, Some(3)),
+    (DesignMethod::Hinf, None),
+    (DesignMethod::Lqg, None),
+    (DesignMethod::VelocityFeedback, None),
+];
 
 /// The radio label of mixed H2/Hinf with weighting design `design`.
 pub fn design_label(design: u8) -> String {
@@ -266,16 +215,17 @@ impl Preset {
 }
 
 /// Rewrites old ids in a settings JSON object that carry more than an alias can: the
-/// controller ids `design1|design2|design3` become `controller: "mixed"` with `design: N`.
+/// controller ids `design1|design2|design3` become `controller: "mixed"` with `design: N`,
+/// `switching_lqg` and `switching-lqg` become `lqg`.
 fn normalize_old_ids(obj: &mut serde_json::Map<String, serde_json::Value>) {
-    let design = obj
-        .get("controller")
-        .and_then(|c| c.as_str())
-        .and_then(|c| c.strip_prefix("design"))
-        .and_then(|n| n.parse::<u8>().ok());
-    if let Some(n) = design {
+    let Some(c) = obj.get("controller").and_then(|c| c.as_str()) else {
+        return;
+    };
+    if let Some(n) = c.strip_prefix("design").and_then(|n| n.parse::<u8>().ok()) {
         obj.insert("controller".into(), "mixed".into());
         obj.insert("design".into(), n.into());
+    } else if c == "switching_lqg" || c == "switching-lqg" {
+        obj.insert("controller".into(), "lqg".into());
     }
 }
 
@@ -288,7 +238,7 @@ pub struct Settings {
     /// Blade configuration.
     pub blade: BladeConfig,
     /// Controller method.
-    pub controller: ControllerChoice,
+    pub controller: DesignMethod,
     /// Weighting design 1, 2 or 3 (thesis 4.2) of the mixed H2/Hinf and Hinf controllers.
     pub design: u8,
     /// Air-jet speed at the nozzle [m/s], 0 to 20 (thesis uses 10 and 15, section 5.1).
@@ -333,7 +283,7 @@ impl Default for Settings {
         Self {
             preset: Preset::Custom,
             blade: BladeConfig::MrPatch,
-            controller: ControllerChoice::Off,
+            controller: DesignMethod::Off,
             design: 1,
             air_speed_m_s: 10.0,
             aoa_deg: 17.2,
@@ -429,38 +379,19 @@ impl Settings {
 
     /// Copies what the app can show of a sim-core scenario into the settings.
     fn take_scenario(&mut self, sc: &sim_core::scenario::Scenario) {
-        use sim_core::control::synthesis::Method;
-        use sim_core::scenario::{ActuatorSection, BladeConfiguration, ControllerSection};
+        use sim_core::scenario::ActuatorSection;
         let clamp = |field: &str, v: f64| {
             RANGES
                 .iter()
                 .find(|r| r.0 == field)
                 .map_or(v, |r| v.clamp(r.1, r.2))
         };
-        self.blade = match (&sc.actuator, sc.blade.configuration) {
-            (ActuatorSection::Pzt { .. }, _) => BladeConfig::PztPatch,
-            (ActuatorSection::Electromagnet { .. }, BladeConfiguration::MrFilled) => {
-                BladeConfig::MrFilled
-            }
-            (ActuatorSection::Electromagnet { .. }, BladeConfiguration::Hollow) => {
-                BladeConfig::MrPatch
-            }
-        };
+        self.blade = sc.blade_config();
         if let ActuatorSection::Electromagnet { bias_current_a, .. } = &sc.actuator {
             self.bias_current_a = clamp("bias_current_a", *bias_current_a);
         }
-        (self.controller, self.design) = match &sc.controller {
-            ControllerSection::VelocityFeedback(_) => (ControllerChoice::VelocityFeedback, 1),
-            ControllerSection::Synthesis(spec) => (
-                match spec.method {
-                    Method::Off => ControllerChoice::Off,
-                    Method::Mixed => ControllerChoice::Mixed,
-                    Method::Hinf => ControllerChoice::Hinf,
-                    Method::Lqg => ControllerChoice::Lqg,
-                },
-                spec.design.clamp(1, 3),
-            ),
-        };
+        self.controller = sc.controller.method;
+        self.design = sc.controller.design.clamp(1, 3);
         self.air_speed_m_s = clamp("air_speed_m_s", sc.load.air_speed_m_s);
         self.aoa_deg = clamp("aoa_deg", sc.load.aoa_deg);
         self.added_mass_pct = clamp("added_mass_pct", sc.blade.added_mass_fraction * 100.0);
@@ -486,7 +417,7 @@ impl Settings {
             sound: false,
             all_panels: false,
             preset: Preset::Custom,
-            controller: ControllerChoice::Off,
+            controller: DesignMethod::Off,
             design: 1,
             weights: None,
             lqg_weights: None,
@@ -541,19 +472,18 @@ impl Settings {
             return Err("settings JSON: expected an object like {\"air_speed_m_s\": 12}".into());
         };
         normalize_old_ids(&mut patch);
-        let mut base = serde_json::to_value(self).map_err(|e| e.to_string())?;
+        // A preset applies first; the other fields of the same patch then change it.
+        let mut start = self.clone();
+        if let Some(value) = patch.remove("preset") {
+            let p = serde_json::from_value::<Preset>(value.clone())
+                .map_err(|e| format!("preset: {e} (got {value})"))?;
+            start.apply_preset(p);
+        }
+        let mut base = serde_json::to_value(&start).map_err(|e| e.to_string())?;
         let Some(obj) = base.as_object_mut() else {
             return Err("settings: internal serialisation error".into());
         };
-        let mut preset = None;
         for (key, value) in patch {
-            if key == "preset" {
-                preset = Some(
-                    serde_json::from_value::<Preset>(value.clone())
-                        .map_err(|e| format!("preset: {e} (got {value})"))?,
-                );
-                continue;
-            }
             if !obj.contains_key(&key) {
                 return Err(format!(
                     "unknown setting '{key}'; known: {}",
@@ -562,11 +492,7 @@ impl Settings {
             }
             obj.insert(key, value);
         }
-        let mut s: Self =
-            serde_json::from_value(base).map_err(|e| format!("settings JSON: {e}"))?;
-        if let Some(p) = preset {
-            s.apply_preset(p);
-        }
+        let s: Self = serde_json::from_value(base).map_err(|e| format!("settings JSON: {e}"))?;
         s.validate()?;
         Ok(s)
     }
@@ -681,7 +607,7 @@ mod tests {
     fn fragment_round_trip() {
         let s = Settings {
             air_speed_m_s: 15.0,
-            controller: ControllerChoice::Lqg,
+            controller: DesignMethod::Lqg,
             compare: vec![BladeConfig::MrPatch, BladeConfig::PztPatch],
             paused: true,
             ..Default::default()
@@ -729,13 +655,21 @@ mod tests {
         assert_eq!(p.air_speed_m_s, sc.load.air_speed_m_s);
         // The old snake_case id is an alias.
         assert_eq!(s.patched(r#"{"preset": "switching_lqg"}"#).unwrap(), p);
+        // Fields given with a preset apply after it.
+        let q = s
+            .patched(r#"{"preset": "mr-filled-switching-lqg", "air_speed_m_s": 15, "seed": 9}"#)
+            .unwrap();
+        assert_eq!(
+            (q.preset, q.air_speed_m_s, q.seed),
+            (Preset::SwitchingLqg, 15.0, 9)
+        );
     }
 
     #[test]
     fn ids_are_the_cli_ids_and_old_ids_are_aliases() {
         let s = Settings {
             blade: BladeConfig::MrPatch,
-            controller: ControllerChoice::VelocityFeedback,
+            controller: DesignMethod::VelocityFeedback,
             preset: Preset::MrFilledAddedMass,
             ..Default::default()
         };
@@ -754,30 +688,29 @@ mod tests {
         }
         let old = Settings::from_fragment("v=1&blade=mr_filled&controller=design3").unwrap();
         assert_eq!(old.blade, BladeConfig::MrFilled);
-        assert_eq!((old.controller, old.design), (ControllerChoice::Mixed, 3));
+        assert_eq!((old.controller, old.design), (DesignMethod::Mixed, 3));
         let p = Settings::default()
             .patched(r#"{"controller": "switching_lqg", "blade": "pzt_patch"}"#)
             .unwrap();
         assert_eq!(
             (p.controller, p.blade),
-            (ControllerChoice::Lqg, BladeConfig::PztPatch)
+            (DesignMethod::Lqg, BladeConfig::PztPatch)
         );
         let p = Settings::default()
             .patched(r#"{"controller": "design2"}"#)
             .unwrap();
-        assert_eq!((p.controller, p.design), (ControllerChoice::Mixed, 2));
+        assert_eq!((p.controller, p.design), (DesignMethod::Mixed, 2));
         let err = Settings::default().patched(r#"{"design": 4}"#).unwrap_err();
         assert!(err.contains("design") && err.contains('4'), "{err}");
     }
 
     #[test]
     fn edited_weights_travel_in_the_link_and_belong_to_one_design() {
-        use sim_core::control::synthesis::design::default_weights;
-        use sim_core::control::synthesis::lqg::DEFAULT_LQG;
+        use sim_core::synthesis::{DEFAULT_LQG, default_weights};
         let mut w = default_weights(2, 40.0, 250.0, 700.0);
         w.epsilon = 0.125;
         let s = Settings {
-            controller: ControllerChoice::Hinf,
+            controller: DesignMethod::Hinf,
             design: 2,
             weights: Some(w),
             lqg_weights: Some(LqgSpec {

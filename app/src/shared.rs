@@ -6,7 +6,7 @@
 //! string for bad input, so `window.bladesim.set(json)` can return it at once.
 //! [`global`] is the handle of the running app (one app per page on the web).
 
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock, RwLock};
 
 use serde::{Deserialize, Serialize};
 
@@ -23,10 +23,14 @@ pub struct StateSnapshot {
     pub sim_time_s: f64,
     /// Tip displacement of the controlled run [m].
     pub tip_displacement_m: f64,
-    /// RMS of the tip displacement over the last simulated second [m].
+    /// RMS about the mean of the tip displacement over the last simulated second [m]
+    /// (sim-core's `Recorder::recent`).
     pub tip_rms_1s_m: f64,
-    /// RMS over the last second of the uncontrolled twin on the same disturbance [m].
+    /// The same for the uncontrolled twin on the same disturbance [m].
     pub tip_rms_1s_uncontrolled_m: f64,
+    /// The main run's metrics so far: sim-core's `Metrics`, the keys of `bladesim simulate
+    /// --json` (`rms_controlled_m`, `reduction_db`, ... over the metrics window).
+    pub metrics: sim_core::sim::Metrics,
     /// Last control input (A for the electromagnet, V for the PZT).
     pub control_input: f64,
     /// Blade configuration id (e.g. `mr-patch`).
@@ -88,6 +92,8 @@ struct Inner {
     snapshot: StateSnapshot,
     settings: Settings,
     commands: Vec<Command>,
+    /// The main run's recorder (for [`Shared::csv`]).
+    recorder: Option<Arc<RwLock<sim_core::sim::Recorder>>>,
 }
 
 /// Clonable handle to the app's published state and command queue.
@@ -140,13 +146,31 @@ impl Shared {
         std::mem::take(&mut self.lock().commands)
     }
 
-    /// App side: publishes the state after a frame.
-    pub fn publish(&self, snapshot: StateSnapshot, settings: &Settings) {
+    /// App side: publishes the state after a frame, with the main run's recorder.
+    pub fn publish(
+        &self,
+        snapshot: StateSnapshot,
+        settings: &Settings,
+        recorder: Option<Arc<RwLock<sim_core::sim::Recorder>>>,
+    ) {
         let mut inner = self.lock();
         inner.snapshot = snapshot;
+        inner.recorder = recorder;
         if inner.commands.is_empty() {
             inner.settings = settings.clone();
         }
+    }
+
+    /// The main run's recorded samples as CSV (`window.bladesim.csv()`): sim-core's
+    /// `Recorder::to_csv`, the columns and sample times of `bladesim simulate --csv`. Empty
+    /// before the first frame.
+    pub fn csv(&self) -> String {
+        let recorder = self.lock().recorder.clone();
+        recorder.map_or_else(String::new, |r| {
+            r.read()
+                .unwrap_or_else(std::sync::PoisonError::into_inner)
+                .to_csv()
+        })
     }
 }
 

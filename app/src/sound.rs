@@ -23,11 +23,12 @@ pub const AVAILABLE: bool = cfg!(target_arch = "wasm32");
 pub fn tone(model: &Model) -> Option<(f64, f64)> {
     let run = model.runs.first()?;
     // Reference: the uncontrolled twin's RMS over the last second (same disturbance).
-    let reference = run.twin.tip_rms_m(1.0).max(run.history.tip_rms_m(1.0));
+    let second = run.recorder().recent(1.0);
+    let reference = second.rms_uncontrolled_m.max(second.rms_controlled_m);
     if reference.is_nan() || reference <= 0.0 {
         return Some((0.0, BASE_HZ));
     }
-    let level = (run.history.tip_rms_m(RECENT_S) / reference).clamp(0.0, 1.0);
+    let level = (run.recorder().recent(RECENT_S).rms_controlled_m / reference).clamp(0.0, 1.0);
     let x = (run.last().tip_m / (2.0 * reference)).clamp(-1.0, 1.0);
     Some((MAX_GAIN * level, BASE_HZ * 2f64.powf(x)))
 }

@@ -12,6 +12,8 @@
 //!   plain object. A bad patch changes nothing.
 //! - `bladesim.version` (the crate version), `bladesim.shareUrl()` (the page URL with the
 //!   settings in its fragment, which the app keeps current).
+//! - `bladesim.csv()` -> the main run's recorded samples as CSV, as the page's export writes
+//!   them and `bladesim simulate --csv` does for the same scenario.
 //! - `bladesim.benchmark(preset, sim_seconds)` -> JSON string: runs the `sim_core` scenario
 //!   flat out in this thread and reports the real-time factor (the web budget).
 //! - `bladesim.debugPanic()`: panics on purpose (the browser test that a panic shows a
@@ -127,6 +129,9 @@ fn install_js_api() -> Result<(), JsValue> {
         }
     });
     put("set", &set.into_js_value())?;
+
+    let csv = Closure::<dyn Fn() -> String>::new(|| crate::shared::global().csv());
+    put("csv", &csv.into_js_value())?;
 
     let share = Closure::<dyn Fn() -> String>::new(|| {
         web_sys::window()

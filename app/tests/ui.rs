@@ -2,7 +2,7 @@
 
 use app::BladeApp;
 use app::panels::controls::labels;
-use app::settings::{ControllerChoice, Settings};
+use app::settings::{DesignMethod, MethodLabels, Settings};
 use app::shared::Shared;
 use egui_kittest::Harness;
 use egui_kittest::kittest::Queryable;
@@ -30,10 +30,10 @@ fn air_speed_slider_changes_the_setting() {
 #[test]
 fn controller_radio_switches_the_controller() {
     let mut h = harness([1280.0, 720.0]);
-    assert_eq!(h.state().settings.controller, ControllerChoice::Off);
-    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    assert_eq!(h.state().settings.controller, DesignMethod::Off);
+    h.get_by_label(DesignMethod::Lqg.label()).click();
     h.run_steps(2);
-    assert_eq!(h.state().settings.controller, ControllerChoice::Lqg);
+    assert_eq!(h.state().settings.controller, DesignMethod::Lqg);
     let snap = h.state().shared().snapshot();
     assert_eq!(snap.controller, "lqg");
     assert_eq!(snap.controller_source, "live", "{:?}", snap.error);
@@ -48,13 +48,13 @@ fn controller_radio_switches_the_controller() {
             .is_some()
     );
     // The Hinf radio shows the weighting-design choice.
-    h.get_by_label(ControllerChoice::Hinf.label()).click();
+    h.get_by_label(DesignMethod::Hinf.label()).click();
     h.run_steps(2);
     h.get_by_label("Design 3").click();
     h.run_steps(2);
     assert_eq!(
         (h.state().settings.controller, h.state().settings.design),
-        (ControllerChoice::Hinf, 3)
+        (DesignMethod::Hinf, 3)
     );
 }
 
@@ -81,7 +81,7 @@ fn js_bridge_set_applies_next_frame_and_rejects_bad_input() {
         .unwrap();
     h.run_steps(2);
     assert_eq!(h.state().settings.air_speed_m_s, 12.5);
-    assert_eq!(h.state().settings.controller, ControllerChoice::Hinf);
+    assert_eq!(h.state().settings.controller, DesignMethod::Hinf);
     let state: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
     assert_eq!(state["air_speed_m_s"], 12.5);
     assert!(
@@ -150,9 +150,9 @@ fn switching_the_controller_on_lowers_the_tip_rms() {
     assert!((ratio - 1.0).abs() < 0.05, "uncontrolled ratio {ratio}");
 
     // A thesis controller: the switching LQG (section 5.6), designed live in milliseconds.
-    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.get_by_label(DesignMethod::Lqg.label()).click();
     h.run_steps(1);
-    assert_eq!(h.state().settings.controller, ControllerChoice::Lqg);
+    assert_eq!(h.state().settings.controller, DesignMethod::Lqg);
     assert_eq!(h.state().shared().snapshot().controller_source, "live");
     run_sim(&mut h, 2.0);
     let after = h.state().shared().snapshot();
@@ -199,7 +199,7 @@ fn air_speed_slider_changes_the_load() {
 #[test]
 fn velocity_feedback_also_lowers_the_tip_rms() {
     let mut h = harness([1280.0, 720.0]);
-    h.get_by_label(ControllerChoice::VelocityFeedback.label())
+    h.get_by_label(DesignMethod::VelocityFeedback.label())
         .click();
     h.run_steps(1);
     run_sim(&mut h, 3.0);
@@ -221,14 +221,18 @@ fn bode_closed_loop_is_below_open_loop_at_mode_1() {
             .set_panel_open("Bode (frequency response)", true)
     );
     h.run_steps(2);
-    let open_only = app::panels::bode::bode_data(&h.state().settings, &h.state().model).unwrap();
+    let open_only = app::panels::bode::bode_data(&h.state().settings, &h.state().model)
+        .unwrap()
+        .response;
     assert!(
         open_only.closed_mag_db.is_empty(),
         "no controller: open loop only"
     );
-    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.get_by_label(DesignMethod::Lqg.label()).click();
     h.run_steps(2);
-    let b = app::panels::bode::bode_data(&h.state().settings, &h.state().model).unwrap();
+    let b = app::panels::bode::bode_data(&h.state().settings, &h.state().model)
+        .unwrap()
+        .response;
     let i = b.freq_hz.iter().position(|f| *f >= b.modes_hz[0]).unwrap();
     assert!(
         b.closed_mag_db[i] < b.open_mag_db[i] - 10.0,
@@ -250,11 +254,11 @@ fn bode_closed_loop_is_below_open_loop_at_mode_1() {
 #[test]
 fn a_failed_design_is_an_error_not_a_silent_no_control() {
     let mut h = harness([1280.0, 720.0]);
-    h.state_mut().settings.lqg_weights = Some(sim_core::control::synthesis::LqgSpec {
+    h.state_mut().settings.lqg_weights = Some(sim_core::synthesis::LqgSpec {
         measurement_noise: 0.0,
-        ..sim_core::control::synthesis::lqg::DEFAULT_LQG
+        ..sim_core::synthesis::DEFAULT_LQG
     });
-    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.get_by_label(DesignMethod::Lqg.label()).click();
     h.run_steps(2);
     let s = h.state().shared().snapshot();
     assert_eq!(s.controller_source, "failed");
@@ -274,23 +278,27 @@ fn design_panel_redesigns_lqg_with_edited_weights() {
     for n in h.state().panel_names() {
         h.state_mut().set_panel_open(n, n == "Controller design");
     }
-    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.get_by_label(DesignMethod::Lqg.label()).click();
     h.run_steps(2);
-    let before = h.state().model.main_design().unwrap().info.lqg.unwrap();
+    let before = h.state().model.main_design().unwrap().lqg.unwrap();
     h.get_by_role_and_label(egui::accesskit::Role::SpinButton, d::LQG_R)
         .set_value_accesskit(before.r * 100.0);
     h.run_steps(2);
     h.get_by_label(d::REDESIGN).click();
     h.run_steps(2);
     let m = h.state().model.main_design().unwrap().clone();
-    let after = m.info.lqg.unwrap();
+    let after = m.lqg.unwrap();
     assert!(
         (after.r / before.r - 100.0).abs() < 1e-6,
         "R {} -> {}",
         before.r,
         after.r
     );
-    assert!(m.info.shipped.is_none(), "edited weights: designed live");
+    assert_eq!(
+        m.source,
+        sim_core::scenario::design::DesignSource::Live,
+        "edited weights: designed live"
+    );
     assert_eq!(h.state().settings.lqg_weights, Some(after));
     // The edited weights are part of the share link.
     let link = h.state().settings.to_fragment();
@@ -301,7 +309,7 @@ fn design_panel_redesigns_lqg_with_edited_weights() {
     h.run_steps(2);
     assert!(h.state().settings.lqg_weights.is_none() && h.state().settings.weights.is_none());
     let m = h.state().model.main_design().unwrap().clone();
-    assert_eq!(m.info.lqg.unwrap().r, before.r);
+    assert_eq!(m.lqg.unwrap().r, before.r);
 }
 
 #[test]
@@ -313,7 +321,7 @@ fn sound_tone_is_quieter_with_the_controller_on() {
     run_sim(&mut h, 1.0);
     let (loud, f) = app::sound::tone(&h.state().model).unwrap();
     assert!(loud > 0.0 && f > 100.0 && f < 500.0, "gain {loud}, {f} Hz");
-    h.get_by_label(ControllerChoice::Lqg.label()).click();
+    h.get_by_label(DesignMethod::Lqg.label()).click();
     h.run_steps(1);
     run_sim(&mut h, 1.5);
     let (quiet, _) = app::sound::tone(&h.state().model).unwrap();

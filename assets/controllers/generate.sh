@@ -14,7 +14,7 @@ out=assets/controllers
 # from an earlier plant).
 ship() {
   local p=$1 m=$2 d=$3 name=$4
-  if ./target/debug/bladesim --json design --preset "$p" --method "$m" --design "$d" \
+  if ./target/debug/bladesim --json design --live --preset "$p" --method "$m" --design "$d" \
     | jq 'del(.plant)' > "$out/$name.json.tmp" 2> "$out/$name.err"; then
     mv "$out/$name.json.tmp" "$out/$name.json"; rm -f "$out/$name.err"
   else

@@ -1,12 +1,12 @@
 //! Speed of the control toolkit on a 40-state lightly damped modal plant (20 modes, 7 Hz to
 //! 1 kHz, zeta = 0.005, physical units: force in N, displacement in m, modal mass 0.24 kg).
-//! python-control on this machine: `frequency_response` at 1000 points, 31 ms (MODEL-NOTES).
+//! python-control on this machine: `frequency_response` at 1000 points, 31 ms (docs/model.md §5).
 
 use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 use nalgebra::DMatrix;
-use sim_core::control::{FrequencyEvaluator, Method, StateSpace, bode, c2d, care, hinf_norm};
+use sim_core::lti::{Discretization, FrequencyEvaluator, StateSpace, bode, c2d, care, hinf_norm};
 
 fn modal_plant(modes: usize) -> StateSpace {
     let n = 2 * modes;
@@ -33,10 +33,10 @@ fn benches(cr: &mut Criterion) {
         .map(|k| 1.0 * 2000f64.powf(k as f64 / 999.0))
         .collect();
     cr.bench_function("c2d_zoh_40_states", |bch| {
-        bch.iter(|| c2d(black_box(&sys), 1e-4, Method::Zoh).expect("c2d"))
+        bch.iter(|| c2d(black_box(&sys), 1e-4, Discretization::Zoh).expect("c2d"))
     });
     cr.bench_function("c2d_tustin_40_states", |bch| {
-        bch.iter(|| c2d(black_box(&sys), 1e-4, Method::Tustin).expect("c2d"))
+        bch.iter(|| c2d(black_box(&sys), 1e-4, Discretization::Tustin).expect("c2d"))
     });
     cr.bench_function("bode_40_states_1000_freqs", |bch| {
         bch.iter(|| bode(black_box(&sys), black_box(&freqs), 0, 0).expect("bode"))

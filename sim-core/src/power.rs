@@ -180,6 +180,44 @@ impl PztPowerMeter {
     }
 }
 
+/// The power meter of a run's actuator: the one place the engine's power and energy come
+/// from (the coil's `I^2 R` or the PZT's eq-5.10 figure).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub enum PowerMeter {
+    /// MR coil.
+    Mr(MrPowerMeter),
+    /// PZT patch.
+    Pzt(PztPowerMeter),
+}
+
+impl PowerMeter {
+    /// Records the actuator's input held over a step of `dt_s` (total coil current, A, or
+    /// voltage, V); returns the instantaneous power the thesis reports (W).
+    #[inline]
+    pub fn record(&mut self, input: f64, dt_s: f64) -> f64 {
+        match self {
+            Self::Mr(m) => m.record(input, dt_s),
+            Self::Pzt(p) => p.record(input, dt_s),
+        }
+    }
+
+    /// Energy so far (J) of the thesis's figure (I^2 R, or pi f C V^2 for the PZT).
+    pub fn energy_j(&self) -> f64 {
+        match self {
+            Self::Mr(m) => m.energy_j(),
+            Self::Pzt(p) => p.thesis_j,
+        }
+    }
+
+    /// Mean power so far (W) of the thesis's figure.
+    pub fn average_w(&self) -> f64 {
+        match self {
+            Self::Mr(m) => m.average_w(),
+            Self::Pzt(p) => p.average_thesis_w(),
+        }
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

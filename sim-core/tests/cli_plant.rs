@@ -18,8 +18,7 @@ fn reduced_mr_patch_plant_is_a_sys_json() {
         "--bias-current",
         "2",
     ]);
-    let sys: sim_core::control::SysJson =
-        serde_json::from_value(v.clone()).expect("SYS.json format");
+    let sys: sim_core::lti::SysJson = serde_json::from_value(v.clone()).expect("SYS.json format");
     assert_eq!(sys.a.len(), 5);
     assert_eq!(sys.b[0].len(), 2);
     assert_eq!(sys.c.len(), 1);

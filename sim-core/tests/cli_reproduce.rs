@@ -19,7 +19,7 @@ fn num(r: &Value, key: &str) -> f64 {
 fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
     let v = common::json(&["reproduce", "--power-run-s", "4", "--json"]);
     let rows = v["rows"].as_array().unwrap();
-    for table in ["2.1", "3.1", "5.1/5.3", "5.3", "5.4", "5.5", "5.6"] {
+    for table in ["2.1", "3.1", "5.1/5.3", "5.3", "5.4", "5.5", "5.6.6"] {
         assert!(!rows_of(rows, table).is_empty(), "table {table} missing");
     }
     // Every row has a finite value of ours and the right difference.
@@ -32,7 +32,7 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
             assert!((p - num(r, "difference_percent")).abs() < 1e-6, "{r}");
         }
     }
-    // Table 2.1 is reproduced within 1.5 % by the calibrated beam (MODEL-NOTES 1).
+    // Table 2.1 is reproduced within 1.5 % by the calibrated beam (docs/model.md §1).
     for r in rows_of(rows, "2.1") {
         assert!(num(r, "difference_percent").abs() < 1.5, "{r}");
     }
@@ -42,7 +42,7 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
         ("5.1/5.3", "MR patch", 36.15, 9.67),
         ("5.3", "PZT patch", 29.82, 14.19),
         ("5.5", "MR filled, mixed", 15.83, 13.07),
-        ("5.6", "switching LQG", 18.53, 9.36),
+        ("5.6.6", "switching LQG", 18.53, 9.36),
     ] {
         let t = rows_of(rows, table);
         assert_eq!(t.len(), 3, "{table}: {t:?}");

@@ -1,10 +1,11 @@
 //! Engine tests against closed forms and conservation laws, determinism, robustness.
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
+use sim_core::actuator::{PztPatch, SensorParams};
+use sim_core::plant::{ActuatorModel, Geometry, ModalPoints};
 use sim_core::scenario::{ActuatorSection, Scenario};
-use sim_core::sim::{
-    ActuatorParams, Geometry, ModalPoints, PztParams, Recorder, Schedule, SimConfig, Simulation,
-};
+use sim_core::sim::{Recorder, Schedule, SimConfig, Simulation};
+use sim_core::synthesis::{ControllerSpec, DesignMethod};
 
 fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
     let n = omega.len();
@@ -25,19 +26,16 @@ fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
             actuator_span_m: (0.01, 0.06),
             sensor_position_m: 0.5,
         },
-        actuator: ActuatorParams::Pzt(PztParams {
-            moment_per_volt_n_m_v: 1e-3,
-            min_voltage_v: -100.0,
-            max_voltage_v: 400.0,
-            capacitance_f: 90e-9,
-            power_freq_hz: 10.0,
-        }),
+        actuator: ActuatorModel::Pzt(PztPatch::default()),
+        sensor: SensorParams {
+            noise_rms_m: 0.0,
+            ..SensorParams::default()
+        },
         load: sim_core::aero::AeroParams {
             air_speed_m_s: 0.0,
             ..Default::default()
         },
         polar: sim_core::aero::Polar::default_polar(),
-        sensor_noise_std_m: 0.0,
         plant_rate_hz: 10_000.0,
         control_rate_hz: 2_000.0,
         schedule: Schedule::Off,
@@ -165,19 +163,22 @@ fn extreme_inputs_never_panic_or_show_nan() {
 
 #[test]
 fn magnet_touching_the_blade_is_held_in_contact() {
-    // Bias far above the critical current: the equilibrium is unstable and the blade snaps to
+    // Bias well above the critical current (but below the iron's saturation, where the pull
+    // no longer grows as the gap closes): the equilibrium is unstable and the blade snaps to
     // the magnet; the penalty contact must hold it there without NaN.
     let mut sc = Scenario::preset("mr-filled-h2hinf").unwrap();
     sc.schedule = Schedule::Off;
     // no controller: the preset's mixed design cannot be made for this unstable plant
-    sc.controller = sim_core::scenario::ControllerSection::off();
-    sc.actuator = ActuatorSection::Electromagnet {
+    sc.controller = ControllerSpec::new(DesignMethod::Off);
+    let at = |bias_current_a: f64| ActuatorSection::Electromagnet {
         position_m: 0.4,
         gap_m: 1e-3,
-        bias_current_a: 17.0,
+        bias_current_a,
     };
+    sc.actuator = at(0.0);
+    let i_crit = sc.build().unwrap().0.critical_bias_current_a().unwrap();
+    sc.actuator = at(1.5 * i_crit);
     let (sim, mut state) = sc.build().unwrap();
-    assert!(sim.critical_bias_current_a().unwrap() < 17.0);
     let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, 20_000);
     sim.run_steps(&mut state, 10_000, &mut rec);
     let contact = rec.samples().filter(|o| o.in_contact).count();
@@ -194,7 +195,7 @@ fn switching_the_controller_at_run_time_keeps_the_current_continuous() {
     let (sim, mut state) = sc.build().unwrap();
     let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, 40_000);
     sim.run_steps(&mut state, 15_000, &mut rec);
-    let new = sc.controller(&sim).unwrap();
+    let new = sc.controller().unwrap();
     state.set_controller(new);
     sim.run_steps(&mut state, 5_000, &mut rec);
     state.set_override(Some(false));

@@ -75,3 +75,27 @@ fn invalid_scenarios_are_rejected_with_a_clear_message() {
     let err = Scenario::preset("nope").unwrap_err().to_string();
     assert!(err.contains("unknown preset `nope`") && err.contains("reference"));
 }
+
+#[test]
+fn ids_are_kebab_case_and_old_snake_case_ids_still_read() {
+    let good = Scenario::preset("mr-filled-h2hinf")
+        .unwrap()
+        .to_json_string();
+    assert!(good.contains("\"configuration\": \"mr-filled\""), "{good}");
+    let old = good
+        .replace("\"mr-filled\"", "\"mr_filled\"")
+        .replace("\"calibrated\"", "\"table_5_2\"");
+    let sc = Scenario::from_json_str(&old).unwrap();
+    assert_eq!(sc.blade_config(), sim_core::blade::BladeConfig::MrFilled);
+    assert_eq!(sc.blade.parameter_set, sim_core::blade::ParamSet::Table52);
+    assert!(sc.to_json_string().contains("\"table-5-2\""));
+    let vf = good.replace(
+        "\"method\": \"mixed\"",
+        "\"method\": \"velocity_feedback\", \"added_damping_ratio\": 0.1, \"filter_hz\": 30.0",
+    );
+    let sc = Scenario::from_json_str(&vf).unwrap();
+    assert_eq!(
+        sc.controller.method,
+        sim_core::synthesis::DesignMethod::VelocityFeedback
+    );
+}

@@ -4,11 +4,24 @@
 #![allow(clippy::unwrap_used)] // test helpers
 
 use nalgebra::DMatrix;
-use sim_core::control::StateSpace;
-use sim_core::control::synthesis::linalg::{h2_norm, hinf_norm, lft_lower, spectral_abscissa};
-use sim_core::control::synthesis::lmi::{LmiOptions, mixed_h2_hinf};
-use sim_core::control::synthesis::riccati::{h2_riccati, hinf_riccati};
-use sim_core::control::synthesis::{
+use sim_core::lti::{StateSpace, spectral_abscissa};
+use sim_core::synthesis::achieved_h2_norm as h2_norm;
+use sim_core::synthesis::hinf_riccati::{h2_riccati, hinf_riccati};
+use sim_core::synthesis::lmi::{LmiOptions, mixed_h2_hinf};
+
+fn hinf_norm(sys: &StateSpace) -> Result<f64, sim_core::lti::ControlError> {
+    sim_core::lti::hinf_norm(sys).map(|(n, _)| n)
+}
+
+fn lft_lower(
+    p: &StateSpace,
+    k: &StateSpace,
+    _nu: usize,
+    _ny: usize,
+) -> Result<StateSpace, sim_core::lti::ControlError> {
+    p.lft(k)
+}
+use sim_core::synthesis::{
     GeneralizedPlant, SynthesisError, WeightFilter, build_generalized, weight_ss,
 };
 

@@ -3,15 +3,15 @@
 #![allow(clippy::unwrap_used)] // test helpers
 
 use sim_core::actuator::ActuatorKind;
-use sim_core::control::synthesis::{ControllerSpec, DesignPlant, Method, design_controller};
-use sim_core::plant::PlantSpec;
+use sim_core::plant::{DesignPlant, PlantSpec};
+use sim_core::synthesis::{ControllerSpec, DesignMethod, design_controller};
 
 #[test]
 fn riccati_hinf_and_lqg_on_the_assembled_plants() {
     for kind in [ActuatorKind::MrPatch, ActuatorKind::MrFilled] {
         let spec = PlantSpec::new(PlantSpec::default_blade_for(kind), kind);
-        let plant = DesignPlant::from_plant_spec(&spec).unwrap();
-        for m in [Method::Hinf, Method::Lqg] {
+        let plant = DesignPlant::new(&spec).unwrap();
+        for m in [DesignMethod::Hinf, DesignMethod::Lqg] {
             let r = design_controller(&plant, &ControllerSpec::new(m));
             match &r {
                 Ok(d) => eprintln!(

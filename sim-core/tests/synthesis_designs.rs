@@ -1,53 +1,52 @@
-//! Designs for the thesis's blades on the real plant assembly (`sim_core::plant` built from the
+//! Designs for the thesis's blades on the real plant assembly (the design service on the
 //! scenario presets `assets/presets/*.json`): bounds vs achieved norms, stability
 //! (continuous and discrete), per-mode reduction on the full-order model, no spillover,
 //! robustness to 12 % added mass, switching LQG.
 
 #![allow(clippy::unwrap_used)] // test helpers
 
-use sim_core::control::Controller;
-use sim_core::control::synthesis::design::gain_reduction;
-use sim_core::control::synthesis::linalg::{lft_lower, spectral_abscissa};
-use sim_core::control::synthesis::lqg::positive_current;
-use sim_core::control::synthesis::presets::design_preset;
-use sim_core::control::synthesis::{Method, design_controller};
+use std::sync::Arc;
+
+use sim_core::lti::{Controller, spectral_abscissa};
+use sim_core::scenario::Scenario;
 use sim_core::scenario::design::{
-    DesignSource, controller_for, plant_spec, shipped_mixed_name, shipped_text, stabilises,
+    ControllerChoice, ControllerDesign, DesignSource, design, design_plant,
 };
-use sim_core::scenario::{ControllerSection, Scenario};
+use sim_core::scenario::presets::thesis_reduction;
+use sim_core::scenario::shipped::{ShippedDesign, shipped_mixed_name};
+use sim_core::synthesis::lqg::positive_current;
+use sim_core::synthesis::{DesignMethod, check_loop, design_controller};
 
-fn full_loop_stable(
-    full: &sim_core::control::StateSpace,
-    k: &sim_core::control::StateSpace,
-) -> bool {
-    // inputs [d, u], outputs [y, y]
-    let n = full.nstates();
-    let b = nalgebra::DMatrix::from_fn(n, 2, |i, j| full.b[(i, 1 - j)]);
-    let c = nalgebra::DMatrix::from_fn(2, n, |_, j| full.c[(0, j)]);
-    let p = sim_core::control::StateSpace::new(
-        full.a.clone(),
-        b,
-        c,
-        nalgebra::DMatrix::zeros(2, 2),
-        None,
-    )
-    .unwrap();
-    spectral_abscissa(&lft_lower(&p, k, 1, 1).unwrap().a) < 0.0
+/// The preset `name` with `method` and weighting `design` (default weights) when given.
+fn scenario(name: &str, method: Option<DesignMethod>, design: Option<u8>) -> Scenario {
+    let sc = Scenario::preset(name).unwrap();
+    if method.is_none() && design.is_none() {
+        return sc;
+    }
+    sc.with_controller(&ControllerChoice {
+        method: method.unwrap_or(sc.controller.method),
+        design: design.unwrap_or(sc.controller.design),
+        weights: None,
+        lqg: None,
+    })
 }
 
-/// A shipped design file (`assets/controllers/<name>.json`, embedded) and its continuous
-/// controller `u = K y`.
-fn shipped(name: &str) -> (serde_json::Value, sim_core::control::StateSpace) {
-    let text = shipped_text(name).unwrap_or_else(|| panic!("{name} not embedded"));
-    let v: serde_json::Value = serde_json::from_str(text).unwrap();
-    let k = serde_json::from_value::<sim_core::control::SysJson>(v["controller"].clone())
-        .unwrap()
-        .to_state_space()
-        .unwrap();
-    (v, k)
+/// The design service's design of `sc` made now (no shipped file).
+fn live(mut sc: Scenario) -> Arc<ControllerDesign> {
+    sc.controller.shipped = None;
+    let d = design(&sc).unwrap().unwrap();
+    assert_eq!(d.source, DesignSource::Live);
+    d
 }
 
-fn check_preset(name: &str, method: Option<Method>, spillover_db: Option<f64>, robust: bool) {
+/// A shipped design file and its continuous controller `u = K y`.
+fn shipped(name: &str) -> (ShippedDesign, sim_core::lti::StateSpace) {
+    let d = ShippedDesign::load(name).unwrap();
+    let k = d.continuous().unwrap();
+    (d, k)
+}
+
+fn check_preset(name: &str, method: Option<DesignMethod>, spillover_db: Option<f64>, robust: bool) {
     check_weighting(name, None, method, spillover_db, robust);
 }
 
@@ -55,35 +54,26 @@ fn check_preset(name: &str, method: Option<Method>, spillover_db: Option<f64>, r
 fn check_weighting(
     name: &str,
     design: Option<u8>,
-    method: Option<Method>,
+    method: Option<DesignMethod>,
     spillover_db: Option<f64>,
     robust: bool,
 ) {
-    let preset = design_preset(name).unwrap();
-    let mut spec = preset.spec.clone();
-    if let Some(m) = method {
-        spec.method = m;
-    }
-    if let Some(d) = design {
-        spec.design = d;
-        spec.weights = None;
-    }
-    assert_eq!(preset.spec.reduced_modes, 2);
-    let plant = preset.design_plant().unwrap();
+    let sc = scenario(name, method, design);
+    assert_eq!(sc.controller.reduced_modes, 2);
+    let d = live(sc);
     // full order: more modes than the reduced model (below 1 kHz)
-    assert!(plant.full.nstates() > plant.reduced.nstates());
-    let d = design_controller(&plant, &spec).unwrap();
+    assert!(d.plant.full.nstates() > d.plant.reduced.nstates());
     eprintln!(
         "{name} {:?} design {}: gamma {:.4} >= {:.4}, nu {:.4} >= {:.4}, {:.1} ms, reduction {:?} (thesis {:?})",
-        spec.method,
-        spec.design,
+        d.method,
+        d.design,
         d.gamma_bound,
         d.achieved_hinf,
         d.h2_bound,
         d.achieved_h2,
         d.solve_ms,
         d.gain_reduction_db,
-        preset.thesis_reduction_db
+        thesis_reduction(name).map(|t| t.reduction_db)
     );
     if d.gamma_bound.is_finite() {
         assert!(d.achieved_hinf <= d.gamma_bound * 1.001);
@@ -91,7 +81,7 @@ fn check_weighting(
     if d.h2_bound.is_finite() {
         assert!(d.achieved_h2 <= d.h2_bound * 1.001);
     }
-    assert!(d.closed_loop_stable && d.discrete_spectral_radius < 1.0);
+    assert!(d.discrete_spectral_radius < 1.0);
     let r = &d.gain_reduction_db;
     assert!(
         r[0] > 10.0 && r[1] > 5.0,
@@ -106,14 +96,12 @@ fn check_weighting(
         return;
     }
     // 12 % added mass (the scenario's `-added-mass` preset), design unchanged.
-    let heavy = design_preset(&format!("{name}-added-mass")).unwrap();
-    assert!(heavy.plant.blade.point_mass_ratio > 0.0);
-    let hp = heavy.design_plant().unwrap();
-    assert!(
-        full_loop_stable(&hp.full, &d.continuous),
-        "unstable with 12 % added mass"
-    );
-    let (_, rh) = gain_reduction(&hp.full, &d.continuous).unwrap();
+    let heavy = Scenario::preset(&format!("{name}-added-mass")).unwrap();
+    assert!(heavy.blade.added_mass_fraction > 0.0);
+    let hp = design_plant(&heavy).unwrap();
+    let rh = check_loop(&hp, &d.continuous, &d.discrete)
+        .unwrap_or_else(|e| panic!("with 12 % added mass: {e}"))
+        .gain_reduction_db;
     eprintln!("  +12 % mass: {rh:?}");
     assert!(rh[0] > 6.0 && rh[1] > 3.0, "{rh:?}");
 }
@@ -142,7 +130,7 @@ fn riccati_hinf_designs() {
         ("pzt-patch-h2hinf", 3.0),
         ("mr-filled-h2hinf", 1.0),
     ] {
-        check_preset(name, Some(Method::Hinf), Some(tol), true);
+        check_preset(name, Some(DesignMethod::Hinf), Some(tol), true);
     }
 }
 
@@ -155,7 +143,13 @@ fn design2_and_design3_riccati_on_every_blade() {
     // the 12 % added mass.
     for name in BLADES {
         for design in [2, 3] {
-            check_weighting(name, Some(design), Some(Method::Hinf), Some(1.0), true);
+            check_weighting(
+                name,
+                Some(design),
+                Some(DesignMethod::Hinf),
+                Some(1.0),
+                true,
+            );
         }
     }
 }
@@ -177,20 +171,11 @@ fn a_design_that_destabilises_the_full_order_plant_is_an_error() {
     // Design-3 with the thesis's low-pass W1 (4.14) instead of the modal Delta_m weight: on
     // the PZT blade the Riccati controller's discrete closed loop is unstable; the design must
     // be refused with an `Unstable` error, not returned.
-    use sim_core::control::synthesis::design::default_weights;
-    use sim_core::control::synthesis::{SynthesisError, WeightFilter};
-    let preset = design_preset("pzt-patch-h2hinf").unwrap();
-    let plant = preset.design_plant().unwrap();
-    let d = design_controller(&plant, &{
-        let mut s = preset.spec.clone();
-        s.method = Method::Hinf;
-        s.design = 3;
-        s
-    })
-    .unwrap();
-    let mut spec = preset.spec.clone();
-    spec.method = Method::Hinf;
-    spec.design = 3;
+    use sim_core::synthesis::{SynthesisError, WeightFilter, default_weights};
+    let sc = scenario("pzt-patch-h2hinf", Some(DesignMethod::Hinf), Some(3));
+    let plant = design_plant(&sc).unwrap();
+    let d = design_controller(&plant, &sc.controller).unwrap();
+    let mut spec = sc.controller.clone();
     let w = |i: usize| 2.0 * std::f64::consts::PI * d.mode_freqs_hz[i];
     let mut ws = default_weights(3, w(0), w(1), w(2));
     ws.w1 = WeightFilter::LowPass {
@@ -213,10 +198,8 @@ fn every_mixed_preset_runs_a_checked_shipped_design() {
     let mut n = 0;
     for name in Scenario::preset_names() {
         let sc = Scenario::preset(name).unwrap();
-        let ControllerSection::Synthesis(spec) = &sc.controller else {
-            continue;
-        };
-        if spec.method != Method::Mixed {
+        let spec = &sc.controller;
+        if spec.method != DesignMethod::Mixed {
             continue;
         }
         let shipped = spec
@@ -224,13 +207,15 @@ fn every_mixed_preset_runs_a_checked_shipped_design() {
             .as_deref()
             .unwrap_or_else(|| panic!("{name}: no shipped"));
         assert!(
-            shipped_text(shipped).is_some(),
+            ShippedDesign::load(shipped).is_ok(),
             "{name}: {shipped} not embedded"
         );
-        let (_, source) = controller_for(&sc, spec, 1.0 / sc.rates.control_hz)
-            .unwrap()
-            .unwrap();
-        assert_eq!(source, DesignSource::Shipped(shipped.to_owned()), "{name}");
+        let d = design(&sc).unwrap().unwrap();
+        assert_eq!(
+            d.source,
+            DesignSource::Shipped(shipped.to_owned()),
+            "{name}"
+        );
         n += 1;
     }
     assert!(n >= 10, "only {n} mixed presets");
@@ -241,15 +226,16 @@ fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
     // The web app runs mixed Designs 2 and 3 from these files (no LMI solver on wasm32).
     // Recomputed here on the full-order plant, independently of the numbers in the file.
     for preset in BLADES {
-        let plant = design_preset(preset).unwrap().design_plant().unwrap();
+        let plant = design_plant(&Scenario::preset(preset).unwrap()).unwrap();
         for design in [2u8, 3] {
             let name = shipped_mixed_name(preset, design);
             let (v, k) = shipped(&name);
-            assert_eq!(v["design"].as_u64(), Some(u64::from(design)), "{name}");
-            assert_eq!(v["method"].as_str(), Some("mixed"), "{name}");
-            assert!(stabilises(&plant.full, &k), "{name}: unstable closed loop");
-            let (_, red) = gain_reduction(&plant.full, &k).unwrap();
-            let stored: Vec<f64> = v["gain_reduction_db"]
+            assert_eq!(v.design, design, "{name}");
+            assert_eq!(v.method, DesignMethod::Mixed, "{name}");
+            let red = check_loop(&plant, &k, &v.discrete().unwrap())
+                .unwrap_or_else(|e| panic!("{name}: {e}"))
+                .gain_reduction_db;
+            let stored: Vec<f64> = v.rest["gain_reduction_db"]
                 .as_array()
                 .unwrap()
                 .iter()
@@ -272,13 +258,13 @@ fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
                 "{name}: spillover {red:?}"
             );
             // Achieved norms never above their bounds.
-            let num = |k: &str| v[k].as_f64().unwrap();
+            let num = |x: Option<f64>| x.unwrap();
             assert!(
-                num("achieved_hinf") <= num("gamma_bound") * (1.0 + 1e-6),
+                num(v.achieved_hinf) <= num(v.gamma_bound) * (1.0 + 1e-6),
                 "{name}"
             );
             assert!(
-                num("achieved_h2") <= num("h2_bound") * (1.0 + 1e-6),
+                num(v.achieved_h2) <= num(v.h2_bound) * (1.0 + 1e-6),
                 "{name}"
             );
         }
@@ -310,32 +296,36 @@ fn a_shipped_design_is_refused_on_a_plant_it_does_not_stabilise() {
     // named as the shipped design of the MR-patch scenario: the check must refuse it and the
     // controller is designed live instead (Riccati Hinf here, to keep the test fast).
     let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
-    let ControllerSection::Synthesis(spec) = &mut sc.controller else {
-        panic!("mixed preset expected");
-    };
-    spec.shipped = Some("pzt-patch-h2hinf.mixed".into());
-    spec.method = Method::Hinf;
-    let spec = (**spec).clone();
-    let plant = sim_core::control::synthesis::DesignPlant::from_plant_spec(&plant_spec(&sc, &spec))
-        .unwrap();
-    let (_, k) = shipped("pzt-patch-h2hinf.mixed");
+    sc.controller.shipped = Some("pzt-patch-h2hinf.mixed".into());
+    sc.controller.method = DesignMethod::Hinf;
+    let plant = design_plant(&sc).unwrap();
+    let (v, k) = shipped("pzt-patch-h2hinf.mixed");
     assert!(
-        !stabilises(&plant.full, &k),
+        check_loop(&plant, &k, &v.discrete().unwrap()).is_err(),
         "the PZT design stabilises the MR patch"
     );
-    let (_, source) = controller_for(&sc, &spec, 1.0 / sc.rates.control_hz)
-        .unwrap()
-        .unwrap();
-    assert_eq!(source, DesignSource::Live);
+    let d = design(&sc).unwrap().unwrap();
+    assert_eq!(d.source, DesignSource::Live);
+    assert!(
+        d.note
+            .as_deref()
+            .is_some_and(|n| n.contains("pzt-patch-h2hinf.mixed")),
+        "{:?}",
+        d.note
+    );
 }
 
 #[test]
 fn lqg_design_and_switching() {
     check_preset("mr-filled-switching-lqg", None, Some(1.0), true);
-    let preset = design_preset("mr-filled-switching-lqg").unwrap();
-    let plant = preset.design_plant().unwrap();
-    let d = design_controller(&plant, &preset.spec).unwrap();
-    let mut k = d.runtime_controller().unwrap();
+    let d = design(&Scenario::preset("mr-filled-switching-lqg").unwrap())
+        .unwrap()
+        .unwrap();
+    assert!(
+        d.positive_current,
+        "zero bias: the positive-current algorithm"
+    );
+    let mut k = d.controller().unwrap();
     assert!((k.dt_s() - 1.0 / 2000.0).abs() < 1e-12);
     let mut any_pos = false;
     for i in 0..4000 {
@@ -376,13 +366,11 @@ fn every_preset_runs_a_thesis_controller_that_attenuates() {
     use sim_core::sim::Recorder;
     for name in Scenario::preset_names() {
         let sc = Scenario::preset(name).unwrap();
-        let ControllerSection::Synthesis(spec) = &sc.controller else {
-            panic!("{name}: not a thesis controller");
-        };
+        let spec = &sc.controller;
         let want = if name.contains("lqg") {
-            Method::Lqg
+            DesignMethod::Lqg
         } else {
-            Method::Mixed
+            DesignMethod::Mixed
         };
         assert_eq!(spec.method, want, "{name}");
         assert!((sc.sensor.position_m - 0.7).abs() < 1e-12, "{name}");
@@ -399,9 +387,9 @@ fn every_preset_runs_a_thesis_controller_that_attenuates() {
 
 #[test]
 fn square_law_lqg_realises_the_linear_force_and_respects_its_limit() {
-    let preset = design_preset("mr-filled-switching-lqg").unwrap();
-    let plant = preset.design_plant().unwrap();
-    let d = design_controller(&plant, &preset.spec).unwrap();
+    let sc = Scenario::preset("mr-filled-switching-lqg").unwrap();
+    let plant = design_plant(&sc).unwrap();
+    let d = design_controller(&plant, &sc.controller).unwrap();
     let lin = d.lqg.clone().unwrap();
     let mut a = lin.clone();
     let mut b = lin.clone().with_square_law(2.0);

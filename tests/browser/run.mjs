@@ -2,8 +2,10 @@
 // loopback, driven in Debian's headless Chromium through playwright-core. Screenshots go to
 // tests/artifacts/browser/. Ends with the budgets table and the line `N passed, N failed`.
 //   node tests/browser/run.mjs            (BLADESIM_SKIP_BUDGETS=1 skips the budgets)
-import { writeFileSync } from "node:fs";
+import { execFileSync } from "node:child_process";
+import { readFileSync, writeFileSync } from "node:fs";
 import {
+  ROOT,
   artifact,
   assert,
   imageStats,
@@ -125,6 +127,55 @@ await test("switching the controller on lowers the tip RMS", async () => {
   assert(!["failed", "pending"].includes(after.controller_source), `controller_source ${after.controller_source}: ${after.error}`);
   await shot(page, "04-controller-on.png");
   return `off ${(off * 1e3).toFixed(3)} mm (seed 2); ${controllerOn} ${(on * 1e3).toFixed(3)} mm vs its uncontrolled twin ${(twin * 1e3).toFixed(3)} mm (${after.controller_source})`;
+});
+
+/** CSV text (header row) to an array of row objects of numbers. */
+const parseCsv = (text) => {
+  const [head, ...lines] = text.trim().split("\n");
+  const cols = head.split(",");
+  return lines.map((l) => Object.fromEntries(l.split(",").map((v, i) => [cols[i], Number(v)])));
+};
+
+await test("the page and the CLI compute the same run (CSV samples within 1e-9 m)", async () => {
+  // One model, one design path: the page's run of a preset is `bladesim simulate --preset`.
+  const preset = "mr-filled-h2hinf";
+  const seed = 7;
+  const err = await set(page, { preset, seed, paused: false });
+  assert(err === "", `set preset -> ${err}`);
+  const s0 = await until(async () => {
+    const t = await state(page);
+    return t.seed === seed && t.blade === "mr-filled" && t.controller_source !== "pending" && t.sim_time_s < 1.0 && t;
+  }, "the preset's run to restart");
+  assert(s0.controller_source === "shipped", `controller_source ${s0.controller_source} (${s0.error})`);
+  await until(async () => (await state(page)).sim_time_s >= 3.2, "3.2 simulated seconds", 60000);
+  const pageCsv = await page.evaluate(() => window.bladesim.csv());
+  writeFileSync(artifact("page-run.csv"), pageCsv);
+  const cliPath = artifact("cli-run.csv");
+  execFileSync(
+    "cargo",
+    ["run", "-q", "-p", "sim-core", "--bin", "bladesim", "--", "simulate", "--preset", preset,
+      "--seed", String(seed), "--duration", "20", "--csv", cliPath],
+    { cwd: ROOT, stdio: ["ignore", "ignore", "inherit"] },
+  );
+  const cliText = readFileSync(cliPath, "utf8");
+  assert(pageCsv.split("\n")[0] === cliText.split("\n")[0], `same columns: ${pageCsv.split("\n")[0]}`);
+  const pageRows = parseCsv(pageCsv);
+  const cliByTime = new Map(parseCsv(cliText).map((r) => [r.t_s.toFixed(6), r]));
+  let n = 0;
+  let worst = 0;
+  for (const r of pageRows) {
+    const c = cliByTime.get(r.t_s.toFixed(6));
+    if (!c) continue;
+    n += 1;
+    for (const k of ["tip_m", "tip_uncontrolled_m", "sensor_m"]) {
+      worst = Math.max(worst, Math.abs(r[k] - c[k]));
+    }
+    assert(r.control_on === c.control_on, `control_on at t = ${r.t_s}`);
+  }
+  assert(pageRows.length >= 3000, `${pageRows.length} page samples (>= 3000 for 3 s at 1 kHz)`);
+  assert(n === pageRows.length, `${n} of ${pageRows.length} page sample times are the CLI's`);
+  assert(worst <= 1e-9, `largest page - CLI difference ${worst} m (<= 1e-9 m)`);
+  return `${n} samples, largest difference ${worst.toExponential(2)} m`;
 });
 
 await test("old snake_case ids are accepted as aliases of the kebab-case ids", async () => {

@@ -18,10 +18,11 @@ use crate::settings::BladeConfig;
 const LENGTH_M: f64 = 0.8;
 /// Chord of the drawn profile [m] (assumed, illustrative).
 const CHORD_M: f64 = 0.08;
-/// Nominal magnet gap [m] (MODEL-NOTES section 2: w0 = 1 mm), used when no run gives it.
+/// Nominal magnet gap [m] (docs/model.md §2: w0 = 1 mm), used when no run gives it.
 const GAP_M: f64 = 1e-3;
-/// Magnet position along the blade [m] when no run gives it (assumed; not in the thesis).
-const MAGNET_X_M: f64 = 0.6;
+/// Magnet position along the blade [m] when no run gives it: the model's default (2 L / 7,
+/// assumed; not in the thesis).
+const MAGNET_X_M: f64 = 2.0 * sim_core::blade::BLADE_LENGTH_M / 7.0;
 const N_SPAN: usize = 32;
 const N_PROFILE: usize = 20;
 

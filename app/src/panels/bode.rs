@@ -2,10 +2,25 @@
 
 use egui_plot::{GridMark, Legend, Line, Plot, PlotPoints, VLine};
 
+use sim_core::scenario::design::open_loop_response;
+use sim_core::synthesis::{LoopResponse, log_frequencies_hz};
+
 use super::{Panel, PanelContext};
-use crate::control::{BodeData, bode_of, bode_open};
 use crate::model::{ControllerState, Model};
 use crate::settings::Settings;
+
+/// Points of the Bode grid (1 Hz to 1 kHz, log spaced).
+pub const BODE_POINTS: usize = 400;
+
+/// The Bode panel's data: sim-core's frequency responses of the main run's loop and what the
+/// closed loop is made with.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct BodeData {
+    /// Open and closed loop, Delta_m, |W1| (`sim_core::synthesis::loop_response`).
+    pub response: LoopResponse,
+    /// What the closed loop is made with.
+    pub controller_source: String,
+}
 
 /// Bode panel. Recomputes when the blade, the plant settings or the controller change.
 #[derive(Debug, Default)]
@@ -16,22 +31,33 @@ pub struct BodePanel {
     last_rect: Option<egui::Rect>,
 }
 
-/// The Bode data of the main run: with its thesis design (closed loop), else open loop.
+/// The Bode data of the main run: with its design (closed loop), else open loop.
 pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String> {
     let run = model
         .runs
         .first()
         .ok_or_else(|| model.error.clone().unwrap_or_else(|| "no run".to_owned()))?;
+    let freqs = log_frequencies_hz(1.0, 1000.0, BODE_POINTS);
     let why = match &run.controller {
-        ControllerState::Design(m) => return Ok(bode_of(m)),
-        ControllerState::None => "no thesis controller: open loop only",
-        ControllerState::VelocityFeedback => {
-            "velocity feedback (built-in, not a thesis design): open loop only"
+        ControllerState::Design(d) => {
+            return Ok(BodeData {
+                response: d.loop_response(&freqs).map_err(|e| e.to_string())?,
+                controller_source: format!(
+                    "{}, {}",
+                    crate::control::title(d),
+                    crate::control::source(d)
+                ),
+            });
         }
+        ControllerState::None => "no controller: open loop only",
         ControllerState::Pending { .. } => "the design is still running: open loop only",
         ControllerState::Failed(_) => "the design failed: open loop only",
     };
-    bode_open(run.engine.scenario(), settings.design, why)
+    Ok(BodeData {
+        response: open_loop_response(&run.scenario, settings.design, &freqs)
+            .map_err(|e| e.to_string())?,
+        controller_source: why.to_owned(),
+    })
 }
 
 /// Labels of the panel's controls.
@@ -86,8 +112,8 @@ impl Panel for BodePanel {
         let Some((_, _, result)) = &self.cache else {
             return;
         };
-        let data = match result {
-            Ok(d) => d,
+        let (data, controller_source) = match result {
+            Ok(d) => (&d.response, &d.controller_source),
             Err(e) => {
                 ui.colored_label(ui.visuals().warn_fg_color, format!("Not available: {e}"));
                 return;
@@ -101,7 +127,7 @@ impl Panel for BodePanel {
             if let Some(r) = self.last_rect {
                 self.png.button(ui, r, "bladesim-bode.png");
             }
-            ui.label(format!("closed loop: {}", data.controller_source));
+            ui.label(format!("closed loop: {controller_source}"));
         });
         ui.small(
             "Disturbance force at the tip to the measured displacement (sensor), full-order \

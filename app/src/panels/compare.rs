@@ -3,7 +3,8 @@
 use egui_plot::{Legend, Line, Plot};
 
 use super::{Panel, PanelContext, engine_state_ui};
-use crate::settings::BladeConfig;
+use crate::model::RECENT_S;
+use crate::settings::{BladeConfig, BladeLabels};
 
 /// Compare panel.
 #[derive(Debug, Default)]
@@ -49,11 +50,12 @@ impl Panel for ComparePanel {
         }
         let runs = &cx.model.runs;
         for r in runs {
+            let w = r.recorder().recent(RECENT_S);
             ui.label(format!(
-                "{}: tip RMS (1 s) {:.3} mm, mean power {:.3} W",
+                "{}: tip RMS about the mean (1 s) {:.3} mm, mean power {:.3} W",
                 r.label,
-                r.history.tip_rms_m(1.0) * 1e3,
-                r.history.mean_power_w(1.0)
+                w.rms_controlled_m * 1e3,
+                w.mean_power_w
             ));
         }
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
@@ -62,10 +64,11 @@ impl Panel for ComparePanel {
             (
                 "cmp_tip",
                 "tip [mm]",
-                (|s: &crate::engine::Sample| s.tip_m * 1e3) as fn(&_) -> f64,
+                (|_: &crate::model::Run, s: &sim_core::sim::StepOutput| s.tip_m * 1e3)
+                    as fn(&_, &_) -> f64,
             ),
-            ("cmp_u", "u [A or V]", |s| s.u),
-            ("cmp_p", "power [W]", |s| s.power_w),
+            ("cmp_u", "u [A or V]", |r, s| r.input(s)),
+            ("cmp_p", "power [W]", |_, s| s.power_w),
         ] {
             Plot::new(id)
                 .height(h)
@@ -75,7 +78,7 @@ impl Panel for ComparePanel {
                 .show(ui, |p| {
                     for r in runs {
                         let pts: egui_plot::PlotPoints<'_> =
-                            r.history.samples.iter().map(|s| [s.t_s, f(s)]).collect();
+                            r.recorder().samples().map(|s| [s.t_s, f(r, s)]).collect();
                         p.line(Line::new(r.label.clone(), pts));
                     }
                 });

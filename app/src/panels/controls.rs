@@ -1,7 +1,7 @@
 //! Controls: blade, controller, load, schedule, simulation speed, presets.
 
 use super::{Panel, PanelContext};
-use crate::settings::{BladeConfig, ControllerChoice, Preset, Schedule};
+use crate::settings::{BladeConfig, BladeLabels, DesignMethod, MethodLabels, Preset, Schedule};
 
 /// Labels of the controls (used by the UI tests to find them).
 pub mod labels {
@@ -89,7 +89,7 @@ impl Panel for ControlsPanel {
         });
         ui.strong("Controller");
         ui.horizontal_wrapped(|ui| {
-            for (c, design) in ControllerChoice::UI {
+            for (c, design) in crate::settings::CONTROLLER_UI {
                 let selected = s.controller == c && design.is_none_or(|d| d == s.design);
                 let label = c.label_with_design(design.unwrap_or(s.design));
                 if ui.radio(selected, label).clicked() {
@@ -100,7 +100,7 @@ impl Panel for ControlsPanel {
                 }
             }
         });
-        if s.controller == ControllerChoice::Hinf {
+        if s.controller == DesignMethod::Hinf {
             ui.horizontal(|ui| {
                 ui.label("Weights of");
                 for d in 1..=3u8 {
@@ -108,7 +108,7 @@ impl Panel for ControlsPanel {
                 }
             });
         }
-        if s.blade == BladeConfig::Hollow && s.controller != ControllerChoice::Off {
+        if s.blade == BladeConfig::Hollow && s.controller != DesignMethod::Off {
             ui.small("The hollow blade has no actuator: the controller has nothing to drive.");
         }
         design_status_ui(ui, cx.model);
@@ -180,11 +180,15 @@ pub fn design_status_ui(ui: &mut egui::Ui, model: &crate::model::Model) {
     for run in &model.runs {
         let who = run.blade.label();
         match &run.controller {
-            S::None | S::VelocityFeedback => {}
+            S::None => {}
             S::Design(m) => {
-                ui.small(format!("{who}: {}, {}", m.info.title(), m.info.source()));
-                ui.small(m.info.norms());
-                if let Some(n) = &m.info.note {
+                ui.small(format!(
+                    "{who}: {}, {}",
+                    crate::control::title(m),
+                    crate::control::source(m)
+                ));
+                ui.small(crate::control::norms(m));
+                if let Some(n) = &m.note {
                     ui.small(n);
                 }
             }

@@ -1,11 +1,10 @@
 //! Controller design: where the design comes from, its norms, the weights (editable) and a
 //! live redesign.
 
-use sim_core::control::synthesis::lqg::DEFAULT_LQG;
-use sim_core::control::synthesis::{LqgSpec, Method, WeightFilter, WeightSpec};
+use sim_core::synthesis::{DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec};
 
 use super::{Panel, PanelContext};
-use crate::settings::{ControllerChoice, Preset};
+use crate::settings::Preset;
 
 /// Labels of the panel's controls (the UI tests find them by these).
 pub mod labels {
@@ -128,21 +127,19 @@ impl Panel for DesignPanel {
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
-        let choice = cx.settings.controller;
-        let method = match choice {
-            ControllerChoice::Mixed => Method::Mixed,
-            ControllerChoice::Hinf => Method::Hinf,
-            ControllerChoice::Lqg => Method::Lqg,
-            ControllerChoice::Off | ControllerChoice::VelocityFeedback => {
+        let method = cx.settings.controller;
+        match method {
+            DesignMethod::Mixed | DesignMethod::Hinf | DesignMethod::Lqg => {}
+            DesignMethod::Off | DesignMethod::VelocityFeedback => {
                 ui.label(
                     "Choose a thesis controller (H2/Hinf Design 1-3, Hinf, switching LQG) to \
                      see and edit its design.",
                 );
                 return;
             }
-        };
+        }
         super::controls::design_status_ui(ui, cx.model);
-        if cfg!(target_arch = "wasm32") && method == Method::Mixed {
+        if cfg!(target_arch = "wasm32") && method == DesignMethod::Mixed {
             ui.colored_label(
                 ui.visuals().warn_fg_color,
                 "On the web the mixed H2/Hinf design is the shipped one (assets/controllers, \
@@ -154,7 +151,7 @@ impl Panel for DesignPanel {
 
         // Load the edit buffers from the running design (or the defaults) when it changes.
         let generation = cx.model.controller_generation;
-        let info = cx.model.main_design().map(|m| m.info.clone());
+        let info = cx.model.main_design().cloned();
         if self.loaded_at != Some(generation) {
             self.loaded_at = Some(generation);
             self.weights = info
@@ -169,13 +166,14 @@ impl Panel for DesignPanel {
         }
         let (w_last, w_next) = info
             .as_ref()
-            .map_or((f64::NAN, f64::NAN), |i| (i.w_last_rad_s, i.w_next_rad_s));
+            .and_then(|i| i.weight_frequencies)
+            .map_or((f64::NAN, f64::NAN), |f| (f.last_rad_s, f.next_rad_s));
 
         egui::Grid::new("design_weights")
             .num_columns(2)
             .striped(true)
             .show(ui, |ui| {
-                if method == Method::Lqg {
+                if method == DesignMethod::Lqg {
                     let l = self.lqg.get_or_insert(DEFAULT_LQG);
                     number(ui, "LQG Q output", &mut l.q_output, 0.0, 1e15);
                     number(ui, "LQG Q velocity", &mut l.q_velocity, 0.0, 1e15);
@@ -204,7 +202,7 @@ impl Panel for DesignPanel {
                     ui.end_row();
                 }
             });
-        if w_last.is_finite() && method != Method::Lqg {
+        if w_last.is_finite() && method != DesignMethod::Lqg {
             ui.small(format!(
                 "Modal weights default to the last controlled mode ({:.1} Hz) and the first \
                  neglected mode ({:.1} Hz).",
@@ -212,13 +210,13 @@ impl Panel for DesignPanel {
                 w_next / std::f64::consts::TAU
             ));
         }
-        let can_redesign = !(cfg!(target_arch = "wasm32") && method == Method::Mixed);
+        let can_redesign = !(cfg!(target_arch = "wasm32") && method == DesignMethod::Mixed);
         ui.horizontal_wrapped(|ui| {
             if ui
                 .add_enabled(can_redesign, egui::Button::new(labels::REDESIGN))
                 .clicked()
             {
-                if method == Method::Lqg {
+                if method == DesignMethod::Lqg {
                     cx.settings.lqg_weights = self.lqg;
                 } else {
                     cx.settings.weights = self.weights;

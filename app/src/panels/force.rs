@@ -9,7 +9,7 @@ use super::{Panel, PanelContext};
 pub use sim_core::actuator::TABLE_3_1;
 
 /// Electromagnet constant k of f = k i^2 / g^2 [N m^2 / A^2]: the fit of Table 3.1's
-/// electromagnet column at g = 1 mm within 1 % for i >= 1 A (MODEL-NOTES section 2). Used
+/// electromagnet column at g = 1 mm within 1 % for i >= 1 A (docs/model.md §2). Used
 /// here only until `sim_core::actuator` provides the model.
 pub const K_FIT_N_M2_A2: f64 = 4.30e-7;
 

@@ -26,11 +26,13 @@ impl Panel for PowerPanel {
         }
         let runs = &cx.model.runs;
         for r in runs {
+            let (recent, metrics) = {
+                let rec = r.recorder();
+                (rec.recent(crate::model::RECENT_S), rec.metrics())
+            };
             ui.label(format!(
                 "{}: mean power (1 s) {:.3} W, energy {:.2} J",
-                r.label,
-                r.history.mean_power_w(1.0),
-                r.history.energy_j
+                r.label, recent.mean_power_w, metrics.energy_j
             ));
         }
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
@@ -38,7 +40,13 @@ impl Panel for PowerPanel {
             let bars: Vec<Bar> = runs
                 .iter()
                 .enumerate()
-                .map(|(i, r)| Bar::new(i as f64, r.history.mean_power_w(1.0)).name(&r.label))
+                .map(|(i, r)| {
+                    Bar::new(
+                        i as f64,
+                        r.recorder().recent(crate::model::RECENT_S).mean_power_w,
+                    )
+                    .name(&r.label)
+                })
                 .collect();
             Plot::new("power_bars")
                 .height(h)
@@ -54,12 +62,8 @@ impl Panel for PowerPanel {
                 .legend(Legend::default())
                 .show(&mut cols[1], |p| {
                     for r in runs {
-                        let pts: egui_plot::PlotPoints<'_> = r
-                            .history
-                            .samples
-                            .iter()
-                            .map(|s| [s.t_s, s.power_w])
-                            .collect();
+                        let pts: egui_plot::PlotPoints<'_> =
+                            r.recorder().samples().map(|s| [s.t_s, s.power_w]).collect();
                         p.line(Line::new(r.label.clone(), pts));
                     }
                 });

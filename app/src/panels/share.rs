@@ -7,26 +7,19 @@ use crate::model::Model;
 #[derive(Debug, Default)]
 pub struct SharePanel;
 
-/// CSV of the recorded time series of every run (the window shown in the plots).
+/// CSV of the main run's recorded time series (the window shown in the plots): sim-core's
+/// recorder, the same columns and sample times as `bladesim simulate --csv` of the run's
+/// scenario. Empty without a run.
 pub fn csv(model: &Model) -> String {
-    let mut out =
-        String::from("run,t_s,tip_m,u,actuator_force_n,aero_force_n,power_w,tip_uncontrolled_m\n");
-    for r in &model.runs {
-        for (s, t) in r.history.samples.iter().zip(&r.twin.samples) {
-            out.push_str(&format!(
-                "\"{}\",{},{},{},{},{},{},{}\n",
-                r.label.replace('"', "'"),
-                s.t_s,
-                s.tip_m,
-                s.u,
-                s.actuator_force_n,
-                s.aero_force_n,
-                s.power_w,
-                t.tip_m
-            ));
-        }
-    }
-    out
+    model
+        .runs
+        .first()
+        .map_or_else(String::new, |r| r.recorder().to_csv())
+}
+
+/// The file name of a run's CSV export: `bladesim-<blade>.csv`.
+fn csv_name(run: &crate::model::Run) -> String {
+    format!("bladesim-{}.csv", run.blade.as_str())
 }
 
 impl Panel for SharePanel {
@@ -48,11 +41,18 @@ impl Panel for SharePanel {
                 *cx.message = Some(format!("Copied {url}"));
             }
             if ui.button("Export CSV").clicked() {
-                let text = csv(cx.model);
-                *cx.message = Some(match crate::platform::save_text("bladesim.csv", &text) {
-                    Ok(where_) => format!("Exported {} rows to {where_}", text.lines().count() - 1),
-                    Err(e) => format!("Export failed: {e}"),
-                });
+                // One file per run (compare mode), each in `bladesim simulate --csv`'s format.
+                let mut notes = Vec::new();
+                for run in &cx.model.runs {
+                    let text = run.recorder().to_csv();
+                    notes.push(match crate::platform::save_text(&csv_name(run), &text) {
+                        Ok(where_) => {
+                            format!("exported {} rows to {where_}", text.lines().count() - 1)
+                        }
+                        Err(e) => format!("export failed: {e}"),
+                    });
+                }
+                *cx.message = Some(notes.join("; "));
             }
         });
         ui.add(

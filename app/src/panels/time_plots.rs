@@ -3,8 +3,11 @@
 
 use egui_plot::{Legend, Line, Plot, PlotPoints};
 
+use sim_core::sim::StepOutput;
+
 use super::{Panel, PanelContext, engine_state_ui};
-use crate::model::History;
+use crate::model::{RECENT_S, Run};
+use crate::settings::BladeLabels;
 
 /// Time plots panel.
 #[derive(Debug, Default)]
@@ -13,8 +16,8 @@ pub struct TimePlots {
     last_rect: Option<egui::Rect>,
 }
 
-fn series(h: &History, f: impl Fn(&crate::engine::Sample) -> f64) -> PlotPoints<'static> {
-    h.samples.iter().map(|s| [s.t_s, f(s)]).collect()
+fn series(run: &Run, f: impl Fn(&StepOutput) -> f64) -> PlotPoints<'static> {
+    run.recorder().samples().map(|s| [s.t_s, f(s)]).collect()
 }
 
 impl Panel for TimePlots {
@@ -37,8 +40,8 @@ impl Panel for TimePlots {
         let Some(run) = cx.model.runs.first() else {
             return;
         };
-        let rms = run.history.tip_rms_m(1.0);
-        let rms_twin = run.twin.tip_rms_m(1.0);
+        let recent = run.recorder().recent(RECENT_S);
+        let (rms, rms_twin) = (recent.rms_controlled_m, recent.rms_uncontrolled_m);
         let db = if rms > 0.0 && rms_twin > 0.0 {
             20.0 * (rms_twin / rms).log10()
         } else {
@@ -51,7 +54,7 @@ impl Panel for TimePlots {
             self.png.button(ui, r, "bladesim-time.png");
         }
         ui.label(format!(
-            "t = {:.2} s   tip RMS (last 1 s): controlled {:.3} mm, uncontrolled {:.3} mm, reduction {:.1} dB",
+            "t = {:.2} s   tip RMS about the mean (last 1 s): controlled {:.3} mm, uncontrolled {:.3} mm, reduction {:.1} dB",
             run.last().t_s,
             rms * 1e3,
             rms_twin * 1e3,
@@ -72,21 +75,23 @@ impl Panel for TimePlots {
         let u_label = if unit == "PZT" { "u [V]" } else { "u [A]" };
         let top = ui.cursor().min;
         ui.columns(2, |cols| {
-            for (col, (hist, title)) in cols.iter_mut().zip([
-                (&run.history, "controlled"),
-                (&run.twin, "uncontrolled twin"),
-            ]) {
-                col.label(title);
-                plot(&format!("tip_{title}"), "tip [mm]").show(col, |p| {
-                    p.line(Line::new(
-                        format!("tip, {title}"),
-                        series(hist, |s| s.tip_m * 1e3),
-                    ));
-                });
-                plot(&format!("u_{title}"), u_label).show(col, |p| {
-                    p.line(Line::new(format!("u, {title}"), series(hist, |s| s.u)));
-                });
-            }
+            let (left, right) = cols.split_at_mut(1);
+            let (c0, c1) = (&mut left[0], &mut right[0]);
+            c0.label("controlled");
+            plot("tip_controlled", "tip [mm]").show(c0, |p| {
+                p.line(Line::new("tip, controlled", series(run, |s| s.tip_m * 1e3)));
+            });
+            plot("u_controlled", u_label).show(c0, |p| {
+                p.line(Line::new("u, controlled", series(run, |s| run.input(s))));
+            });
+            c1.label("uncontrolled twin");
+            plot("tip_uncontrolled twin", "tip [mm]").show(c1, |p| {
+                p.line(Line::new(
+                    "tip, uncontrolled twin",
+                    series(run, |s| s.tip_uncontrolled_m * 1e3),
+                ));
+            });
+            c1.small("no control: the coil stays at the bias current (the PZT at 0 V)");
         });
         self.last_rect = Some(egui::Rect::from_min_max(top, ui.min_rect().max));
     }

@@ -65,42 +65,30 @@ impl Coil {
         }
     }
 
-    /// Exact step of `di/dt = (i_cmd - i) / tau` over `dt_s` with the (clamped) command held:
-    /// `i_next = i_cmd + (i - i_cmd) exp(-dt / tau)`.
-    pub fn step_current_a(&self, current_a: f64, command_a: f64, dt_s: f64) -> f64 {
+    /// The fraction `1 - exp(-dt / tau)` by which the current closes on its command over one
+    /// step of `dt_s` (precomputed by the engine; [`Self::advance_a`] uses it).
+    pub fn step_fraction(&self, dt_s: f64) -> f64 {
+        let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
+        1.0 - (-dt / self.time_constant_s()).exp()
+    }
+
+    /// Exact step of `di/dt = (i_cmd - i) / tau` with the (clamped) command held, given the
+    /// step's [`Self::step_fraction`]: `i_next = i + (i_cmd - i) (1 - exp(-dt / tau))`.
+    #[inline]
+    pub fn advance_a(&self, current_a: f64, command_a: f64, step_fraction: f64) -> f64 {
         let target = self.clamp_command_a(command_a);
         let i = if current_a.is_finite() {
             current_a
         } else {
             target
         };
-        let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
-        let e = (-dt / self.time_constant_s()).exp();
-        target + (i - target) * e
+        i + (target - i) * step_fraction
     }
 
-    /// Voltage-driven variant, exact step of `L di/dt = V - R i` with `V` held over `dt_s`,
-    /// `i_next = V/R + (i - V/R) exp(-dt/tau)`; a freewheel diode keeps `i >= 0` (assumed).
-    pub fn step_current_voltage_driven_a(&self, current_a: f64, voltage_v: f64, dt_s: f64) -> f64 {
-        let v = if voltage_v.is_finite() {
-            voltage_v
-        } else {
-            0.0
-        };
-        let i_inf = v / self.resistance_ohm;
-        let i = if current_a.is_finite() {
-            current_a
-        } else {
-            0.0
-        };
-        let dt = if dt_s.is_finite() { dt_s.max(0.0) } else { 0.0 };
-        let e = (-dt / self.time_constant_s()).exp();
-        (i_inf + (i - i_inf) * e).max(0.0)
-    }
-
-    /// Instantaneous power dissipated in the coil `I^2 R` (W), eq 5.9.
-    pub fn power_w(&self, current_a: f64) -> f64 {
-        current_a * current_a * self.resistance_ohm
+    /// Exact step of `di/dt = (i_cmd - i) / tau` over `dt_s` with the (clamped) command held:
+    /// `i_next = i_cmd + (i - i_cmd) exp(-dt / tau)`.
+    pub fn step_current_a(&self, current_a: f64, command_a: f64, dt_s: f64) -> f64 {
+        self.advance_a(current_a, command_a, self.step_fraction(dt_s))
     }
 }
 
@@ -130,13 +118,5 @@ mod tests {
             c.step_current_a(3.0, f64::NAN, 1.0),
             c.step_current_a(3.0, 0.0, 1.0)
         );
-    }
-
-    #[test]
-    fn voltage_driven_settles_at_v_over_r() {
-        let c = Coil::default();
-        assert!((c.step_current_voltage_driven_a(0.0, 2.1, 1.0) - 3.0).abs() < 1e-9);
-        assert_eq!(c.step_current_voltage_driven_a(1.0, -10.0, 1.0), 0.0);
-        assert!((c.power_w(3.0) - 6.3).abs() < 1e-12);
     }
 }

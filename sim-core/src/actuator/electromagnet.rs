@@ -43,6 +43,23 @@ pub const TABLE_3_1: [(f64, f64, f64); 10] = [
     (0.5, 0.10, 0.12),
 ];
 
+/// Force constant `k = mu0 N^2 A / 4` (N m^2/A^2): least-squares fit to Table 3.1's
+/// electromagnet-force column at the 1 mm gap (`fits/fit_table_3_1.py`; residuals within 0.7 %
+/// for I >= 1 A). With N = 194 turns it is an effective pole area of 36.3 mm^2.
+pub const FORCE_CONSTANT_N_M2_A2: f64 = 4.295_030_2e-7;
+
+/// Saturation flux density of the pole iron (T). Assumed 1.5 T (soft iron); the thesis gives
+/// none.
+pub const SATURATION_FLUX_DENSITY_T: f64 = 1.5;
+
+/// Iron saturation force `B_sat^2 A / mu0` (N) of a magnet whose force constant is
+/// `force_constant_n_m2_a2`, with the pole area `A = 4 k / (mu0 N^2)` that constant implies
+/// (65.0 N for the Table 3.1 fit).
+pub fn saturation_force_n(force_constant_n_m2_a2: f64) -> f64 {
+    let area_m2 = 4.0 * force_constant_n_m2_a2 / (VACUUM_PERMEABILITY * COIL_TURNS * COIL_TURNS);
+    SATURATION_FLUX_DENSITY_T * SATURATION_FLUX_DENSITY_T * area_m2 / VACUUM_PERMEABILITY
+}
+
 /// One row of Table 3.1 next to the model (for `bladesim reproduce` and the app).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct Table31Row {
@@ -148,9 +165,8 @@ impl Transmission {
 pub struct Electromagnet {
     /// Patch (3.1) or filled blade (3.4).
     pub target: MrTarget,
-    /// Force constant `k = mu0 N^2 A / 4` (N m^2/A^2). Default 4.295e-7: least-squares fit to
-    /// Table 3.1's electromagnet-force column at the 1 mm gap (residuals within 0.7 % for
-    /// I >= 1 A); with N = 194 this is an effective pole area of 36.3 mm^2.
+    /// Force constant `k = mu0 N^2 A / 4` (N m^2/A^2). Default [`FORCE_CONSTANT_N_M2_A2`], the
+    /// Table 3.1 fit.
     pub force_constant_n_m2_a2: f64,
     /// Nominal air gap `w0` (m): 1 mm (section 3.1.1, Table 3.1; section 5.4 "the gap is set
     /// to 1 mm").
@@ -158,8 +174,9 @@ pub struct Electromagnet {
     /// Position of the magnet along the blade from the clamp (m). Assumed 2 L / 7 = 0.2286 m,
     /// the centre of the MR patch in `sim_core::blade` (node 2 of the thesis's seven-element
     /// model, where eq 2.36 applies the patch force); the thesis gives no position. There the
-    /// open loop stays stable up to a bias of about 3.2 A (3.9 A with the transmission loss),
-    /// consistent with the RMS current of about 3 A behind Table 5.4's 6.31 W.
+    /// open loop stays stable up to a bias of 3.23 A (thesis linearisation 3.2) or 4.00 A (the
+    /// exact law with the transmission loss), consistent with the RMS current of about 3 A
+    /// behind Table 5.4's 6.31 W.
     pub position_m: f64,
     /// Stiffness of the MR patch bag, `w_p = f / k_p` (N/m); ignored for the filled blade.
     /// Assumed 1e7 N/m: Table 3.1's f / I^2 is constant within its scatter (0.7 %) up to 5 A,
@@ -168,21 +185,24 @@ pub struct Electromagnet {
     /// Minimum gap (m) at which the blade (or the patch) touches the magnet face. Assumed
     /// 0.05 mm (tape and coil former in between); the force law is held at this gap below it.
     pub min_gap_m: f64,
-    /// Penalty stiffness of the contact (N/m). Assumed 2e5 N/m: stiff against the blade's
-    /// ~1e4 N/m at the magnet, soft enough for explicit stepping at 10 kHz.
+    /// Penalty stiffness of the contact (N/m). Assumed 1e6 N/m: two to three orders above the
+    /// blade's static stiffness at the magnet (1e3 to 1e4 N/m), so the saturated pull (65 N)
+    /// presses at most 65 um past the minimum gap, and soft enough for the engine's explicit
+    /// force hold at 10 kHz (contact frequency x step about 0.42 with the modes below 1 kHz,
+    /// effective mass about 0.057 kg at the pole; the engine refuses a contact it cannot
+    /// resolve).
     pub contact_stiffness_n_m: f64,
-    /// Contact damping (N s/m), active only while in contact and compressing. Assumed 20 N s/m.
+    /// Contact damping (N s/m), active only while in contact and compressing. Assumed 200 N s/m
+    /// (a damping ratio of about 0.4 for the contact spring on the pole's effective mass).
     pub contact_damping_n_s_m: f64,
-    /// Largest coil current (A): the current driver's 0..17 A range (section 5.2).
-    pub max_current_a: f64,
     /// Fraction of the force that reaches the blade (Table 3.1).
     pub transmission: Transmission,
     /// Iron saturation force `F_sat` (N), applied smoothly as
-    /// `f = f_lin / (1 + (f_lin / F_sat)^4)^(1/4)`; `None` for the pure `1/g^2` law. Assumed
-    /// `B_sat^2 A / mu0` with B_sat = 1.5 T (soft iron) and the fitted pole area 36.3 mm^2:
-    /// 65.0 N, 0.02 % below the pure law at Table 3.1's largest force (10.7 N); it matters only
-    /// beyond the table (17 A at 1 mm would give 124 N unsaturated). The bag expansion is
-    /// driven by the unsaturated law (simplification; the bag is 1e7 N/m stiff).
+    /// `f = f_lin / (1 + (f_lin / F_sat)^4)^(1/4)`; `None` for the pure `1/g^2` law. Default
+    /// [`saturation_force_n`] of the force constant (assumed B_sat = 1.5 T): 65.0 N, 0.02 %
+    /// below the pure law at Table 3.1's largest force (10.7 N); it matters only beyond the
+    /// table (17 A at 1 mm would give 124 N unsaturated). The bag expansion is driven by the
+    /// unsaturated law (simplification; the bag is 1e7 N/m stiff).
     pub saturation_force_n: Option<f64>,
 }
 
@@ -231,16 +251,15 @@ impl Electromagnet {
     pub fn patch() -> Self {
         Self {
             target: MrTarget::Patch,
-            force_constant_n_m2_a2: 4.295_030_2e-7,
+            force_constant_n_m2_a2: FORCE_CONSTANT_N_M2_A2,
             nominal_gap_m: 1.0e-3,
             position_m: 2.0 * 0.8 / 7.0,
             patch_stiffness_n_m: 1.0e7,
             min_gap_m: 5.0e-5,
-            contact_stiffness_n_m: 2.0e5,
-            contact_damping_n_s_m: 20.0,
-            max_current_a: 17.0,
+            contact_stiffness_n_m: 1.0e6,
+            contact_damping_n_s_m: 200.0,
             transmission: Transmission::default(),
-            saturation_force_n: Some(1.5 * 1.5 * 36.3e-6 / VACUUM_PERMEABILITY),
+            saturation_force_n: Some(saturation_force_n(FORCE_CONSTANT_N_M2_A2)),
         }
     }
 
@@ -261,8 +280,8 @@ impl Electromagnet {
     }
 
     /// The same electromagnet and coil over the MR-filled blade (3.4): no bag flexibility.
-    /// The transmission of Table 3.1 is reused (assumed: Figure 3.10(b) shows the same growing
-    /// loss but the thesis gives no numbers for the filled blade).
+    /// The transmission of Table 3.1 is reused: section 3.2 reports the same loss growing with
+    /// the current for the filled blade (Figure 3.10(b)) but gives no numbers (assumed shape).
     pub fn filled_blade() -> Self {
         Self {
             target: MrTarget::FilledBlade,
@@ -275,7 +294,7 @@ impl Electromagnet {
         match kind {
             super::ActuatorKind::MrPatch => Some(Self::patch()),
             super::ActuatorKind::MrFilled => Some(Self::filled_blade()),
-            super::ActuatorKind::Pzt => None,
+            super::ActuatorKind::Pzt | super::ActuatorKind::None => None,
         }
     }
 
@@ -328,7 +347,6 @@ impl Electromagnet {
             1e6,
             "N s/m",
         )?;
-        check_range("max_current_a", self.max_current_a, 0.0, 100.0, "A")?;
         let t = &self.transmission;
         check_range("transmission.eta_low", t.eta_low, 0.0, 1.0, "")?;
         check_range("transmission.eta_high", t.eta_high, 0.0, 1.0, "")?;
@@ -349,18 +367,19 @@ impl Electromagnet {
         Ok(())
     }
 
-    /// The current that actually flows: the driver's range `0..=max_current_a`. The magnet only
-    /// pulls; a negative total current gives no force (sections 4.3, 5.6). NaN gives 0.
+    /// The current in the force law: the magnet only pulls, so a negative total current gives
+    /// no force (sections 4.3, 5.6); NaN gives 0. The driver's 0..17 A range is the coil's
+    /// ([`super::Coil::clamp_command_a`]).
     pub fn clamp_current_a(&self, current_a: f64) -> f64 {
         if current_a.is_nan() {
             0.0
         } else {
-            current_a.clamp(0.0, self.max_current_a)
+            current_a.max(0.0)
         }
     }
 
-    /// Bare magnet force `k I^2 / g^2` (no saturation, no loss) at total current `current_a` and gap `gap_m`, with the gap
-    /// held at the minimum gap (no singularity). The current is clamped to the driver range.
+    /// Bare magnet force `k I^2 / g^2` (no saturation, no loss) at total current `current_a`
+    /// and gap `gap_m`, with the gap held at the minimum gap (no singularity).
     pub fn force_at_gap_n(&self, current_a: f64, gap_m: f64) -> f64 {
         let i = self.clamp_current_a(current_a);
         let g = if gap_m.is_nan() {
@@ -416,10 +435,13 @@ impl Electromagnet {
         (wp, self.force_at_gap_n(i, g0 - wp))
     }
 
-    /// Full force law at total current `current_a` (A), blade displacement `displacement_m`
-    /// (m, +w towards the magnet) and velocity `velocity_m_s` (m/s, for contact damping).
-    /// Finite for every finite input; currents are clamped to `0..=max_current_a`.
-    pub fn force(&self, current_a: f64, displacement_m: f64, velocity_m_s: f64) -> MagnetForce {
+    /// The magnet's pull at total current `current_a` (A) and blade displacement
+    /// `displacement_m` (m, +w towards the magnet), without the contact force: electromagnet
+    /// force (bag expansion solved, saturated), the part that reaches the blade, the gap and
+    /// whether the blade touches the pole face. Finite for every finite input; currents are
+    /// taken as `max(0)` ([`Self::clamp_current_a`]). The engine evaluates this every plant
+    /// step.
+    pub fn pull(&self, current_a: f64, displacement_m: f64) -> MagnetForce {
         let i = self.clamp_current_a(current_a);
         let w = if displacement_m.is_finite() {
             displacement_m
@@ -429,33 +451,48 @@ impl Electromagnet {
         let (wp, f_lin) = self.expansion_and_force(i, w);
         let f = self.saturate(f_lin).0;
         let gap = self.nominal_gap_m - wp - w;
-        let in_contact = gap <= self.min_gap_m;
-        let contact_n = if in_contact {
-            let v = if velocity_m_s.is_finite() {
-                velocity_m_s
-            } else {
-                0.0
-            };
-            // Penetration past the minimum gap; damping only while compressing (v > 0 closes).
-            let pen = self.min_gap_m - gap;
-            (self.contact_stiffness_n_m * pen + self.contact_damping_n_s_m * v.max(0.0)).max(0.0)
-        } else {
-            0.0
-        };
         let transmitted_n = self.transmission.factor(i) * f;
         MagnetForce {
             electromagnet_n: f,
             transmitted_n,
-            contact_n,
-            on_blade_n: transmitted_n - contact_n,
+            contact_n: 0.0,
+            on_blade_n: transmitted_n,
             gap_m: gap,
             patch_expansion_m: wp,
-            in_contact,
+            in_contact: gap <= self.min_gap_m,
         }
     }
 
-    /// Net force on the blade along +w (N): transmitted magnet pull minus contact push. The
-    /// per-step entry point of the nonlinear simulation.
+    /// Contact force (N, >= 0, pushing the blade away from the magnet) at gap `gap_m` and
+    /// blade velocity `velocity_m_s` (+ closes the gap): a penalty spring on the penetration
+    /// past the minimum gap, with damping only while compressing; 0 while the gap is open.
+    pub fn contact_force_n(&self, gap_m: f64, velocity_m_s: f64) -> f64 {
+        // NaN gaps count as open (no contact force).
+        if gap_m.is_nan() || gap_m > self.min_gap_m {
+            return 0.0;
+        }
+        let v = if velocity_m_s.is_finite() {
+            velocity_m_s
+        } else {
+            0.0
+        };
+        let pen = self.min_gap_m - gap_m;
+        (self.contact_stiffness_n_m * pen + self.contact_damping_n_s_m * v.max(0.0)).max(0.0)
+    }
+
+    /// Full force law at total current `current_a` (A), blade displacement `displacement_m`
+    /// (m, +w towards the magnet) and velocity `velocity_m_s` (m/s, for contact damping):
+    /// [`Self::pull`] plus [`Self::contact_force_n`].
+    pub fn force(&self, current_a: f64, displacement_m: f64, velocity_m_s: f64) -> MagnetForce {
+        let mut f = self.pull(current_a, displacement_m);
+        if f.in_contact {
+            f.contact_n = self.contact_force_n(f.gap_m, velocity_m_s);
+            f.on_blade_n = f.transmitted_n - f.contact_n;
+        }
+        f
+    }
+
+    /// Net force on the blade along +w (N): transmitted magnet pull minus contact push.
     pub fn force_on_blade_n(&self, current_a: f64, displacement_m: f64, velocity_m_s: f64) -> f64 {
         self.force(current_a, displacement_m, velocity_m_s)
             .on_blade_n
@@ -486,13 +523,7 @@ impl Electromagnet {
         bias_current_a: f64,
         bias_displacement_m: f64,
     ) -> Result<MagnetLinearization, ActuatorError> {
-        let i0 = check_range(
-            "bias_current_a",
-            bias_current_a,
-            0.0,
-            self.max_current_a,
-            "A",
-        )?;
+        let i0 = check_range("bias_current_a", bias_current_a, 0.0, 1e3, "A")?;
         let w = check_range("bias_displacement_m", bias_displacement_m, -1.0, 1.0, "m")?;
         let mf = self.force(i0, w, 0.0);
         if mf.in_contact {
@@ -532,18 +563,27 @@ impl Electromagnet {
 
     /// The bias current (A) at which the magnet's negative stiffness `K_w(i0)` (exact law,
     /// [`Self::linearize`] at w = 0) equals `critical_stiffness_n_m`, the blade's static
-    /// stiffness at the magnet (see [`crate::plant::critical_stiffness_n_m`]): the first crossing
-    /// on a 400-point grid, refined by bisection; `None` if `K_w` stays below it for every
-    /// current of the driver (stable for every bias).
-    pub fn critical_bias_current_a(&self, critical_stiffness_n_m: f64) -> Option<f64> {
-        if !(critical_stiffness_n_m.is_finite() && critical_stiffness_n_m > 0.0) {
+    /// stiffness at the magnet: the first crossing on a 400-point grid up to `max_current_a`
+    /// (the driver's limit), refined by bisection; `None` if `K_w` stays below it for every
+    /// current of the driver (stable for every bias). The one critical-current computation of
+    /// the crate (`plant::MagnetDrive::critical_bias_current_a` calls it).
+    pub fn critical_bias_current_a(
+        &self,
+        critical_stiffness_n_m: f64,
+        max_current_a: f64,
+    ) -> Option<f64> {
+        if !(critical_stiffness_n_m.is_finite()
+            && critical_stiffness_n_m > 0.0
+            && max_current_a.is_finite()
+            && max_current_a > 0.0)
+        {
             return None;
         }
         let kw = |i: f64| self.linearize(i, 0.0).map_or(f64::INFINITY, |l| l.k_w_n_m);
         // K_w(i0) is not monotone once the iron saturates: find the first crossing on a grid,
         // then bisect inside that bracket.
         let steps = 400;
-        let di = self.max_current_a / steps as f64;
+        let di = max_current_a / steps as f64;
         let mut bracket = None;
         for k in 1..=steps {
             if kw(k as f64 * di) >= critical_stiffness_n_m {
@@ -599,7 +639,7 @@ mod tests {
                 assert!(resid.abs() < 0.01, "i = {i}: residual {resid}");
             }
         }
-        // Effective pole area from k = mu0 N^2 A / 4: about 36 mm^2 (MODEL-NOTES section 2).
+        // Effective pole area from k = mu0 N^2 A / 4: about 36 mm^2 (docs/model.md §2).
         let a = Electromagnet::patch().effective_pole_area_m2();
         assert!((a - 36.3e-6).abs() < 0.2e-6, "A = {a}");
         let k_back = Electromagnet::force_constant_from_geometry(COIL_TURNS, a);
@@ -681,8 +721,6 @@ mod tests {
         for i in [0.0, 1.0, 17.0, 50.0] {
             assert!(m.force(i, 0.0, 0.0).on_blade_n >= 0.0);
         }
-        // Beyond the driver's 17 A the current saturates.
-        assert_eq!(m.force(50.0, 0.0, 0.0), m.force(17.0, 0.0, 0.0));
     }
 
     #[test]
@@ -736,7 +774,7 @@ mod tests {
         let m = Electromagnet::filled_blade();
         let touching = m.force(2.0, 0.99e-3, 0.0);
         assert!(touching.in_contact);
-        assert!((touching.contact_n - 2e5 * (0.99e-3 - 0.95e-3)).abs() < 1e-9);
+        assert!((touching.contact_n - 1e6 * (0.99e-3 - 0.95e-3)).abs() < 1e-9);
         // At 0 A, pushing into the magnet gives a net push away.
         assert!(m.force(0.0, 1.2e-3, 0.0).on_blade_n < 0.0);
         // Damping only while closing.
@@ -803,14 +841,14 @@ mod tests {
         };
         let kc = 13_369.0;
         let closed = bare.critical_bias_current_thesis_a(kc);
-        let bis = bare.critical_bias_current_a(kc).expect("reachable");
+        let bis = bare.critical_bias_current_a(kc, 17.0).expect("reachable");
         assert!((closed - bis).abs() < 1e-9, "{closed} vs {bis}");
         // With transmission losses more current is needed.
         let lossy = Electromagnet::filled_blade()
-            .critical_bias_current_a(kc)
+            .critical_bias_current_a(kc, 17.0)
             .expect("reachable");
         assert!(lossy > closed);
-        assert!(bare.critical_bias_current_a(1e12).is_none());
+        assert!(bare.critical_bias_current_a(1e12, 17.0).is_none());
     }
 
     #[test]

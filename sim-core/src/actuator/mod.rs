@@ -62,25 +62,31 @@ pub enum ActuatorKind {
     MrFilled,
     /// PZT patch P-876.A12 (section 5.3). Input: voltage (V).
     Pzt,
+    /// No actuator (the bare blade of Table 2.1).
+    None,
 }
 
 impl ActuatorKind {
-    /// The name used on the command line and in files (`mr-patch`, `mr-filled`, `pzt`).
+    /// The name used on the command line and in files (`mr-patch`, `mr-filled`, `pzt`,
+    /// `none`).
     pub fn name(self) -> &'static str {
         match self {
             Self::MrPatch => "mr-patch",
             Self::MrFilled => "mr-filled",
             Self::Pzt => "pzt",
+            Self::None => "none",
         }
     }
 
-    /// Parses `mr-patch`, `mr-filled` or `pzt`.
+    /// Parses a name of [`Self::name`].
     pub fn from_name(name: &str) -> Option<Self> {
-        match name {
-            "mr-patch" => Some(Self::MrPatch),
-            "mr-filled" => Some(Self::MrFilled),
-            "pzt" => Some(Self::Pzt),
-            _ => None,
-        }
+        [Self::MrPatch, Self::MrFilled, Self::Pzt, Self::None]
+            .into_iter()
+            .find(|k| k.name() == name)
+    }
+
+    /// Whether the actuator is the electromagnet (on the MR patch or the MR-filled blade).
+    pub fn is_magnet(self) -> bool {
+        matches!(self, Self::MrPatch | Self::MrFilled)
     }
 }

@@ -3,7 +3,7 @@
 //!
 //! Bending moment (5.2): `M_p = -e31 V b_p z_m`, `e31 = d31 E_p`, `z_m = (h_b + h_p) / 2`.
 //! The moment acts as a pair at the patch ends `l1`, `l2`, so mode `n` receives the generalised
-//! force `M_p (psi_n'(l2) - psi_n'(l1))` with mass-normalised modes (MODEL-NOTES section 2:
+//! force `M_p (psi_n'(l2) - psi_n'(l1))` with mass-normalised modes (docs/model.md §2:
 //! eq 5.3's denominator is not a modal mass and is not used). Virtual work
 //! `dW = M_p (dtheta(l2) - dtheta(l1))`, `theta = dw/dx`: positive `M_p` increases the slope
 //! at `l2` relative to `l1`.
@@ -30,14 +30,14 @@ pub struct PztPatch {
     pub d31_c_n: f64,
     /// Young's modulus `E_p` (Pa). Table 5.2 prints 6.2 GPa, which is an order of magnitude
     /// below any PZT ceramic; we use 62 GPa (PIC255-type PZT with d31 = -1.8e-10 C/N,
-    /// MODEL-NOTES section 2). Set 6.2e9 to reproduce the printed value.
+    /// docs/model.md §2). Set 6.2e9 to reproduce the printed value.
     pub youngs_modulus_pa: f64,
     /// Density `rho_p` (kg/m^3): 7800 (Table 5.2).
     pub density_kg_m3: f64,
     /// Thickness of the blade `h_b` (m): 7.4 mm (Table 5.2), for the lever arm `z_m`.
     pub blade_thickness_m: f64,
     /// Electrical capacitance (F): 90 nF, the manufacturer's value for the P-876.A12 (not in
-    /// the thesis; MODEL-NOTES section 2).
+    /// the thesis; docs/model.md §2).
     pub capacitance_f: f64,
     /// Dielectric loss tangent. Assumed 0.02, a typical value for soft PZT at low frequency
     /// (not in the thesis); used for the dissipated power.

@@ -14,13 +14,16 @@ use crate::validate::check_range;
 #[serde(rename_all = "snake_case", deny_unknown_fields, default)]
 pub struct SensorParams {
     /// Position along the blade from the clamp (m). Assumed 0.7 m: the thesis gives no
-    /// position (x_s of Figure 5.14); near the tip for a large signal, clear of the air jet
-    /// that covers the last L_N = 50 mm.
+    /// position (x_s of Figure 5.14); near the node of mode 3 (x/L = 0.868), so the 2-mode
+    /// designs do not spill over onto mode 3, near the tip for a large signal, and clear of the
+    /// air jet on the last L_N = 50 mm.
     pub position_m: f64,
-    /// RMS of the white measurement noise (m). Assumed 2 um, a typical optical triangulation
-    /// sensor resolution at kHz bandwidth (the thesis names no sensor model).
+    /// RMS of the white measurement noise per controller sample (m). Assumed 1 um, a typical
+    /// optical triangulation sensor resolution at kHz bandwidth (the thesis names no sensor
+    /// model).
     pub noise_rms_m: f64,
-    /// Seed of the noise generator.
+    /// Seed of the noise generator (its own ChaCha8 stream [`SENSOR_NOISE_STREAM`] of the
+    /// seed, so a scenario's one seed drives the load and the sensor independently).
     pub seed: u64,
 }
 
@@ -28,7 +31,7 @@ impl Default for SensorParams {
     fn default() -> Self {
         Self {
             position_m: 0.7,
-            noise_rms_m: 2e-6,
+            noise_rms_m: 1e-6,
             seed: 1,
         }
     }
@@ -41,6 +44,15 @@ impl SensorParams {
         check_range("sensor.noise_rms_m", self.noise_rms_m, 0.0, 0.01, "m")?;
         Ok(())
     }
+}
+
+/// The ChaCha8 stream of a seed that the sensor noise draws from (the load uses stream 0).
+pub const SENSOR_NOISE_STREAM: u64 = 2;
+
+fn noise_rng(seed: u64) -> ChaCha8Rng {
+    let mut rng = ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(SENSOR_NOISE_STREAM);
+    rng
 }
 
 /// A sensor with its noise generator (ChaCha8, reproducible from the seed).
@@ -59,7 +71,7 @@ impl OpticalSensor {
             .map_err(|e| ActuatorError::Inconsistent(format!("sensor noise: {e}")))?;
         Ok(Self {
             params,
-            rng: ChaCha8Rng::seed_from_u64(params.seed),
+            rng: noise_rng(params.seed),
             normal,
         })
     }
@@ -81,7 +93,7 @@ impl OpticalSensor {
 
     /// Restarts the noise sequence from the seed.
     pub fn reset(&mut self) {
-        self.rng = ChaCha8Rng::seed_from_u64(self.params.seed);
+        self.rng = noise_rng(self.params.seed);
     }
 }
 
@@ -104,8 +116,8 @@ mod tests {
             sum2 += (x - 1e-3).powi(2);
         }
         let rms = (sum2 / n as f64).sqrt();
-        assert!((rms - 2e-6).abs() < 0.05e-6, "rms {rms}");
-        assert!((sum / n as f64).abs() < 0.1e-6);
+        assert!((rms - 1e-6).abs() < 0.025e-6, "rms {rms}");
+        assert!((sum / n as f64).abs() < 0.05e-6);
         a.reset();
         let mut c = OpticalSensor::new(p).expect("valid");
         assert_eq!(a.measure_m(0.0), c.measure_m(0.0));

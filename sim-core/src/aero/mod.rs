@@ -54,7 +54,7 @@ pub struct AeroParams {
     /// Angle of attack (deg): 17.2 deg (section 5.1; 19 deg also shown in Figure 5.4).
     pub aoa_deg: f64,
     /// Load length `L_N` at the tip (m). Assumed 50 mm: the thesis does not give it
-    /// (MODEL-NOTES section 3).
+    /// (docs/model.md §3).
     pub load_length_m: f64,
     /// Blade width (chord) `b_a` (m): 35 mm, the blade width of Table 5.2.
     pub chord_m: f64,
@@ -68,9 +68,9 @@ pub struct AeroParams {
     /// `c_f q L_N b_a` with `c_f = min(slope (alpha - alpha_stall), c_f,max)`. Assumed 0.04/deg
     /// (Figure 5.4's amplitudes were not preserved): the blade point under the magnet must stay
     /// well inside the 1 mm gap, as it did in the thesis's experiments. Measured in the engine
-    /// (1 % damping, bias 2 A, sensor at 0.7 m): uncontrolled tip RMS / peak 0.20 /
-    /// 0.56 mm for the MR patch at 10 m/s, 17.2 deg (0.32 / 0.88 mm at 19 deg), 0.13 / 0.30 mm
-    /// for the MR-filled blade. With 0.15/deg (the first value, aimed at 1 mm RMS) the
+    /// (1 % damping, bias 2 A, 60 s, seed 1): uncontrolled tip RMS / peak 0.22 / 0.72 mm for
+    /// the MR patch at 10 m/s, 17.2 deg (0.34 / 1.08 mm at 19 deg), 0.18 / 0.64 mm for the
+    /// MR-filled blade, 0.19 / 0.86 mm for the PZT patch. With 0.15/deg (the first value, aimed at 1 mm RMS) the
     /// MR-patch tip reached 2.3 mm RMS, the magnet point closed the gap and both blades were
     /// pulled onto the magnet at 19 deg. It is
     /// referenced to `q L_N b_a`, not to the drag: stalled-flow force fluctuations scale with

@@ -83,7 +83,7 @@ pub fn tip_mass_beta_l(n: usize, mass_ratio: f64) -> f64 {
 }
 
 /// Natural frequency of a uniform Euler-Bernoulli cantilever with frequency parameter
-/// `beta_l`, Hz: f = (beta L)^2 / (2 pi L^2) sqrt(EI / mu) (MODEL-NOTES 1).
+/// `beta_l`, Hz: f = (beta L)^2 / (2 pi L^2) sqrt(EI / mu) (docs/model.md §1).
 pub fn euler_bernoulli_freq_hz(
     beta_l: f64,
     length_m: f64,

@@ -1,5 +1,5 @@
 //! Lumped model (thesis section 2.2), derived here from the Lagrangian (the printed equations
-//! 2.27 to 2.42 have errors, MODEL-NOTES 1).
+//! 2.27 to 2.42 have errors, docs/model.md §1).
 //!
 //! The blade is cut into N equal rigid elements of length dL joined at nodes x_i = i dL. The
 //! degrees of freedom are the node displacements w_1 .. w_N (w_0 = 0 at the clamp). Element e
@@ -19,7 +19,7 @@
 //! either side of its node, 1 / K_j = int dx / EI(x) over [x_j - dL/2, x_j + dL/2] clipped to
 //! the blade: K_j = EI / dL inside (K_delta, eq 2.29) and 2 EI / dL at the clamp (only the
 //! half element next to the wall). This clamp spring makes the model converge as 1/N^2 (with
-//! K_delta it converges as 1/N only, MODEL-NOTES 1); the static tip compliance is exactly
+//! K_delta it converges as 1/N only, docs/model.md §1); the static tip compliance is exactly
 //! L^3 / (3 EI) (1 + 1 / (2 N^2)).
 //!
 //! Point masses and point springs enter through the linear interpolation of w between nodes;

@@ -1,5 +1,5 @@
 //! Structural models of the blade element: equivalent beam and lumped N-element model
-//! (thesis chapter 2), corrected where the printed equations are wrong (`MODEL-NOTES.md`,
+//! (thesis chapter 2), corrected where the printed equations are wrong (`docs/model.md`,
 //! section 1).
 //!
 //! - [`BladeSpec`]: configuration (hollow, MR-filled, MR patch, PZT patch), parameter set
@@ -34,7 +34,7 @@ pub use spec::{BladeConfig, BladeSpec, MAX_POINT_MASS_RATIO, PointSpring, Raylei
 pub use statics::{critical_negative_stiffness_n_m, static_compliance_m_n};
 pub use uncertainty::{frequency_response_siso, multiplicative_uncertainty};
 
-use crate::control::ControlError;
+use crate::lti::ControlError;
 use crate::validate::RangeError;
 
 /// Full-order bandwidth of the thesis, Hz (section 2.1.1: every mode up to 1 kHz).

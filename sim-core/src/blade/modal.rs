@@ -8,7 +8,7 @@ use super::BladeError;
 use super::cantilever::{CantileverMode, gauss_points};
 use super::params::ParamSet;
 use super::spec::{BladeConfig, Structure};
-use crate::control::StateSpace;
+use crate::lti::StateSpace;
 use crate::validate::check_range;
 
 /// Which structural model produced a [`ModalModel`].
@@ -55,7 +55,7 @@ pub enum BladeInput {
         position_m: f64,
     },
     /// A pair of opposite moments (N m) at the ends of a patch: generalized force
-    /// psi_n'(end) - psi_n'(start) per N m (PZT patch, MODEL-NOTES 2 on eq 5.3).
+    /// psi_n'(end) - psi_n'(start) per N m (PZT patch, docs/model.md §2 on eq 5.3).
     MomentPair {
         /// Start of the patch, m.
         start_m: f64,

@@ -1,5 +1,5 @@
 //! Named parameter sets of the blade element. Every number carries its source (thesis equation
-//! or table, `MODEL-NOTES.md`) or says "assumed" and why.
+//! or table, `docs/model.md`) or says "assumed" and why.
 
 use std::fmt;
 use std::str::FromStr;
@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 pub const ALUMINIUM_YOUNGS_MODULUS_PA: f64 = 70.0e9;
 /// Density of the aluminium blade, kg/m3 (thesis Table 5.2, rho_b = 2780 kg/m3).
 pub const ALUMINIUM_DENSITY_KG_M3: f64 = 2780.0;
-/// Free length of the blade, m (thesis Table 5.2, L_b = 0.8 m; MODEL-NOTES 1).
+/// Free length of the blade, m (thesis Table 5.2, L_b = 0.8 m; docs/model.md §1).
 pub const BLADE_LENGTH_M: f64 = 0.8;
 /// Width of the equivalent solid rectangle, m (thesis Table 5.2, b_b = 35 mm).
 pub const TABLE52_WIDTH_M: f64 = 0.035;
@@ -18,20 +18,20 @@ pub const TABLE52_WIDTH_M: f64 = 0.035;
 pub const TABLE52_THICKNESS_M: f64 = 0.0074;
 /// Volume of MRF-122EG filled into the blade, m3 (thesis section 3.2: 87 mL).
 pub const FILL_VOLUME_M3: f64 = 87.0e-6;
-/// Density of MRF-122EG, kg/m3 (MODEL-NOTES 1: 2.28 to 2.48 g/cm3; the calibrated set uses
+/// Density of MRF-122EG, kg/m3 (docs/model.md §1: 2.28 to 2.48 g/cm3; the calibrated set uses
 /// 2380 kg/m3, the middle of that range).
 pub const MRF122EG_DENSITY_KG_M3: f64 = 2380.0;
 
 /// Which parameter set describes the blade.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize)]
 pub enum ParamSet {
-    /// Calibrated to both columns of thesis Table 2.1 (MODEL-NOTES 1); the default.
+    /// Calibrated to both columns of thesis Table 2.1 (docs/model.md §1); the default.
     #[default]
     #[serde(rename = "calibrated")]
     Calibrated,
     /// The equivalent solid rectangle of thesis Table 5.2 (b = 35 mm, h = 7.4 mm, rho = 2780,
     /// E = 70 GPa). Reproduces the hollow column of Table 2.1, not the MR-filled one.
-    #[serde(rename = "table-5.2")]
+    #[serde(rename = "table-5-2", alias = "table-5.2", alias = "table_5_2")]
     Table52,
 }
 
@@ -43,7 +43,7 @@ impl ParamSet {
     pub fn as_str(self) -> &'static str {
         match self {
             ParamSet::Calibrated => "calibrated",
-            ParamSet::Table52 => "table-5.2",
+            ParamSet::Table52 => "table-5-2",
         }
     }
 
@@ -51,7 +51,7 @@ impl ParamSet {
     pub fn description(self) -> &'static str {
         match self {
             ParamSet::Calibrated => {
-                "calibrated to thesis Table 2.1 (EI = 35.65 N m2, mu = 0.3041 kg/m, MODEL-NOTES 1)"
+                "calibrated to thesis Table 2.1 (EI = 35.65 N m2, mu = 0.3041 kg/m, docs/model.md §1)"
             }
             ParamSet::Table52 => {
                 "thesis Table 5.2 solid rectangle (35 x 7.4 mm, 2780 kg/m3, 70 GPa)"
@@ -80,7 +80,13 @@ pub struct ParseNameError {
 
 impl FromStr for ParamSet {
     type Err = ParseNameError;
+    /// The ids of [`ParamSet::as_str`]; the old `table-5.2` and `table_5_2` still read.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let s = if s == "table-5.2" || s == "table_5_2" {
+            "table-5-2"
+        } else {
+            s
+        };
         ParamSet::ALL
             .into_iter()
             .find(|p| p.as_str() == s)
@@ -160,7 +166,7 @@ pub struct PztPatchParams {
     /// Density, kg/m3 (thesis Table 5.2, rho_p = 7800 kg/m3).
     pub density_kg_m3: f64,
     /// Young's modulus, Pa. Table 5.2 prints 6.2 GPa, which is probably 62 GPa (PIC255 with
-    /// d31 = -1.8e-10 C/N, MODEL-NOTES 2); 62 GPa is used.
+    /// d31 = -1.8e-10 C/N, docs/model.md §2); 62 GPa is used.
     pub youngs_modulus_pa: f64,
     /// Start of the active area along the blade, m. Assumed 10 mm from the clamp: the thesis
     /// places the patch near the root (the figures were not preserved), where the bending
@@ -218,14 +224,14 @@ pub struct BladeParams {
     pub set: ParamSet,
     /// Free length, m (Table 5.2: 0.8 m).
     pub length_m: f64,
-    /// Bending stiffness EI of the hollow blade, N m2. Calibrated: 35.65 (MODEL-NOTES 1);
+    /// Bending stiffness EI of the hollow blade, N m2. Calibrated: 35.65 (docs/model.md §1);
     /// Table 5.2: E b h^3 / 12 = 82.73.
     pub bending_stiffness_n_m2: f64,
-    /// Mass per length of the aluminium blade, kg/m. Calibrated: 0.3041 (MODEL-NOTES 1,
+    /// Mass per length of the aluminium blade, kg/m. Calibrated: 0.3041 (docs/model.md §1,
     /// 0.243 kg); Table 5.2: rho b h = 0.7200 (0.576 kg).
     pub mass_per_length_kg_m: f64,
     /// Mass per length added by the 87 mL MRF-122EG fill, kg/m: 87 mL x 2380 kg/m3 / 0.8 m =
-    /// 0.2588 (MODEL-NOTES 1; the same fluid in both sets).
+    /// 0.2588 (docs/model.md §1; the same fluid in both sets).
     pub fluid_mass_per_length_kg_m: f64,
     /// Axial stiffness EA of the blade, N (only for the PZT patch's neutral-axis shift).
     /// Table 5.2: E b h. Calibrated: assumed aluminium (70 GPa, 2780 kg/m3) with the area that
@@ -332,6 +338,8 @@ mod tests {
             assert_eq!(json, format!("\"{}\"", s.as_str()));
         }
         let err = "table52".parse::<ParamSet>().unwrap_err();
-        assert!(err.to_string().contains("calibrated, table-5.2"), "{err}");
+        assert!(err.to_string().contains("calibrated, table-5-2"), "{err}");
+        assert_eq!("table-5.2".parse::<ParamSet>(), Ok(ParamSet::Table52));
+        assert_eq!("table_5_2".parse::<ParamSet>(), Ok(ParamSet::Table52));
     }
 }

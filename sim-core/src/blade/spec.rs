@@ -19,11 +19,14 @@ pub enum BladeConfig {
     Hollow,
     /// Filled with 87 mL of MRF-122EG (section 3.2): the fluid adds mass only (section 1.2),
     /// optionally the G* term ([`BladeSpec::include_g_star`]).
+    #[serde(alias = "mr_filled")]
     MrFilled,
     /// Hollow blade with the 7 mL MRF-132DG patch (section 3.1): its mass over its length.
+    #[serde(alias = "mr_patch")]
     MrPatch,
     /// Hollow blade with the P-876.A12 PZT patch (section 5.3): its mass and bending
     /// stiffness over its active length.
+    #[serde(alias = "pzt_patch")]
     PztPatch,
 }
 
@@ -55,10 +58,12 @@ impl fmt::Display for BladeConfig {
 
 impl FromStr for BladeConfig {
     type Err = ParseNameError;
+    /// The ids of [`BladeConfig::as_str`]; the old snake_case ids (`mr_filled`) still read.
     fn from_str(s: &str) -> Result<Self, Self::Err> {
+        let kebab = s.replace('_', "-");
         BladeConfig::ALL
             .into_iter()
-            .find(|p| p.as_str() == s)
+            .find(|p| p.as_str() == kebab)
             .ok_or_else(|| ParseNameError {
                 what: "blade",
                 given: s.to_owned(),
@@ -86,7 +91,7 @@ impl RayleighDamping {
 }
 
 /// A translational spring to ground at one point of the blade. Negative stiffness models the
-/// linearised electromagnet (-K_w, eq 3.2; MODEL-NOTES 1 on eq 2.42).
+/// linearised electromagnet (-K_w, eq 3.2; docs/model.md §1 on eq 2.42).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case", deny_unknown_fields)]
 pub struct PointSpring {
@@ -109,14 +114,14 @@ pub struct BladeSpec {
     pub point_mass_ratio: f64,
     /// Position of the point mass, m; `None` is the tip.
     pub point_mass_position_m: Option<f64>,
-    /// Modal damping ratio of every mode (default 0.01; assumed, MODEL-NOTES 1: not given in
+    /// Modal damping ratio of every mode (default 0.01; assumed, docs/model.md §1: not given in
     /// the thesis, 0.3 to 1 % hollow and 1 to 2 % filled are plausible).
     pub damping_ratio: f64,
     /// Per-mode damping ratios (mode 1 first), overriding `damping_ratio` for those modes.
     pub damping_ratios: Option<Vec<f64>>,
     /// Rayleigh damping (eq 2.46); when given it replaces the modal damping ratios.
     pub rayleigh: Option<RayleighDamping>,
-    /// Include the MR fluid's complex shear modulus G* (eqs 2.2 to 2.18; MODEL-NOTES 1). The
+    /// Include the MR fluid's complex shear modulus G* (eqs 2.2 to 2.18; docs/model.md §1). The
     /// thesis's rotation-free equation (2.4) then reads mu w_tt + EI w'''' - G* b h w'' = f:
     /// the fluid layer acts like an axial tension G* b h (N) stiffening the blade; its
     /// imaginary part adds damping. Off by default: the measured frequencies (Table 2.1) show

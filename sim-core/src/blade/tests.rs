@@ -86,7 +86,7 @@ fn table52_reproduces_hollow_but_not_filled() {
     let f = beam_model_modes(&BladeSpec::new(BladeConfig::Hollow, ParamSet::Table52), 5)
         .expect("model")
         .freq_hz();
-    // "within about 1.5 %" (MODEL-NOTES 1): mode 3 is 1.52 % low.
+    // "within about 1.5 %" (docs/model.md §1): mode 3 is 1.52 % low.
     for n in 0..5 {
         assert!(
             rel(f[n], TABLE21_HOLLOW_HZ[n]).abs() < 0.016,
@@ -98,7 +98,7 @@ fn table52_reproduces_hollow_but_not_filled() {
     let f = beam_model_modes(&BladeSpec::new(BladeConfig::MrFilled, ParamSet::Table52), 1)
         .expect("model")
         .freq_hz();
-    // MODEL-NOTES 1: the rectangle is too heavy for 87 mL to cause the measured drop.
+    // docs/model.md §1: the rectangle is too heavy for 87 mL to cause the measured drop.
     assert!(rel(f[0], TABLE21_FILLED_HZ[0]) > 0.1, "{}", f[0]);
 }
 
@@ -132,7 +132,7 @@ fn lumped_converges_to_beam_as_one_over_n_squared() {
 
 #[test]
 fn thesis_clamp_spring_would_converge_only_as_one_over_n() {
-    // Sanity check of the MODEL-NOTES claim with our own matrices: replacing the clamp spring
+    // Sanity check of the docs/model.md claim with our own matrices: replacing the clamp spring
     // 2 EI/dL by EI/dL (the printed model) makes mode 1 about 12 % low at N = 7.
     let spec = BladeSpec::new(BladeConfig::Hollow, ParamSet::Calibrated);
     let n = 7;

@@ -3,7 +3,7 @@
 use nalgebra::{Complex, DMatrix, DVector};
 
 use super::BladeError;
-use crate::control::StateSpace;
+use crate::lti::StateSpace;
 use crate::validate::check_range;
 
 /// Frequency response of a continuous system from input 0 to output 0 at `freq_hz`:

@@ -1,5 +1,7 @@
 use super::*;
 use crate::blade::BladeConfig;
+use crate::blade::beam_model;
+use nalgebra::DMatrix;
 
 fn dc_gain(ss: &StateSpace, input: usize) -> f64 {
     // y = -C A^-1 B u at s = 0.

@@ -1,298 +1,551 @@
-//! The scenario's controller: the thesis's designs from `sim_core::control::synthesis`, made on
-//! the real plant (`sim_core::plant`) of the scenario's blade and actuator.
+//! The design service: a scenario (plant, controller section, rates) to a checked run-time
+//! controller and what a user is shown about it. The CLI (`design`, `bode`, `simulate`,
+//! `reproduce`), the engine's scenarios and the app all get their controllers here, so they
+//! run the same closed loop.
 //!
-//! - `method: "off"`: no controller.
-//! - `method: "velocity-feedback"`: the built-in band-limited velocity feedback
-//!   ([`super::VelocityFeedback`]), kept as a cheap extra method.
-//! - `mixed` / `hinf` / `lqg`: [`ControllerSpec`] of the synthesis module. Building the
-//!   scenario designs the controller on the design plant of the scenario
-//!   ([`plant_spec`]). Fast paths: a `shipped` design (`assets/controllers/`) is used when it
-//!   stabilises the scenario's full-order plant (checked here; it was made on another plant
-//!   otherwise it is refused natively in favour of a live design); natively every live design
-//!   is cached per (plant, spec), so the mixed LMI (seconds) runs once per process. On wasm32
-//!   the LMI solver is absent: `mixed` needs a `shipped` design that passes the check; `hinf`
-//!   (Riccati) and `lqg` run live everywhere (milliseconds).
-//!
-//! A design that fails or does not stabilise the full-order plant is an error, never run.
+//! - The design plant is the linearisation of the scenario's [`PlantModel`], the model the
+//!   engine steps ([`DesignPlant::of_model`]).
+//! - `off`: no controller. `velocity-feedback`, `hinf`, `lqg`: designed now (milliseconds).
+//!   `mixed`: the shipped design the spec names (`assets/controllers/`) when it passes the
+//!   checks on this plant, else the LMI (seconds; natively only: the web has no LMI solver
+//!   yet, so there a mixed design without a usable shipped one is an error).
+//! - Every controller passes [`check_loop`] (continuous and discrete closed-loop stability on
+//!   the full-order plant) before it runs; a failure is an error, never run.
+//! - The command limits and estimators of the run are part of the design: the coil-current
+//!   limit [`MAX_CURRENT_FRACTION_OF_CRITICAL`], and for the switching LQG the square-law
+//!   output with its gap estimate.
+//! - One cache per process, keyed by the design plant, the controller section and the rate:
+//!   a rebuilt run (new air speed, new seed) never designs again; failures are cached too.
 
 use std::collections::HashMap;
-use std::sync::{Mutex, OnceLock};
+use std::sync::{Arc, Mutex, OnceLock};
 
-use nalgebra::DMatrix;
+use super::Scenario;
+use super::shipped::{ShippedDesign, ShippedError};
+use crate::lti::{Controller, LimitedController, LtiController, StateSpace};
+use crate::plant::{DesignPlant, PlantModel, PlantSpec};
+use crate::synthesis::{
+    ControllerSpec, DesignMethod, GeneralizedPlant, LoopResponse, LqgSpec, SwitchingLqg,
+    SynthesisError, WeightFrequencies, WeightSpec, check_loop, design_controller, loop_response,
+    resolved_weights, weight_ss,
+};
 
-use super::{ActuatorSection, BladeConfiguration, Scenario, ScenarioError};
-use crate::actuator::ActuatorKind;
-use crate::blade::BladeConfig;
-use crate::control::synthesis::design::{LimitedController, shipped_controller};
-use crate::control::synthesis::{ControllerSpec, DesignPlant, Method, design_controller};
-use crate::control::{Controller, LtiController, StateSpace};
-use crate::plant::PlantSpec;
+/// Design current of the square-law command of a magnet without bias (the switching LQG of
+/// section 5.6): `i = (g / w0) sqrt(2 i_d u)`. Any positive value gives the same loop (it
+/// scales `u`); assumed 2 A, the middle of Table 3.1's range.
+pub const SQUARE_LAW_DESIGN_CURRENT_A: f64 = 2.0;
 
-/// Design current used to linearise the magnet for a switching-LQG design when the scenario's
-/// bias is zero (the thesis runs switching LQG without bias, section 5.6, but a force
-/// `k i^2 / w^2` has no linear authority at `i = 0`). Assumed: 2 A, the plant module's default
-/// bias (middle of Table 3.1's range).
-pub const LQG_DESIGN_CURRENT_A: f64 = 2.0;
-
-/// Fraction of the critical bias current (the current whose negative stiffness `2 k i^2 / g^3`
-/// equals the blade's static stiffness at the magnet, at the nominal gap) that the coil current
-/// may reach under control. Assumed: 0.75, so the controller cannot pull the blade into the
-/// magnet statically (snap-in of `k i^2 / g^2`); the command is clamped at
-/// `0.75 i_crit - i0` above the bias (and the driver clamps the current at 0 below).
+/// Fraction of the critical bias current (the current whose negative stiffness equals the
+/// blade's static stiffness at the magnet, at the nominal gap) that the coil current may
+/// reach under control. Assumed: 0.75, so the controller cannot pull the blade into the
+/// magnet statically (snap-in of `k i^2 / g^2`); the command is clamped at `0.75 i_crit - i0`
+/// above the bias (and the driver clamps the current at 0 below).
 ///
-/// The clamp has no anti-windup: every shipped controller is itself stable (slowest pole at
-/// Re = -11 rad/s, asserted by `shipped_controllers_are_stable_so_the_clamp_cannot_wind_up`),
-/// so its state stays bounded while the command is clamped and forgets the episode within
-/// about 0.1 s after it.
+/// The clamp has no anti-windup: every shipped controller is itself stable (asserted by the
+/// tests), so its state stays bounded while the command is clamped.
 pub const MAX_CURRENT_FRACTION_OF_CRITICAL: f64 = 0.75;
 
-/// The coil-current limit of [`MAX_CURRENT_FRACTION_OF_CRITICAL`] for the scenario's magnet,
-/// A (`None` for a PZT or when the plant cannot be built).
-pub fn coil_current_limit_a(pspec: &PlantSpec) -> Option<f64> {
-    crate::plant::build_plant(pspec, crate::plant::Order::Full)
-        .ok()?
-        .critical_bias_current_a
+/// Why a controller could not be made.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum DesignError {
+    /// The plant could not be built or linearised.
+    #[error("controller ({method}): design plant: {message}")]
+    Plant {
+        /// The method asked for.
+        method: &'static str,
+        /// What went wrong.
+        message: String,
+    },
+    /// The synthesis failed, or its controller does not pass the checks.
+    #[error("controller ({method}): {error}{note}")]
+    Synthesis {
+        /// The method asked for.
+        method: &'static str,
+        /// What went wrong.
+        error: SynthesisError,
+        /// Why a shipped design was not used, if one was asked for.
+        note: String,
+    },
+    /// The named shipped design could not be read.
+    #[error("controller ({method}): {error}")]
+    Shipped {
+        /// The method asked for.
+        method: &'static str,
+        /// What went wrong.
+        error: ShippedError,
+    },
+}
+
+/// Where a design came from.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum DesignSource {
+    /// A shipped design of `assets/controllers/`, checked on the scenario's plant.
+    Shipped(String),
+    /// Designed in this process.
+    Live,
+}
+
+impl DesignSource {
+    /// `shipped` or `live` (the app's `state().controller_source`).
+    pub fn id(&self) -> &'static str {
+        match self {
+            Self::Shipped(_) => "shipped",
+            Self::Live => "live",
+        }
+    }
+}
+
+#[derive(Debug, Clone)]
+enum Runtime {
+    /// A discrete LTI controller, its command clamped to `[min, max]`.
+    Lti(Box<StateSpace>, f64, f64),
+    /// The switching LQG (its own limits and estimators).
+    Lqg(Box<SwitchingLqg>),
+}
+
+/// A checked controller of a scenario and what the UI and the CLI show about it.
+#[derive(Debug, Clone)]
+pub struct ControllerDesign {
+    /// How it was made.
+    pub method: DesignMethod,
+    /// Weighting design 1 to 3 (mixed and Hinf).
+    pub design: u8,
+    /// Shipped or designed now.
+    pub source: DesignSource,
+    /// Why a shipped design was asked for and not used.
+    pub note: Option<String>,
+    /// Synthesis time, ms (of the original synthesis for a shipped design).
+    pub solve_ms: f64,
+    /// Guaranteed Hinf bound (NaN when the method gives none).
+    pub gamma_bound: f64,
+    /// Guaranteed H2 bound (NaN when the method gives none).
+    pub h2_bound: f64,
+    /// Achieved closed-loop Hinf norm of `T_inf` on the generalised plant (NaN when none).
+    pub achieved_hinf: f64,
+    /// Achieved closed-loop H2 norm of `T_2` on the generalised plant (NaN when none).
+    pub achieved_h2: f64,
+    /// `alpha ||T_inf||^2 + beta ||T_2||^2` (4.2) (NaN when none).
+    pub objective: f64,
+    /// Spectral radius of the discrete closed loop on the full-order plant.
+    pub discrete_spectral_radius: f64,
+    /// Open-loop resonances of the full-order plant, Hz.
+    pub mode_freqs_hz: Vec<f64>,
+    /// Reduction of the disturbance-to-displacement peak at each mode, dB (positive = less).
+    pub gain_reduction_db: Vec<f64>,
+    /// Continuous controller `u = K y` (analysis, Bode).
+    pub continuous: StateSpace,
+    /// The discrete controller at the run's rate (for the switching LQG: its linear part).
+    pub discrete: StateSpace,
+    /// The design plant (reduced and full-order linearisations of the run's model).
+    pub plant: DesignPlant,
+    /// The weights used (the defaults placed at the modes unless edited); mixed and Hinf.
+    pub weights: Option<WeightSpec>,
+    /// Where the weights sit (mixed and Hinf).
+    pub weight_frequencies: Option<WeightFrequencies>,
+    /// The LQG weights used (LQG only).
+    pub lqg: Option<LqgSpec>,
+    /// LQG with the positive-current switching (5.24 to 5.29).
+    pub positive_current: bool,
+    /// Limits on the command, A about the bias or V (what the run clamps it to).
+    pub command_limits: (f64, f64),
+    /// The generalised plant of a live mixed or Hinf design (for `--export-generalized`).
+    pub generalized: Option<GeneralizedPlant>,
+    runtime: Runtime,
+}
+
+impl ControllerDesign {
+    /// A fresh run-time controller (zero state) with the run's limits and estimators.
+    pub fn controller(&self) -> Result<Box<dyn Controller>, DesignError> {
+        Ok(match &self.runtime {
+            Runtime::Lti(k, min, max) => {
+                let c = LtiController::new((**k).clone()).map_err(|e| DesignError::Synthesis {
+                    method: self.method.id(),
+                    error: e.into(),
+                    note: String::new(),
+                })?;
+                Box::new(LimitedController::new(Box::new(c), *min, *max))
+            }
+            Runtime::Lqg(l) => Box::new((**l).clone()),
+        })
+    }
+
+    /// The frequency responses of the closed loop (Bode, Delta_m, |W1|) at `freqs_hz`.
+    pub fn loop_response(&self, freqs_hz: &[f64]) -> Result<LoopResponse, SynthesisError> {
+        let w1 = w1_of(self.weights.as_ref(), self.weight_frequencies.as_ref())?;
+        loop_response(&self.plant, Some(&self.continuous), w1.as_ref(), freqs_hz)
+    }
+}
+
+fn w1_of(
+    w: Option<&WeightSpec>,
+    f: Option<&WeightFrequencies>,
+) -> Result<Option<StateSpace>, SynthesisError> {
+    Ok(match (w, f) {
+        (Some(w), Some(f)) => Some(weight_ss(&w.w1, f.last_rad_s, f.next_rad_s)?),
+        _ => None,
+    })
+}
+
+/// The open-loop responses of a scenario's plant (no controller) with `|W1|` of the default
+/// weights of weighting design `design`.
+pub fn open_loop_response(
+    sc: &Scenario,
+    design: u8,
+    freqs_hz: &[f64],
+) -> Result<LoopResponse, super::ScenarioError> {
+    let plant = design_plant(sc)?;
+    let mut spec = ControllerSpec::new(DesignMethod::Hinf);
+    spec.design = design.clamp(1, 3);
+    let w1 = resolved_weights(&plant, &spec)
+        .ok()
+        .map(|(w, f)| w1_of(Some(&w), Some(&f)))
+        .transpose()
+        .map_err(|e| synthesis_error(&spec, e, None))?
+        .flatten();
+    Ok(loop_response(&plant, None, w1.as_ref(), freqs_hz)
+        .map_err(|e| synthesis_error(&spec, e, None))?)
+}
+
+/// The design plant of a scenario: the reduced and full-order linearisations of its model.
+pub fn design_plant(sc: &Scenario) -> Result<DesignPlant, super::ScenarioError> {
+    let model = sc.plant_model()?;
+    DesignPlant::of_model(&model).map_err(|e| {
+        DesignError::Plant {
+            method: sc.controller.method.id(),
+            message: e.to_string(),
+        }
+        .into()
+    })
+}
+
+fn synthesis_error(spec: &ControllerSpec, e: SynthesisError, note: Option<&str>) -> DesignError {
+    DesignError::Synthesis {
+        method: spec.method.id(),
+        error: e,
+        note: note.map_or(String::new(), |n| format!(" ({n})")),
+    }
+}
+
+type Cached = Result<Arc<ControllerDesign>, DesignError>;
+
+fn cache() -> &'static Mutex<HashMap<String, Cached>> {
+    static C: OnceLock<Mutex<HashMap<String, Cached>>> = OnceLock::new();
+    C.get_or_init(|| Mutex::new(HashMap::new()))
+}
+
+/// The cache key: the plant (without what does not change the design plant: the sensor's
+/// noise and seed), the controller section and the rate.
+fn key(pspec: &PlantSpec, spec: &ControllerSpec) -> String {
+    let mut p = pspec.clone();
+    p.sensor.noise_rms_m = 0.0;
+    p.sensor.seed = 0;
+    format!(
+        "{}|{}",
+        serde_json::to_string(&p).unwrap_or_default(),
+        serde_json::to_string(spec).unwrap_or_default()
+    )
+}
+
+/// The scenario's controller design (`None` when its controller section says off), from the
+/// cache when this process made it before.
+pub fn design(sc: &Scenario) -> Result<Option<Arc<ControllerDesign>>, super::ScenarioError> {
+    if sc.controller.method == DesignMethod::Off {
+        return Ok(None);
+    }
+    sc.validate()?;
+    let model = sc.plant_model()?;
+    let k = key(&model.spec, &sc.controller);
+    if let Some(r) = cache().lock().ok().and_then(|c| c.get(&k).cloned()) {
+        return Ok(Some(r?));
+    }
+    let r = make(&model, &sc.controller).map(Arc::new);
+    if let Ok(mut c) = cache().lock() {
+        c.insert(k, r.clone());
+    }
+    Ok(Some(r?))
+}
+
+/// Whether [`design`] of this scenario would run a long synthesis (a mixed LMI that is not
+/// cached and has no usable shipped design): the app runs those on a worker thread.
+pub fn needs_long_synthesis(sc: &Scenario) -> bool {
+    if sc.controller.method != DesignMethod::Mixed {
+        return false;
+    }
+    let Ok(model) = sc.plant_model() else {
+        return false;
+    };
+    if cache()
+        .lock()
+        .ok()
+        .is_some_and(|c| c.contains_key(&key(&model.spec, &sc.controller)))
+    {
+        return false;
+    }
+    sc.controller.shipped.as_deref().is_none_or(|name| {
+        DesignPlant::of_model(&model)
+            .ok()
+            .and_then(|p| shipped_on(name, &p, &sc.controller).ok())
+            .is_none()
+    })
+}
+
+/// The shipped design `name` checked on `plant` at the spec's rate.
+fn shipped_on(
+    name: &str,
+    plant: &DesignPlant,
+    spec: &ControllerSpec,
+) -> Result<
+    (
+        ShippedDesign,
+        StateSpace,
+        StateSpace,
+        crate::synthesis::LoopCheck,
+    ),
+    String,
+> {
+    let d = ShippedDesign::load(name).map_err(|e| e.to_string())?;
+    if d.method != spec.method || (spec.method.uses_weights() && d.design != spec.design) {
+        return Err(format!(
+            "shipped design `{name}` is a {} design {}, not the {} design {} asked for",
+            d.method.id(),
+            d.design,
+            spec.method.id(),
+            spec.design
+        ));
+    }
+    let (k, kd) = (
+        d.continuous().map_err(|e| e.to_string())?,
+        d.discrete().map_err(|e| e.to_string())?,
+    );
+    if kd
+        .dt
+        .is_none_or(|dt| (dt * spec.sample_rate_hz - 1.0).abs() > 1e-9)
+    {
+        return Err(format!(
+            "shipped design `{name}` has another sample rate than the run ({} Hz)",
+            spec.sample_rate_hz
+        ));
+    }
+    let check = check_loop(plant, &k, &kd).map_err(|e| {
+        format!("shipped design `{name}` does not pass the checks on this plant: {e}")
+    })?;
+    Ok((d, k, kd, check))
+}
+
+/// The coil-current limit of [`MAX_CURRENT_FRACTION_OF_CRITICAL`] (A), `None` for a PZT or
+/// when the critical current is beyond the driver.
+fn coil_current_limit_a(model: &PlantModel) -> Option<f64> {
+    model
+        .critical_bias_current_a()
         .filter(|i| i.is_finite() && *i > 0.0)
         .map(|i| MAX_CURRENT_FRACTION_OF_CRITICAL * i)
 }
 
-/// The deflection at the magnet over the reduced design model's states (`psi_n(x_m) /
-/// omega_n` on the scaled displacement states `omega_n q_n`, 0 on velocities and the coil),
-/// and the nominal gap, m: the switching LQG's gap estimate (MR-filled blade: gap `w0 - w`, 3.4).
-fn gap_row(pspec: &PlantSpec) -> Option<(Vec<f64>, f64)> {
-    let p = crate::plant::build_plant(pspec, crate::plant::Order::Reduced).ok()?;
-    let magnet = pspec.effective_magnet();
-    let psi = p.modes.force_input(magnet.position_m);
-    let mut row = vec![0.0; p.ss.nstates()];
-    for (k, (ps, w)) in psi.iter().zip(&p.modes.omega_rad_s).enumerate() {
-        if 2 * k < row.len() {
-            row[2 * k] = ps / w;
-        }
-    }
-    Some((row, magnet.nominal_gap_m))
-}
-
-/// Shipped designs embedded in the binary (`assets/controllers/*.json`).
-pub fn shipped_text(name: &str) -> Option<&'static str> {
-    macro_rules! shipped {
-        ($($n:literal),* $(,)?) => {
-            match name {
-                $($n => Some(include_str!(concat!("../../../assets/controllers/", $n, ".json"))),)*
-                _ => None,
-            }
-        };
-    }
-    shipped!(
-        "mr-filled-h2hinf.mixed",
-        "mr-filled-h2hinf.mixed-d2",
-        "mr-filled-h2hinf.mixed-d3",
-        "mr-filled-switching-lqg.lqg",
-        "mr-patch-h2hinf.mixed",
-        "mr-patch-h2hinf.mixed-d2",
-        "mr-patch-h2hinf.mixed-d3",
-        "pzt-patch-h2hinf.mixed",
-        "pzt-patch-h2hinf.mixed-d2",
-        "pzt-patch-h2hinf.mixed-d3",
-    )
-}
-
-/// Name of the shipped mixed H2/Hinf design of weighting `design` (1 to 3) for the design
-/// preset `preset` (e.g. `mr-patch-h2hinf`): `P.mixed` for Design-1 (the one the presets
-/// name), `P.mixed-d2` and `P.mixed-d3` for the others (`assets/controllers/generate.sh`).
-pub fn shipped_mixed_name(preset: &str, design: u8) -> String {
-    if design == 1 {
-        format!("{preset}.mixed")
+/// Makes and checks the design of `spec` on `model` (uncached).
+fn make(model: &PlantModel, spec: &ControllerSpec) -> Result<ControllerDesign, DesignError> {
+    let method = spec.method.id();
+    spec.validate()
+        .map_err(|e| synthesis_error(spec, e.into(), None))?;
+    let plant = DesignPlant::of_model(model).map_err(|e| DesignError::Plant {
+        method,
+        message: e.to_string(),
+    })?;
+    let (weights, weight_frequencies) = if spec.method.uses_weights() {
+        let (w, f) = resolved_weights(&plant, spec).map_err(|e| synthesis_error(spec, e, None))?;
+        (Some(w), Some(f))
     } else {
-        format!("{preset}.mixed-d{design}")
-    }
-}
-
-/// The plant-assembly description of a scenario (blade, actuator, sensor, bias, load length)
-/// for control design.
-pub fn plant_spec(sc: &Scenario, spec: &ControllerSpec) -> PlantSpec {
-    let blade = sc.blade_spec();
-    let kind = match (&sc.actuator, sc.blade.configuration) {
-        (ActuatorSection::Pzt { .. }, _) => ActuatorKind::Pzt,
-        (ActuatorSection::Electromagnet { .. }, BladeConfiguration::MrFilled) => {
-            ActuatorKind::MrFilled
-        }
-        (ActuatorSection::Electromagnet { .. }, BladeConfiguration::Hollow) => {
-            ActuatorKind::MrPatch
-        }
+        (None, None)
     };
-    let config: BladeConfig = blade.config;
-    let mut p = PlantSpec::new(config, kind);
-    p.blade = blade;
-    p.sensor.position_m = sc.sensor.position_m;
-    p.load_length_m = sc.load.load_length_m;
-    p.reduced_modes = spec.reduced_modes;
-    p.max_freq_hz = sc.blade.max_freq_hz;
-    if let ActuatorSection::Electromagnet {
-        position_m,
-        gap_m,
-        bias_current_a,
-    } = &sc.actuator
-    {
-        p.magnet.position_m = *position_m;
-        p.magnet.nominal_gap_m = *gap_m;
-        p.bias_current_a = if spec.method == Method::Lqg && *bias_current_a <= 0.0 {
-            LQG_DESIGN_CURRENT_A
-        } else {
-            *bias_current_a
-        };
-    }
-    p
-}
-
-/// Whether the continuous controller `k` (`u = K y`) stabilises the plant `g` (inputs
-/// `[u, d]`, output `y`): every closed-loop eigenvalue has a negative real part.
-pub fn stabilises(g: &StateSpace, k: &StateSpace) -> bool {
-    let n = g.a.nrows();
-    let m = k.a.nrows();
-    let bu = g.b.columns(0, 1);
-    let dk = k.d[(0, 0)];
-    let mut a = DMatrix::zeros(n + m, n + m);
-    a.view_mut((0, 0), (n, n))
-        .copy_from(&(&g.a + bu * dk * &g.c));
-    a.view_mut((0, n), (n, m)).copy_from(&(bu * &k.c));
-    a.view_mut((n, 0), (m, n)).copy_from(&(&k.b * &g.c));
-    a.view_mut((n, n), (m, m)).copy_from(&k.a);
-    let ev = a.complex_eigenvalues();
-    ev.iter().all(|e| e.re.is_finite() && e.re < 0.0)
-}
-
-fn cache() -> &'static Mutex<HashMap<String, StateSpace>> {
-    static C: OnceLock<Mutex<HashMap<String, StateSpace>>> = OnceLock::new();
-    C.get_or_init(|| Mutex::new(HashMap::new()))
-}
-
-/// Where the scenario's controller came from.
-#[derive(Debug, Clone, PartialEq)]
-pub enum DesignSource {
-    /// A shipped design of `assets/controllers/`, checked on the scenario's plant.
-    Shipped(String),
-    /// Synthesised now (or taken from this process's cache).
-    Live,
-}
-
-/// A run-time controller and where it came from.
-pub type BuiltController = (Box<dyn Controller>, DesignSource);
-
-/// Builds the run-time controller of a synthesis spec on the scenario's real plant.
-pub fn controller_for(
-    sc: &Scenario,
-    spec: &ControllerSpec,
-    control_dt_s: f64,
-) -> Result<Option<BuiltController>, ScenarioError> {
-    if spec.method == Method::Off {
-        return Ok(None);
-    }
-    spec.validate()?;
-    if (spec.sample_rate_hz * control_dt_s - 1.0).abs() > 1e-9 {
-        return Err(ScenarioError::Invalid(format!(
-            "controller.sample_rate_hz = {} must equal rates.control_hz = {}",
-            spec.sample_rate_hz,
-            1.0 / control_dt_s
-        )));
-    }
-    let pspec = plant_spec(sc, spec);
-    let plant = DesignPlant::from_plant_spec(&pspec)
-        .map_err(|e| ScenarioError::Invalid(format!("controller: design plant: {e}")))?;
-    let err = |e: String| ScenarioError::Invalid(format!("controller ({:?}): {e}", spec.method));
-    // Command limits for the magnet (MAX_CURRENT_FRACTION_OF_CRITICAL); none for the PZT (the
-    // engine clamps its driver voltage).
-    let bias_a = match &sc.actuator {
-        ActuatorSection::Electromagnet { bias_current_a, .. } => Some(*bias_current_a),
-        ActuatorSection::Pzt { .. } => None,
+    let drive = model.actuator.magnet();
+    let bias_a = drive.map(|d| d.bias_current_a);
+    let i_lim = coil_current_limit_a(model);
+    // The command about the bias: down to 0 A of coil current, up to the limit.
+    let command_limits = match (bias_a, i_lim) {
+        (Some(i0), Some(il)) => (-i0, il - i0),
+        (Some(i0), None) => (-i0, f64::INFINITY),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
     };
-    let i_lim = bias_a.and_then(|_| coil_current_limit_a(&pspec));
-    let limit = |c: Box<dyn Controller>| -> Box<dyn Controller> {
-        match (bias_a, i_lim) {
-            (Some(i0), Some(il)) => Box::new(LimitedController::new(c, -i0, il - i0)),
-            _ => c,
-        }
+    let square_law = model.spec.square_law_current_a;
+    let mut base = ControllerDesign {
+        method: spec.method,
+        design: spec.design,
+        source: DesignSource::Live,
+        note: None,
+        solve_ms: f64::NAN,
+        gamma_bound: f64::NAN,
+        h2_bound: f64::NAN,
+        achieved_hinf: f64::NAN,
+        achieved_h2: f64::NAN,
+        objective: f64::NAN,
+        discrete_spectral_radius: f64::NAN,
+        mode_freqs_hz: Vec::new(),
+        gain_reduction_db: Vec::new(),
+        continuous: StateSpace::gain(0.0),
+        discrete: StateSpace::gain(0.0),
+        plant: plant.clone(),
+        weights,
+        weight_frequencies,
+        lqg: (spec.method == DesignMethod::Lqg)
+            .then(|| spec.lqg.unwrap_or(crate::synthesis::DEFAULT_LQG)),
+        positive_current: spec.method == DesignMethod::Lqg
+            && spec.positive_current
+            && square_law.is_some(),
+        command_limits,
+        generalized: None,
+        runtime: Runtime::Lti(Box::new(StateSpace::gain(0.0)), 0.0, 0.0),
     };
 
     // Shipped fast path (LTI designs only: the switching LQG needs its run-time object).
-    if let Some(name) = &spec.shipped
-        && spec.method != Method::Lqg
+    let mut note = None;
+    if let Some(name) = spec
+        .shipped
+        .as_deref()
+        .filter(|_| spec.method != DesignMethod::Lqg)
     {
-        let text = shipped_text(name).ok_or_else(|| {
-            err(format!(
-                "controller.shipped = `{name}` is not a design in assets/controllers/"
-            ))
-        })?;
-        let v: serde_json::Value =
-            serde_json::from_str(text).map_err(|e| err(format!("shipped `{name}`: {e}")))?;
-        let cont: Option<StateSpace> =
-            serde_json::from_value::<crate::control::SysJson>(v["controller"].clone())
-                .ok()
-                .and_then(|s| s.to_state_space().ok());
-        let disc = shipped_controller(text).map_err(|e| err(e.to_string()))?;
-        let rate_ok = disc
-            .dt
-            .is_some_and(|dt| (dt / control_dt_s - 1.0).abs() < 1e-9);
-        if rate_ok && cont.as_ref().is_some_and(|k| stabilises(&plant.full, k)) {
-            let c = LtiController::new(disc).map_err(|e| err(e.to_string()))?;
-            return Ok(Some((
-                limit(Box::new(c)),
-                DesignSource::Shipped(name.clone()),
-            )));
+        if let Err(error @ ShippedError::Unknown(_)) = ShippedDesign::load(name) {
+            return Err(DesignError::Shipped { method, error });
         }
-        if cfg!(target_arch = "wasm32") && spec.method == Method::Mixed {
-            return Err(err(format!(
-                "shipped design `{name}` does not stabilise this scenario's full-order plant \
-                 (or has another sample rate), and the LMI solver is not available on wasm32; \
-                 use method \"hinf\""
-            )));
+        match shipped_on(name, &plant, spec) {
+            Ok((d, k, kd, check)) => {
+                let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
+                return Ok(ControllerDesign {
+                    source: DesignSource::Shipped(name.to_owned()),
+                    solve_ms: d.solve_ms,
+                    gamma_bound: num(d.gamma_bound),
+                    h2_bound: num(d.h2_bound),
+                    achieved_hinf: num(d.achieved_hinf),
+                    achieved_h2: num(d.achieved_h2),
+                    objective: num(d.objective),
+                    discrete_spectral_radius: check.discrete_spectral_radius,
+                    mode_freqs_hz: check.mode_freqs_hz,
+                    gain_reduction_db: check.gain_reduction_db,
+                    continuous: k,
+                    runtime: Runtime::Lti(Box::new(kd.clone()), command_limits.0, command_limits.1),
+                    discrete: kd,
+                    ..base
+                });
+            }
+            Err(e) => note = Some(format!("{e}: designed live instead")),
         }
     }
 
-    let key = format!(
-        "{}|{}",
-        serde_json::to_string(&pspec).unwrap_or_default(),
-        serde_json::to_string(spec).unwrap_or_default()
-    );
-    if spec.method != Method::Lqg
-        && let Ok(c) = cache().lock()
-        && let Some(k) = c.get(&key)
-    {
-        let c = LtiController::new(k.clone()).map_err(|e| err(e.to_string()))?;
-        return Ok(Some((limit(Box::new(c)), DesignSource::Live)));
-    }
-    let design = design_controller(&plant, spec).map_err(|e| err(e.to_string()))?;
-    if !design.closed_loop_stable {
-        return Err(err(
-            "the design does not stabilise the full-order plant".into()
-        ));
-    }
-    if spec.method != Method::Lqg
-        && let Ok(mut c) = cache().lock()
-    {
-        c.insert(key, design.discrete.clone());
-    }
-    // Switching LQG on a magnet without bias: square-law output (SwitchingLqg::with_square_law),
-    // its coil current limited inside (the Kalman filter sees the limited command).
-    let c: Box<dyn Controller> = match (&design.lqg, bias_a) {
-        (Some(l), Some(i0)) if i0 <= 0.0 => {
-            let mut l = l.clone().with_square_law(LQG_DESIGN_CURRENT_A);
-            if let Some((row, w0)) = gap_row(&pspec) {
-                l = l.with_gap_estimate(&row, w0);
+    let mut live = spec.clone();
+    live.positive_current = base.positive_current;
+    let d =
+        design_controller(&plant, &live).map_err(|e| synthesis_error(spec, e, note.as_deref()))?;
+    let runtime = match (&d.lqg, drive) {
+        (Some(l), Some(drive)) if square_law.is_some() => {
+            let i_d = square_law.unwrap_or(SQUARE_LAW_DESIGN_CURRENT_A);
+            // The deflection at the magnet over the reduced model's states (psi / omega on
+            // the scaled displacements): the gap estimate of the square law.
+            let pts = model.points.truncate(model.spec.reduced_modes);
+            let mut row = vec![0.0; plant.reduced.nstates()];
+            for (k, (p, w)) in pts.phi_gap.iter().zip(&pts.omega_rad_s).enumerate() {
+                row[2 * k] = p / w;
             }
-            Box::new(match i_lim {
-                Some(il) => l.with_max_command(il),
-                None => l,
-            })
+            let mut l = l
+                .clone()
+                .with_square_law(i_d)
+                .with_gap_estimate(&row, drive.magnet.nominal_gap_m);
+            if let Some(il) = i_lim {
+                l = l.with_max_command(il);
+            }
+            Runtime::Lqg(Box::new(l))
         }
-        (Some(l), Some(i0)) => Box::new(match i_lim {
-            Some(il) => l.clone().with_max_command(il - i0),
-            None => l.clone(),
-        }),
-        _ => limit(
-            design
-                .runtime_controller()
-                .map_err(|e| err(e.to_string()))?,
+        (Some(l), _) => Runtime::Lqg(Box::new(l.clone().with_max_command(command_limits.1))),
+        (None, _) => Runtime::Lti(
+            Box::new(d.discrete.clone()),
+            command_limits.0,
+            command_limits.1,
         ),
     };
-    Ok(Some((c, DesignSource::Live)))
+    base.note = note;
+    Ok(ControllerDesign {
+        solve_ms: d.solve_ms,
+        gamma_bound: d.gamma_bound,
+        h2_bound: d.h2_bound,
+        achieved_hinf: d.achieved_hinf,
+        achieved_h2: d.achieved_h2,
+        objective: d.objective,
+        discrete_spectral_radius: d.discrete_spectral_radius,
+        mode_freqs_hz: d.mode_freqs_hz,
+        gain_reduction_db: d.gain_reduction_db,
+        continuous: d.continuous,
+        discrete: d.discrete,
+        generalized: d.generalized,
+        runtime,
+        ..base
+    })
+}
+
+/// The user's choice of controller on top of a scenario: method, weighting design and the
+/// weights edited in a design panel (the app and the CLI's `--method`/`--design` flags).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControllerChoice {
+    /// How the controller is made.
+    pub method: DesignMethod,
+    /// Weighting design 1 to 3 (mixed, Hinf).
+    pub design: u8,
+    /// Edited weights of the mixed and Hinf designs (`None`: the defaults).
+    pub weights: Option<WeightSpec>,
+    /// Edited LQG weights (`None`: the defaults).
+    pub lqg: Option<LqgSpec>,
+}
+
+impl Scenario {
+    /// This scenario with `choice` as its controller. The controller section starts from the
+    /// scenario's own when it names a method (so alpha, beta, back-off, reduced modes, and,
+    /// for the same method and weighting design, the shipped design and weights are the
+    /// scenario's), with the chosen method and design on top; a mixed design without a
+    /// shipped one of its own takes the shipped design of its blade's nominal preset when one
+    /// exists. Edited weights are designed live, never from a shipped file.
+    pub fn with_controller(&self, choice: &ControllerChoice) -> Scenario {
+        let mut sc = self.clone();
+        let own = &self.controller;
+        let method = choice.method;
+        let design = choice.design.clamp(1, 3);
+        let same = own.method == method && (method == DesignMethod::Lqg || own.design == design);
+        let mut spec = if own.method == DesignMethod::Off {
+            let mut s = ControllerSpec::new(method);
+            s.sample_rate_hz = self.rates.control_hz;
+            s
+        } else {
+            ControllerSpec {
+                method,
+                design,
+                weights: if same { own.weights } else { None },
+                lqg: if method == DesignMethod::Lqg {
+                    own.lqg
+                } else {
+                    None
+                },
+                shipped: if same { own.shipped.clone() } else { None },
+                ..own.clone()
+            }
+        };
+        spec.design = design;
+        if method == DesignMethod::Mixed && spec.shipped.is_none() {
+            spec.shipped =
+                ShippedDesign::mixed_for(super::base_preset(self.blade_config()), design);
+        }
+        if method == DesignMethod::Lqg {
+            if let Some(l) = choice.lqg {
+                spec.lqg = Some(l);
+            }
+        } else if method.uses_weights()
+            && let Some(w) = choice.weights
+        {
+            spec.weights = Some(w);
+            spec.shipped = None;
+        }
+        // Off, or a bare blade without an actuator: no controller.
+        if method == DesignMethod::Off
+            || self.actuator_kind() == crate::actuator::ActuatorKind::None
+        {
+            spec = ControllerSpec::new(DesignMethod::Off);
+            spec.sample_rate_hz = self.rates.control_hz;
+        }
+        sc.controller = spec;
+        sc
+    }
 }

@@ -1,27 +1,32 @@
 //! Scenarios (serde JSON) and the presets shipped in `assets/presets/` (thesis chapter 5).
 //!
 //! A [`Scenario`] describes one experiment: blade, actuator, sensor, controller, load, schedule,
-//! rates, duration and seed. [`Scenario::build`] validates it and turns it into a
-//! [`Simulation`] and its initial [`SimState`]. Unknown fields are errors; out-of-range values
-//! are errors naming the field, the value and the allowed range.
+//! rates, duration and seed. It maps to one [`PlantSpec`] ([`Scenario::plant_spec`]), whose
+//! [`PlantModel`] both the engine steps and the controller is designed on
+//! ([`design::design`]); [`Scenario::build`] validates it and turns it into a [`Simulation`]
+//! and its initial [`SimState`]. Unknown fields are errors; out-of-range values are errors
+//! naming the field, the value and the allowed range. Ids are kebab-case (`mr-filled`,
+//! `table-5-2`); the old snake_case ids still read.
+//!
+//! Layer: the top of the crate (above `sim`, `synthesis` and `plant`).
 
-pub mod builtin;
 pub mod design;
+pub mod presets;
+pub mod shipped;
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::actuator::{ActuatorKind, SensorParams};
 use crate::aero::{AeroParams, Polar};
-use crate::blade::{self, BladeConfig, BladeError, BladeSpec, ModalModel};
-use crate::control::Controller;
-use crate::control::synthesis::{ControllerSpec, Method};
-use crate::sim::{
-    ActuatorParams, ElectromagnetParams, Geometry, ModalPoints, PztParams, Schedule, SimConfig,
-    SimError, SimState, Simulation,
-};
+use crate::blade::{self, BladeConfig, BladeError, BladeSpec};
+use crate::lti::Controller;
+use crate::plant::{PlantError, PlantModel, PlantSpec};
+use crate::sim::{RunTiming, Schedule, SimConfig, SimError, SimState, Simulation};
+use crate::synthesis::{ControllerSpec, DesignMethod};
 use crate::validate::{RangeError, check_range};
 
-pub use builtin::VelocityFeedback;
+pub use presets::{base_preset, preset_names};
 
 /// Errors of scenario parsing, validation and building.
 #[derive(Debug, Error)]
@@ -46,32 +51,27 @@ pub enum ScenarioError {
     /// The blade model refused the blade section.
     #[error("blade: {0}")]
     Blade(#[from] BladeError),
+    /// The plant assembly refused the scenario.
+    #[error("plant: {0}")]
+    Plant(#[from] PlantError),
+    /// The controller could not be made (the message names the method and why).
+    #[error(transparent)]
+    Design(#[from] design::DesignError),
     /// Another inconsistency (the message names the fields).
     #[error("{0}")]
     Invalid(String),
 }
 
-/// Blade configuration (section 2, section 5.5).
+/// What fills the blade (the scenario's `blade.configuration`; section 2, section 5.5). With
+/// the actuator section it gives the blade configuration ([`Scenario::blade_config`]).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BladeConfiguration {
+#[serde(rename_all = "kebab-case")]
+pub enum BladeFill {
     /// The hollow blade (with the MR or PZT patch on its surface, sections 5.2, 5.3).
     Hollow,
     /// The blade filled with 87 mL of MRF-122EG (section 5.5, 5.6).
+    #[serde(alias = "mr_filled")]
     MrFilled,
-}
-
-/// Named parameter set of the equivalent beam (MODEL-NOTES 1).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ParameterSet {
-    /// EI = 35.65 N m^2, mu_hollow = 0.3041 kg/m, mu_fluid = 0.2588 kg/m: reproduces both
-    /// columns of Table 2.1 within about 1.5 % (MODEL-NOTES 1). Default.
-    Calibrated,
-    /// Table 5.2's solid rectangle b = 35 mm, h = 7.4 mm, rho = 2780 kg/m^3, E = 70 GPa, plus
-    /// the same fluid mass per length.
-    #[serde(rename = "table_5_2")]
-    Table52,
 }
 
 /// Blade section of a scenario.
@@ -79,10 +79,10 @@ pub enum ParameterSet {
 #[serde(deny_unknown_fields)]
 pub struct BladeSection {
     /// Hollow or MR-filled.
-    pub configuration: BladeConfiguration,
-    /// Parameter set, default calibrated.
+    pub configuration: BladeFill,
+    /// Parameter set (`calibrated`, `table-5-2`), default calibrated (docs/model.md §1).
     #[serde(default = "default_parameter_set")]
-    pub parameter_set: ParameterSet,
+    pub parameter_set: blade::ParamSet,
     /// Added point mass as a fraction of the aluminium blade's own mass (robustness tests:
     /// 0.12, 0.06), 0 to 1.
     #[serde(default)]
@@ -90,7 +90,8 @@ pub struct BladeSection {
     /// Position of the added mass, m (default the tip, as in Fig 5.38).
     #[serde(default = "default_tip_m")]
     pub added_mass_position_m: f64,
-    /// Modal damping ratio of every mode (MODEL-NOTES 1: not given; default 1 %), 0 to 0.2.
+    /// Modal damping ratio of every mode (not given in the thesis; default 1 %, docs/model.md
+    /// §1), 0 to 0.2.
     #[serde(default = "default_zeta")]
     pub zeta: f64,
     /// Modes below this frequency are simulated, Hz (default 1000: "all modes below 1 kHz").
@@ -98,11 +99,11 @@ pub struct BladeSection {
     pub max_freq_hz: f64,
 }
 
-fn default_parameter_set() -> ParameterSet {
-    ParameterSet::Calibrated
+fn default_parameter_set() -> blade::ParamSet {
+    blade::ParamSet::Calibrated
 }
 fn default_tip_m() -> f64 {
-    BLADE_LENGTH_M
+    blade::BLADE_LENGTH_M
 }
 fn default_zeta() -> f64 {
     0.01
@@ -110,9 +111,6 @@ fn default_zeta() -> f64 {
 fn default_max_freq_hz() -> f64 {
     1000.0
 }
-
-/// Free length of the blade, m (Table 5.2).
-pub const BLADE_LENGTH_M: f64 = 0.8;
 
 /// Actuator section of a scenario.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -128,13 +126,16 @@ pub enum ActuatorSection {
         /// Bias current i0, A (0 to 17).
         bias_current_a: f64,
     },
-    /// PZT patch between `start_m` and `end_m` (Table 5.2: 50 mm long).
+    /// PZT patch from `start_m` (Table 5.2: 50 mm active length).
     Pzt {
         /// Patch start, m (assumed 10 mm from the clamp).
         start_m: f64,
-        /// Patch end, m.
-        end_m: f64,
+        /// Patch end, m: must be `start_m` plus the active length (50 mm, Table 5.2); optional.
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        end_m: Option<f64>,
     },
+    /// No actuator: the bare blade (Table 2.1's hollow or MR-filled blade).
+    None,
 }
 
 fn default_gap_m() -> f64 {
@@ -147,76 +148,14 @@ fn default_gap_m() -> f64 {
 pub struct SensorSection {
     /// Position of the optical displacement sensor, m (not given; assumed).
     pub position_m: f64,
-    /// Noise standard deviation, m (assumed 1 um for an optical triangulation sensor).
+    /// Noise standard deviation per controller sample, m (default: the sensor's, 1 um,
+    /// assumed; `actuator::SensorParams`).
     #[serde(default = "default_noise_m")]
     pub noise_std_m: f64,
 }
 
 fn default_noise_m() -> f64 {
-    1e-6
-}
-
-/// Controller section: the synthesis module's [`ControllerSpec`] (`method` "off" | "mixed" |
-/// "hinf" | "lqg", DECISIONS 1), or the built-in velocity feedback (`method`
-/// "velocity-feedback"). See [`design`] for how the controller is made.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-#[serde(untagged)]
-pub enum ControllerSection {
-    /// Band-limited direct velocity feedback ([`VelocityFeedback`]), its gain chosen to add
-    /// `added_damping_ratio` to mode 1 (linearised at the bias for the magnet).
-    VelocityFeedback(VelocityFeedbackSection),
-    /// A thesis design (or off).
-    Synthesis(Box<ControllerSpec>),
-}
-
-/// Parameters of the built-in velocity feedback.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct VelocityFeedbackSection {
-    /// Always "velocity-feedback".
-    pub method: VelocityFeedbackMethod,
-    /// Damping ratio added to mode 1, 0 to 1.
-    pub added_damping_ratio: f64,
-    /// Corner of the velocity filter, Hz.
-    pub filter_hz: f64,
-}
-
-/// The id of the built-in velocity feedback.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-pub enum VelocityFeedbackMethod {
-    /// "velocity-feedback" (old files: "velocity_feedback").
-    #[serde(rename = "velocity-feedback", alias = "velocity_feedback")]
-    VelocityFeedback,
-}
-
-impl<'de> Deserialize<'de> for ControllerSection {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
-        use serde::de::Error;
-        // Dispatch on `method` so that errors come from the right type (not "no variant").
-        let v = serde_json::Value::deserialize(d)?;
-        let m = v.get("method").and_then(|m| m.as_str()).unwrap_or("");
-        if m == "velocity-feedback" || m == "velocity_feedback" {
-            serde_json::from_value(v)
-                .map(ControllerSection::VelocityFeedback)
-                .map_err(D::Error::custom)
-        } else {
-            serde_json::from_value(v)
-                .map(|s| ControllerSection::Synthesis(Box::new(s)))
-                .map_err(D::Error::custom)
-        }
-    }
-}
-
-impl ControllerSection {
-    /// No controller.
-    pub fn off() -> Self {
-        ControllerSection::Synthesis(Box::new(ControllerSpec::new(Method::Off)))
-    }
-
-    /// Whether the section says off.
-    pub fn is_off(&self) -> bool {
-        matches!(self, ControllerSection::Synthesis(s) if s.method == Method::Off)
-    }
+    SensorParams::default().noise_rms_m
 }
 
 /// Load section (section 5.1).
@@ -227,7 +166,7 @@ pub struct LoadSection {
     pub air_speed_m_s: f64,
     /// Angle of attack, degrees (thesis: 17.2 and 19; stall near 14), 0 to 30.
     pub aoa_deg: f64,
-    /// Load length L_N at the tip, m (not given; MODEL-NOTES 3 default 50 mm).
+    /// Load length L_N at the tip, m (not given; assumed 50 mm, docs/model.md §3).
     #[serde(default = "default_load_length_m")]
     pub load_length_m: f64,
 }
@@ -286,8 +225,9 @@ pub struct Scenario {
     pub actuator: ActuatorSection,
     /// Sensor.
     pub sensor: SensorSection,
-    /// Controller.
-    pub controller: ControllerSection,
+    /// Controller: how it is made (`method` "off" | "mixed" | "hinf" | "lqg" |
+    /// "velocity-feedback"; see [`design`]).
+    pub controller: ControllerSpec,
     /// Aerodynamic load.
     pub load: LoadSection,
     /// When control is on.
@@ -309,47 +249,17 @@ fn default_settle_s() -> f64 {
     0.5
 }
 
-macro_rules! presets {
-    ($($name:literal),* $(,)?) => {
-        /// Names of the presets shipped in `assets/presets/`.
-        const PRESET_NAMES: &[&str] = &[$($name),*];
-        fn preset_text(name: &str) -> Option<&'static str> {
-            match name {
-                $($name => Some(include_str!(concat!("../../../assets/presets/", $name, ".json"))),)*
-                _ => None,
-            }
-        }
-    };
-}
-
-presets!(
-    "reference",
-    "mr-patch-h2hinf",
-    "mr-patch-h2hinf-aoa19",
-    "mr-patch-h2hinf-added-mass",
-    "pzt-patch-h2hinf",
-    "pzt-patch-h2hinf-aoa19",
-    "pzt-patch-h2hinf-added-mass",
-    "mr-filled-h2hinf",
-    "mr-filled-h2hinf-aoa19",
-    "mr-filled-h2hinf-added-mass",
-    "mr-filled-switching-lqg",
-    "mr-filled-switching-lqg-15ms",
-    "mr-filled-switching-lqg-aoa19",
-    "mr-filled-switching-lqg-added-mass",
-);
-
 impl Scenario {
     /// Names of the shipped presets.
     pub fn preset_names() -> &'static [&'static str] {
-        PRESET_NAMES
+        preset_names()
     }
 
     /// A shipped preset.
     pub fn preset(name: &str) -> Result<Self, ScenarioError> {
-        let text = preset_text(name).ok_or_else(|| ScenarioError::UnknownPreset {
+        let text = presets::preset_text(name).ok_or_else(|| ScenarioError::UnknownPreset {
             name: name.to_owned(),
-            known: PRESET_NAMES.join(", "),
+            known: preset_names().join(", "),
         })?;
         Self::from_json_str(text)
     }
@@ -368,7 +278,7 @@ impl Scenario {
 
     /// Checks every value against its allowed range.
     pub fn validate(&self) -> Result<(), ScenarioError> {
-        let l = BLADE_LENGTH_M;
+        let l = blade::BLADE_LENGTH_M;
         let b = &self.blade;
         check_range(
             "blade.added_mass_fraction",
@@ -397,9 +307,14 @@ impl Scenario {
                 check_range("actuator.bias_current_a", *bias_current_a, 0.0, 17.0, "A")?;
             }
             ActuatorSection::Pzt { start_m, end_m } => {
-                check_range("actuator.start_m", *start_m, 0.0, l - 0.005, "m")?;
-                check_range("actuator.end_m", *end_m, *start_m + 0.005, l, "m")?;
+                let length = blade::PztPatchParams::thesis().length_m;
+                check_range("actuator.start_m", *start_m, 0.0, l - length, "m")?;
+                if let Some(end) = end_m {
+                    let e = start_m + length;
+                    check_range("actuator.end_m", *end, e - 1e-9, e + 1e-9, "m")?;
+                }
             }
+            ActuatorSection::None => {}
         }
         check_range("sensor.position_m", self.sensor.position_m, 0.01, l, "m")?;
         check_range(
@@ -409,30 +324,7 @@ impl Scenario {
             1e-3,
             "m",
         )?;
-        if let ControllerSection::Synthesis(spec) = &self.controller {
-            spec.validate()?;
-        }
-        if let ControllerSection::VelocityFeedback(VelocityFeedbackSection {
-            added_damping_ratio,
-            filter_hz,
-            ..
-        }) = &self.controller
-        {
-            check_range(
-                "controller.added_damping_ratio",
-                *added_damping_ratio,
-                0.0,
-                1.0,
-                "",
-            )?;
-            check_range(
-                "controller.filter_hz",
-                *filter_hz,
-                1.0,
-                0.4 * self.rates.control_hz,
-                "Hz",
-            )?;
-        }
+        self.controller.validate()?;
         check_range(
             "load.air_speed_m_s",
             self.load.air_speed_m_s,
@@ -493,84 +385,89 @@ impl Scenario {
         }
         check_range("duration_s", self.duration_s, 0.01, 3600.0, "s")?;
         check_range("settle_s", self.settle_s, 0.0, 3600.0, "s")?;
+        if self.controller.method != DesignMethod::Off
+            && (self.controller.sample_rate_hz / self.rates.control_hz - 1.0).abs() > 1e-9
+        {
+            return Err(ScenarioError::Invalid(format!(
+                "controller.sample_rate_hz = {} must equal rates.control_hz = {}",
+                self.controller.sample_rate_hz, self.rates.control_hz
+            )));
+        }
         Ok(())
     }
 
-    /// The blade model's description of this scenario's blade (`sim_core::blade`): the hollow
-    /// blade carries the MR patch (electromagnet) or the PZT patch; the filled blade has none.
+    /// The blade configuration: the hollow blade with the MR patch (electromagnet) or the PZT
+    /// patch, the MR-filled blade, or a bare blade without an actuator.
+    pub fn blade_config(&self) -> BladeConfig {
+        match (self.blade.configuration, &self.actuator) {
+            (BladeFill::MrFilled, _) => BladeConfig::MrFilled,
+            (BladeFill::Hollow, ActuatorSection::Electromagnet { .. }) => BladeConfig::MrPatch,
+            (BladeFill::Hollow, ActuatorSection::Pzt { .. }) => BladeConfig::PztPatch,
+            (BladeFill::Hollow, ActuatorSection::None) => BladeConfig::Hollow,
+        }
+    }
+
+    /// The actuator that drives the blade.
+    pub fn actuator_kind(&self) -> ActuatorKind {
+        match (&self.actuator, self.blade.configuration) {
+            (ActuatorSection::Electromagnet { .. }, BladeFill::MrFilled) => ActuatorKind::MrFilled,
+            (ActuatorSection::Electromagnet { .. }, BladeFill::Hollow) => ActuatorKind::MrPatch,
+            (ActuatorSection::Pzt { .. }, _) => ActuatorKind::Pzt,
+            (ActuatorSection::None, _) => ActuatorKind::None,
+        }
+    }
+
+    /// The blade model's description of this scenario's blade (`sim_core::blade`).
     pub fn blade_spec(&self) -> BladeSpec {
-        let config = match (self.blade.configuration, &self.actuator) {
-            (BladeConfiguration::Hollow, ActuatorSection::Electromagnet { .. }) => {
-                BladeConfig::MrPatch
-            }
-            (BladeConfiguration::Hollow, ActuatorSection::Pzt { .. }) => BladeConfig::PztPatch,
-            (BladeConfiguration::MrFilled, _) => BladeConfig::MrFilled,
-        };
-        let params = match self.blade.parameter_set {
-            ParameterSet::Calibrated => blade::ParamSet::Calibrated,
-            ParameterSet::Table52 => blade::ParamSet::Table52,
-        };
-        let mut spec = BladeSpec::new(config, params);
+        let config = self.blade_config();
+        let mut spec = BladeSpec::new(config, self.blade.parameter_set);
         spec.point_mass_ratio = self.blade.added_mass_fraction;
         spec.point_mass_position_m = Some(self.blade.added_mass_position_m);
         spec.damping_ratio = self.blade.zeta;
-        spec.patch_position_m = match (config, &self.actuator) {
-            (BladeConfig::MrPatch, ActuatorSection::Electromagnet { position_m, .. }) => {
+        spec.patch_position_m = match &self.actuator {
+            ActuatorSection::Electromagnet { position_m, .. } if config == BladeConfig::MrPatch => {
                 Some(*position_m)
             }
-            (BladeConfig::PztPatch, ActuatorSection::Pzt { start_m, .. }) => Some(*start_m),
+            ActuatorSection::Pzt { start_m, .. } => Some(*start_m),
             _ => None,
         };
         spec
     }
 
-    /// The full-order blade model (every mode below `blade.max_freq_hz`, equivalent beam).
-    pub fn blade_model(&self) -> Result<ModalModel, ScenarioError> {
-        let spec = self.blade_spec();
-        spec.validate()?;
-        Ok(blade::beam_model(&spec, self.blade.max_freq_hz)?)
+    /// The one plant description of the scenario: blade, actuator (magnet position, gap, bias),
+    /// sensor (position, noise, seed), load length, the modes of the design model and the
+    /// command law of its controller. Both the engine ([`Self::sim_config`]) and the design
+    /// plant ([`design::design`]) are built from it.
+    pub fn plant_spec(&self) -> PlantSpec {
+        let mut p = PlantSpec::new(self.blade_config(), self.actuator_kind());
+        p.blade = self.blade_spec();
+        p.sensor.position_m = self.sensor.position_m;
+        p.sensor.noise_rms_m = self.sensor.noise_std_m;
+        p.sensor.seed = self.seed;
+        p.load_length_m = self.load.load_length_m;
+        p.reduced_modes = self.controller.reduced_modes;
+        p.max_freq_hz = self.blade.max_freq_hz;
+        if let ActuatorSection::Electromagnet {
+            position_m,
+            gap_m,
+            bias_current_a,
+        } = &self.actuator
+        {
+            p.magnet.position_m = *position_m;
+            p.magnet.nominal_gap_m = *gap_m;
+            p.bias_current_a = *bias_current_a;
+            // A magnet without bias under LQG: the square-law command (section 5.6).
+            if self.controller.method == DesignMethod::Lqg && *bias_current_a <= 0.0 {
+                p.square_law_current_a = Some(design::SQUARE_LAW_DESIGN_CURRENT_A);
+            }
+        }
+        p
     }
 
-    /// The engine's modal description of this scenario, from the blade model.
-    pub fn modal_points(&self, model: &ModalModel) -> ModalPoints {
-        let n = model.n_modes();
-        let l = model.length_m;
-        let load_start = l - self.load.load_length_m;
-        let at = |x: f64| model.force_input(x);
-        let (phi_actuator, phi_gap) = match &self.actuator {
-            ActuatorSection::Electromagnet { position_m, .. } => (at(*position_m), at(*position_m)),
-            ActuatorSection::Pzt { start_m, end_m } => {
-                (model.moment_pair_input(*start_m, *end_m), vec![0.0; n])
-            }
-        };
-        // Mean shape over the load length (Simpson, 17 points).
-        let m = 16;
-        let h = (l - load_start) / m as f64;
-        let phi_load = (0..n)
-            .map(|k| {
-                let mut acc = 0.0;
-                for i in 0..=m {
-                    let w = if i == 0 || i == m {
-                        1.0
-                    } else if i % 2 == 1 {
-                        4.0
-                    } else {
-                        2.0
-                    };
-                    acc += w * model.shape(k, load_start + i as f64 * h);
-                }
-                acc * h / 3.0 / (l - load_start)
-            })
-            .collect();
-        ModalPoints {
-            zeta: model.zeta.clone(),
-            omega_rad_s: model.omega_rad_s.clone(),
-            phi_actuator,
-            phi_sensor: at(self.sensor.position_m),
-            phi_tip: at(l),
-            phi_load,
-            phi_gap,
-        }
+    /// The physical model of the scenario ([`Self::plant_spec`]).
+    pub fn plant_model(&self) -> Result<PlantModel, ScenarioError> {
+        self.validate()?;
+        Ok(PlantModel::new(&self.plant_spec())?)
     }
 
     /// The aerodynamic load of this scenario for the engine: [`crate::aero::AeroParams`] (eq
@@ -586,111 +483,39 @@ impl Scenario {
         }
     }
 
-    /// The actuator law of this scenario.
-    pub fn actuator_params(&self, modes: &ModalPoints) -> ActuatorParams {
-        match &self.actuator {
-            ActuatorSection::Electromagnet {
-                gap_m,
-                bias_current_a,
-                ..
-            } => ActuatorParams::Electromagnet(ElectromagnetParams {
-                nominal_gap_m: *gap_m,
-                bias_current_a: *bias_current_a,
-                transmission: if self.blade.configuration == BladeConfiguration::Hollow {
-                    crate::actuator::Electromagnet::patch().transmission
-                } else {
-                    crate::actuator::Transmission::lossless()
-                },
-                ..ElectromagnetParams::default()
-            }),
-            ActuatorSection::Pzt { .. } => {
-                // -e31 b_p z_m (5.2) with E_p = 62 GPa (Table 5.2 prints 6.2 GPa; MODEL-NOTES 2),
-                // capacitance 90 nF and the -100..400 V driver, from `actuator::PztPatch`.
-                let patch = crate::actuator::PztPatch::default();
-                ActuatorParams::Pzt(PztParams {
-                    moment_per_volt_n_m_v: patch.moment_per_volt_n_m_v(),
-                    min_voltage_v: patch.min_voltage_v,
-                    max_voltage_v: patch.max_voltage_v,
-                    capacitance_f: patch.capacitance_f,
-                    power_freq_hz: modes.omega_rad_s[0] / std::f64::consts::TAU,
-                })
-            }
-        }
-    }
-
-    /// The engine configuration of this scenario (validated).
+    /// The engine configuration of this scenario (validated), from its plant model.
     pub fn sim_config(&self) -> Result<SimConfig, ScenarioError> {
-        self.validate()?;
-        let model = self.blade_model()?;
-        let modes = self.modal_points(&model);
-        let (a, b) = match &self.actuator {
-            ActuatorSection::Electromagnet { position_m, .. } => (*position_m, *position_m),
-            ActuatorSection::Pzt { start_m, end_m } => (*start_m, *end_m),
-        };
-        Ok(SimConfig {
-            geometry: Geometry {
-                length_m: model.length_m,
-                actuator_span_m: (a, b),
-                sensor_position_m: self.sensor.position_m,
-            },
-            blade: Some(model),
-            actuator: self.actuator_params(&modes),
-            load: self.load_params(),
-            polar: Polar::default_polar(),
-            sensor_noise_std_m: self.sensor.noise_std_m,
-            plant_rate_hz: self.rates.plant_hz,
-            control_rate_hz: self.rates.control_hz,
-            schedule: self.schedule,
-            settle_s: self.settle_s,
-            seed: self.seed,
-            modes,
-        })
+        Ok(self.sim_config_of(&self.plant_model()?))
     }
 
-    /// The scenario's controller for the engine `sim` (None if the section says off).
-    pub fn controller(
-        &self,
-        sim: &Simulation,
-    ) -> Result<Option<Box<dyn Controller>>, ScenarioError> {
-        match &self.controller {
-            ControllerSection::Synthesis(spec) => {
-                Ok(design::controller_for(self, spec, sim.control_dt_s())?.map(|(c, _)| c))
-            }
-            ControllerSection::VelocityFeedback(VelocityFeedbackSection {
-                added_damping_ratio,
-                filter_hz,
-                ..
-            }) => {
-                let cfg = sim.config();
-                let m = &cfg.modes;
-                // Modal control gain of mode 1 per command unit, times the sensor shape.
-                let b1 = match &cfg.actuator {
-                    ActuatorParams::Electromagnet(e) => m.phi_gap[0] * e.current_gain_n_a(),
-                    ActuatorParams::Pzt(p) => m.phi_actuator[0] * p.moment_per_volt_n_m_v,
-                };
-                let bc = b1 * m.phi_sensor[0];
-                if bc.abs() < 1e-300 || !bc.is_finite() {
-                    return Err(ScenarioError::Invalid(
-                        "controller.velocity_feedback: the actuator has no authority over mode 1 \
-                         (zero bias current or actuator at a node)"
-                            .into(),
-                    ));
-                }
-                // q1'' + (2 zeta w1 + g b1 c1) q1' + ... : g = 2 dzeta w1 / (b1 c1).
-                let gain = 2.0 * added_damping_ratio * m.omega_rad_s[0] / bc;
-                Ok(Some(Box::new(VelocityFeedback::new(
-                    gain,
-                    *filter_hz,
-                    sim.control_dt_s(),
-                ))))
-            }
-        }
+    fn sim_config_of(&self, model: &PlantModel) -> SimConfig {
+        SimConfig::new(
+            model,
+            self.load_params(),
+            Polar::default_polar(),
+            RunTiming {
+                plant_rate_hz: self.rates.plant_hz,
+                control_rate_hz: self.rates.control_hz,
+                schedule: self.schedule,
+                settle_s: self.settle_s,
+                seed: self.seed,
+            },
+        )
+    }
+
+    /// The scenario's run-time controller (None if the section says off): the design
+    /// service's checked design ([`design::design`]).
+    pub fn controller(&self) -> Result<Option<Box<dyn Controller>>, ScenarioError> {
+        Ok(match design::design(self)? {
+            Some(d) => Some(d.controller()?),
+            None => None,
+        })
     }
 
     /// Validates and builds the engine and its initial state (with the controller).
     pub fn build(&self) -> Result<(Simulation, SimState), ScenarioError> {
         let sim = Simulation::new(self.sim_config()?)?;
-        let controller = self.controller(&sim)?;
+        let controller = self.controller()?;
         let state = sim.initial_state(controller);
         Ok((sim, state))
     }

@@ -7,6 +7,12 @@
 //! decides how many fixed steps to run (`Simulation::step` advances one plant step); the engine
 //! never reads a clock.
 //!
+//! The engine steps the physical model of [`crate::plant::PlantModel`]: its modal points and
+//! its actuator laws ([`ActuatorModel`]: `crate::actuator`'s force law, transmission,
+//! saturation, bag compliance, contact, coil and PZT), the sensor of `crate::actuator::sensor`
+//! and the power meter of `crate::power`; it keeps no copy of any law. The design plant is the
+//! linearisation of the same model, so what is designed is what runs.
+//!
 //! Per plant step (default 10 kHz): the aerodynamic load ([`crate::aero::AeroLoad`]: polar,
 //! eq 5.1, stalled-flow buffeting and shedding from the seed) is advanced once and applied to both
 //! plants; the electromagnet force is evaluated from the actual gap of each plant (contact
@@ -31,30 +37,29 @@
 //! force and the blade settles at its new mean position (as the real blade does when the nozzle
 //! speed changes).
 
-mod actuator_model;
 mod modal;
 mod recorder;
+pub mod spectrum;
 
-pub use actuator_model::{ActuatorParams, ContactParams, ElectromagnetParams, PztParams};
-pub use modal::{ModalPoints, ModeStep};
-pub use recorder::{Metrics, Recorder};
+pub use modal::ModeStep;
+pub use recorder::{Metrics, Recorder, WindowStats};
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-use rand_distr::StandardNormal;
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+use crate::actuator::{OpticalSensor, SensorParams};
 use crate::aero::{AeroError, AeroForces, AeroLoad, AeroParams, Polar};
 use crate::blade::ModalModel;
-use crate::control::Controller;
+use crate::lti::Controller;
+use crate::plant::{ActuatorModel, Geometry, MagnetDrive, ModalPoints, PlantError, PlantModel};
+use crate::power::{MrPowerMeter, PowerMeter, PztPowerMeter};
 
 /// Errors of the engine's construction.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
     /// The modal description is inconsistent.
-    #[error("modal model: {0}")]
-    Modal(String),
+    #[error(transparent)]
+    Modal(#[from] PlantError),
     /// A rate or parameter is out of range.
     #[error(transparent)]
     Range(#[from] crate::validate::RangeError),
@@ -114,19 +119,8 @@ impl Schedule {
     }
 }
 
-/// Where things are along the blade (for display and deflection shapes).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct Geometry {
-    /// Free length of the blade, m.
-    pub length_m: f64,
-    /// Magnet position (x, x) or PZT patch ends (l1, l2), m.
-    pub actuator_span_m: (f64, f64),
-    /// Sensor position, m.
-    pub sensor_position_m: f64,
-}
-
-/// Everything the engine needs, already in engine units (a [`crate::scenario::Scenario`] builds
-/// one).
+/// Everything the engine needs (a [`crate::scenario::Scenario`] builds one from its
+/// [`PlantModel`], [`SimConfig::new`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct SimConfig {
     /// Modal description (every mode to simulate).
@@ -135,15 +129,16 @@ pub struct SimConfig {
     pub blade: Option<ModalModel>,
     /// Positions along the blade.
     pub geometry: Geometry,
-    /// Actuator law.
-    pub actuator: ActuatorParams,
+    /// The actuator and its laws.
+    pub actuator: ActuatorModel,
+    /// The displacement sensor: its noise (white, per controller sample) and seed; the seed is
+    /// replaced by [`SimConfig::seed`].
+    pub sensor: SensorParams,
     /// Aerodynamic load (section 5.1): air speed, angle of attack, load length, fluctuation
     /// law. Its `seed` is replaced by [`SimConfig::seed`].
     pub load: AeroParams,
     /// Lift/drag polar of the load ([`Polar::default_polar`] unless the user loads one).
     pub polar: Polar,
-    /// Standard deviation of the sensor noise, m (white, per controller sample).
-    pub sensor_noise_std_m: f64,
     /// Plant rate, Hz.
     pub plant_rate_hz: f64,
     /// Controller rate, Hz (the plant rate must be an integer multiple of it).
@@ -154,6 +149,41 @@ pub struct SimConfig {
     pub settle_s: f64,
     /// Seed of the load and sensor-noise streams.
     pub seed: u64,
+}
+
+/// Rates and timing of a run (the scenario's `rates`, `schedule`, `settle_s`, `seed`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunTiming {
+    /// Plant rate, Hz.
+    pub plant_rate_hz: f64,
+    /// Controller rate, Hz.
+    pub control_rate_hz: f64,
+    /// Control schedule.
+    pub schedule: Schedule,
+    /// Time after each switch-on left out of the controlled metrics, s.
+    pub settle_s: f64,
+    /// Seed of the load and sensor-noise streams.
+    pub seed: u64,
+}
+
+impl SimConfig {
+    /// The engine configuration of `model` under `load` (its polar `polar`) with `timing`.
+    pub fn new(model: &PlantModel, load: AeroParams, polar: Polar, timing: RunTiming) -> Self {
+        Self {
+            modes: model.points.clone(),
+            blade: Some(model.modes.clone()),
+            geometry: model.geometry,
+            actuator: model.actuator,
+            sensor: model.sensor,
+            load,
+            polar,
+            plant_rate_hz: timing.plant_rate_hz,
+            control_rate_hz: timing.control_rate_hz,
+            schedule: timing.schedule,
+            settle_s: timing.settle_s,
+            seed: timing.seed,
+        }
+    }
 }
 
 /// One plant step's outputs (all displacements relative to the static equilibrium).
@@ -179,8 +209,10 @@ pub struct StepOutput {
     pub actuator_force_n: f64,
     /// Aerodynamic load, N (steady plus fluctuating).
     pub load_force_n: f64,
-    /// Actuator power, W: I^2 R (5.9) or pi f C V^2 (5.10).
+    /// Actuator power, W: I^2 R (5.9) or pi f C V^2 (5.10) (`crate::power`).
     pub power_w: f64,
+    /// Actuator energy since the start of the run, J (the power meter's).
+    pub energy_j: f64,
     /// Gap between blade and magnet, m (nominal gap for a PZT).
     pub gap_m: f64,
     /// Whether the controller was on during the step.
@@ -247,7 +279,10 @@ pub struct SimState {
     on_since_s: f64,
     /// The load process (its own seeded stream), one sequence for both plants.
     aero: AeroLoad,
-    noise_rng: ChaCha8Rng,
+    /// The displacement sensor with its seeded noise.
+    sensor: OpticalSensor,
+    /// The controlled plant's actuator power meter.
+    power: PowerMeter,
     step_index: u64,
     /// `step_index % steps_per_control`, kept incrementally (no integer division per step).
     control_phase: u64,
@@ -332,16 +367,16 @@ pub struct Simulation {
     steps_per_control: u64,
     /// Per-mode constants of the hot loop, packed (step matrices and shape values).
     packed: Vec<PackedMode>,
-    coil_alpha: f64,
-    contact: ContactParams,
-    /// Magnet force at the equilibrium (bias current, equilibrium gap), N.
+    /// The coil's per-step closing fraction `1 - exp(-dt / tau)` (1 for a PZT).
+    coil_fraction: f64,
+    /// Magnet pull at the equilibrium (bias current, `w = 0`), N (0 for a PZT).
     magnet_eq_force_n: f64,
-    /// Gap at the equilibrium the deviation coordinates refer to, m.
+    /// Gap at the equilibrium the deviation coordinates refer to, m (0 for a PZT).
     equilibrium_gap_m: f64,
     /// Steady load along `w` the equilibrium refers to (the build-time load), N.
     steady_ref_n: f64,
-    /// `1 / saturation_force_n` of the magnet, 1/N (0 for a PZT).
-    inverse_saturation_1_n: f64,
+    /// Frequency of the PZT's eq-5.10 power, Hz: mode 1 (assumed, the dominant vibration).
+    pzt_power_freq_hz: f64,
 }
 
 /// One mode's constants for the hot loop, contiguous: `Phi`, `Gamma` and the mode shape at the
@@ -379,10 +414,14 @@ impl PackedMode {
     }
 }
 
+/// Largest `omega_c dt` of the contact penalty (`omega_c = sqrt(k_c / m_eff)` at the pole) the
+/// explicit force hold resolves: the engine refuses a contact stiffer than that.
+const MAX_CONTACT_OMEGA_DT: f64 = 1.0;
+
 impl Simulation {
     /// Precomputes the per-mode exact steps and the actuator constants.
     pub fn new(config: SimConfig) -> Result<Self, SimError> {
-        config.modes.check().map_err(SimError::Modal)?;
+        config.modes.check()?;
         let plant_hz =
             crate::validate::check_range("rates.plant_hz", config.plant_rate_hz, 100.0, 1e6, "Hz")?;
         let control_hz = crate::validate::check_range(
@@ -401,68 +440,61 @@ impl Simulation {
         }
         let dt_s = 1.0 / plant_hz;
         let m = &config.modes;
-        let mode_steps: Vec<ModeStep> = m
+        let packed = m
             .omega_rad_s
             .iter()
             .zip(&m.zeta)
-            .map(|(&w, &z)| ModeStep::new(w, z, dt_s))
-            .collect();
-        let packed = mode_steps
-            .iter()
             .enumerate()
-            .map(|(k, st)| PackedMode {
-                p00: st.phi[0][0],
-                p01: st.phi[0][1],
-                p10: st.phi[1][0],
-                p11: st.phi[1][1],
-                g0: st.gamma[0],
-                g1: st.gamma[1],
-                load: m.phi_load[k],
-                gap: m.phi_gap[k],
-                input: match &config.actuator {
-                    ActuatorParams::Electromagnet(_) => m.phi_gap[k],
-                    ActuatorParams::Pzt(_) => m.phi_actuator[k],
-                },
-                tip: m.phi_tip[k],
-                sensor: m.phi_sensor[k],
+            .map(|(k, (&w, &z))| {
+                let st = ModeStep::new(w, z, dt_s);
+                PackedMode {
+                    p00: st.phi[0][0],
+                    p01: st.phi[0][1],
+                    p10: st.phi[1][0],
+                    p11: st.phi[1][1],
+                    g0: st.gamma[0],
+                    g1: st.gamma[1],
+                    load: m.phi_load[k],
+                    gap: m.phi_gap[k],
+                    input: match &config.actuator {
+                        ActuatorModel::Magnet(_) => m.phi_gap[k],
+                        ActuatorModel::Pzt(_) => m.phi_actuator[k],
+                        ActuatorModel::None => 0.0,
+                    },
+                    tip: m.phi_tip[k],
+                    sensor: m.phi_sensor[k],
+                }
             })
             .collect();
-        // Penalty contact at the gap point: contact frequency omega_c with omega_c dt = 0.5, about
-        // critically damped, for the effective mass 1 / sum phi_gap^2 of the gap point.
-        let flex: f64 = m.phi_gap.iter().map(|p| p * p).sum();
-        let m_eff = if flex > 0.0 { 1.0 / flex } else { 1.0 };
-        let omega_c = 0.5 / dt_s;
-        let contact = ContactParams {
-            stiffness_n_m: m_eff * omega_c * omega_c,
-            damping_n_s_m: 2.0 * m_eff * omega_c,
-        };
-        let (coil_alpha, magnet_eq_force_n, equilibrium_gap_m) = match &config.actuator {
-            ActuatorParams::Electromagnet(e) => {
-                let tau = e.inductance_h / e.resistance_ohm;
-                let i0 = e.bias_current_a.clamp(0.0, e.max_current_a);
-                (
-                    1.0 - (-dt_s / tau).exp(),
-                    e.force_n(i0, e.nominal_gap_m),
-                    e.nominal_gap_m,
-                )
+        let (coil_fraction, magnet_eq_force_n, equilibrium_gap_m) = match &config.actuator {
+            ActuatorModel::Magnet(d) => {
+                // The contact spring at the pole, of the effective mass 1 / sum phi_gap^2 there,
+                // must be resolved by the step (explicit force hold).
+                let flex: f64 = m.phi_gap.iter().map(|p| p * p).sum();
+                let omega_dt = (d.magnet.contact_stiffness_n_m * flex).sqrt() * dt_s;
+                if omega_dt.is_nan() || omega_dt > MAX_CONTACT_OMEGA_DT {
+                    return Err(SimError::Invalid(format!(
+                        "magnet.contact_stiffness_n_m = {} N/m is too stiff for the plant step of \
+                         {dt_s} s (omega_c dt = {omega_dt:.3}, allowed up to {MAX_CONTACT_OMEGA_DT}): \
+                         raise rates.plant_hz or lower the contact stiffness",
+                        d.magnet.contact_stiffness_n_m
+                    )));
+                }
+                let eq = d.pull(d.bias_current_a, 0.0);
+                (d.coil.step_fraction(dt_s), eq.transmitted_n, eq.gap_m)
             }
-            ActuatorParams::Pzt(_) => (1.0, 0.0, 0.0),
+            ActuatorModel::Pzt(_) | ActuatorModel::None => (1.0, 0.0, 0.0),
         };
         let steady_ref_n = config.load.forces(&config.polar)?.bending_n;
-        let inverse_saturation_1_n = match &config.actuator {
-            ActuatorParams::Electromagnet(e) => 1.0 / e.saturation_force_n,
-            ActuatorParams::Pzt(_) => 0.0,
-        };
         Ok(Self {
             steps_per_control: steps_per_control as u64,
             dt_s,
             packed,
-            coil_alpha,
-            contact,
+            coil_fraction,
             magnet_eq_force_n,
             equilibrium_gap_m,
             steady_ref_n,
-            inverse_saturation_1_n,
+            pzt_power_freq_hz: m.omega_rad_s[0] / std::f64::consts::TAU,
             config,
         })
     }
@@ -498,12 +530,18 @@ impl Simulation {
         0.5 * (a + b)
     }
 
-    /// Nominal gap (magnet off, at rest), m; `None` for a PZT.
+    /// Nominal gap `w0`: the gap at the loaded static equilibrium with the bias on (section
+    /// 5.4, docs/model.md §4), m; `None` without a magnet.
     pub fn nominal_gap_m(&self) -> Option<f64> {
-        match &self.config.actuator {
-            ActuatorParams::Electromagnet(e) => Some(e.nominal_gap_m),
-            ActuatorParams::Pzt(_) => None,
-        }
+        self.config
+            .actuator
+            .magnet()
+            .map(|d| d.magnet.nominal_gap_m)
+    }
+
+    /// Frequency of the PZT's eq-5.10 power (mode 1, assumed), Hz.
+    pub fn pzt_power_freq_hz(&self) -> f64 {
+        self.pzt_power_freq_hz
     }
 
     /// Deflection of the controlled blade at `x_m` relative to the static equilibrium, m
@@ -523,54 +561,54 @@ impl Simulation {
             .map(|b| b.deflection_m(x_m, &state.twin.q))
     }
 
-    /// The penalty contact law in use.
-    pub fn contact(&self) -> ContactParams {
-        self.contact
-    }
-
     /// Static stiffness of the blade at the magnet, `1 / sum(phi_gap^2 / omega^2)`, N/m.
     pub fn static_stiffness_at_gap_n_m(&self) -> f64 {
-        let m = &self.config.modes;
-        let c: f64 = m
-            .phi_gap
-            .iter()
-            .zip(&m.omega_rad_s)
-            .map(|(p, w)| p * p / (w * w))
-            .sum();
-        if c > 0.0 { 1.0 / c } else { f64::INFINITY }
+        self.config.modes.static_stiffness_at_gap_n_m()
     }
 
-    /// Bias current above which the magnet's negative stiffness (3.2) exceeds the blade's
-    /// static stiffness at the magnet (open loop unstable), A; `None` for a PZT.
+    /// Bias current above which the magnet's negative stiffness exceeds the blade's static
+    /// stiffness at the magnet (open loop unstable), A; `None` for a PZT or when the driver
+    /// cannot reach it. The plant's computation ([`MagnetDrive::critical_bias_current_a`]).
     pub fn critical_bias_current_a(&self) -> Option<f64> {
-        match &self.config.actuator {
-            ActuatorParams::Electromagnet(e) => {
-                let k = self.static_stiffness_at_gap_n_m();
-                // 2 eta k i^2 / w0^3 = K  (eta at i taken as the fit value, solved by iteration)
-                let mut i = (k * e.nominal_gap_m.powi(3) / (2.0 * e.k_n_m2_a2)).sqrt();
-                for _ in 0..20 {
-                    i = (k * e.nominal_gap_m.powi(3) / (2.0 * e.transmission(i) * e.k_n_m2_a2))
-                        .sqrt();
-                }
-                Some(i)
-            }
-            ActuatorParams::Pzt(_) => None,
-        }
+        self.config
+            .actuator
+            .magnet()?
+            .critical_bias_current_a(self.static_stiffness_at_gap_n_m())
     }
 
     /// A fresh state at the static equilibrium, with the given controller (reset) and the
     /// configuration's seed.
     pub fn initial_state(&self, controller: Option<Box<dyn Controller>>) -> SimState {
         let n = self.config.modes.n_modes();
-        let i0 = match &self.config.actuator {
-            ActuatorParams::Electromagnet(e) => e.bias_current_a.clamp(0.0, e.max_current_a),
-            ActuatorParams::Pzt(_) => 0.0,
+        let (i0, power) = match &self.config.actuator {
+            ActuatorModel::Magnet(d) => (
+                d.coil.clamp_command_a(d.bias_current_a),
+                PowerMeter::Mr(MrPowerMeter::new(d.coil.resistance_ohm)),
+            ),
+            ActuatorModel::Pzt(z) => (
+                0.0,
+                PowerMeter::Pzt(PztPowerMeter::new(
+                    z.capacitance_f,
+                    self.pzt_power_freq_hz,
+                    z.loss_tangent,
+                )),
+            ),
+            ActuatorModel::None => (0.0, PowerMeter::Mr(MrPowerMeter::new(0.0))),
         };
         let seed = self.config.seed;
-        let mut noise_rng = ChaCha8Rng::seed_from_u64(seed);
-        noise_rng.set_stream(2);
-        // The load's own stream (ChaCha8 stream 0 of the seed); validated in `new`, so this
-        // cannot fail, but a failure falls back to no load rather than a panic.
+        // Validated in `new`, so these cannot fail; a failure falls back to no load and a
+        // noiseless sensor rather than a panic.
+        let sensor_params = SensorParams {
+            seed,
+            ..self.config.sensor
+        };
+        let sensor = OpticalSensor::new(sensor_params).unwrap_or_else(|_| {
+            OpticalSensor::new(SensorParams {
+                noise_rms_m: 0.0,
+                ..sensor_params
+            })
+            .unwrap_or_else(|_| unreachable!())
+        });
         let params = AeroParams {
             seed,
             ..self.config.load
@@ -591,7 +629,8 @@ impl Simulation {
             was_on: false,
             on_since_s: 0.0,
             aero,
-            noise_rng,
+            sensor,
+            power,
             step_index: 0,
             control_phase: 0,
             stable: true,
@@ -634,7 +673,8 @@ impl Simulation {
         self.steady_ref_n
     }
 
-    /// Gap at the static equilibrium (= the nominal gap), m; 0 for a PZT.
+    /// Gap at the static equilibrium (the nominal gap less the MR bag's expansion under the
+    /// bias force), m; 0 for a PZT.
     pub fn equilibrium_gap_m(&self) -> f64 {
         self.equilibrium_gap_m
     }
@@ -699,14 +739,9 @@ impl Simulation {
             }
         }
         if on && state.control_phase == 0 {
-            let y: f64 = state.controlled.points.sensor_m;
-            let noise: f64 = if cfg.sensor_noise_std_m > 0.0 {
-                state.noise_rng.sample::<f64, _>(StandardNormal) * cfg.sensor_noise_std_m
-            } else {
-                0.0
-            };
+            let y = state.sensor.measure_m(state.controlled.points.sensor_m);
             if let Some(c) = state.controller.as_mut() {
-                let u = c.step(y + noise);
+                let u = c.step(y);
                 state.command = if u.is_finite() { u } else { 0.0 };
             }
         }
@@ -736,7 +771,14 @@ impl Simulation {
         out.coil_current_a = a.current_a;
         out.voltage_v = a.voltage_v;
         out.actuator_force_n = a.force_n;
-        out.power_w = a.power_w;
+        out.power_w = state.power.record(
+            match cfg.actuator {
+                ActuatorModel::Pzt(_) => a.voltage_v,
+                ActuatorModel::Magnet(_) | ActuatorModel::None => a.current_a,
+            },
+            self.dt_s,
+        );
+        out.energy_j = state.power.energy_j();
         out.gap_m = a.gap_m;
         out.in_contact = a.contact;
 
@@ -772,6 +814,42 @@ impl Simulation {
         out
     }
 
+    /// The actuator's input to the modes, per unit of the modal input vector: for the magnet
+    /// the force at the pole (N, + towards the magnet) at coil current `input` (A), pole
+    /// displacement `w_m` and velocity `v_m_s` (both from the equilibrium), i.e. the pull minus
+    /// its equilibrium value minus the contact force; for the PZT the moment (N m) at voltage
+    /// `input` (V). What [`Self::step`] applies; public so that tests can linearise the engine
+    /// by finite differences.
+    pub fn actuator_input(&self, input: f64, w_m: f64, v_m_s: f64) -> f64 {
+        match &self.config.actuator {
+            ActuatorModel::Magnet(d) => self.magnet_step(d, input, w_m, || v_m_s).1,
+            ActuatorModel::Pzt(z) => z.moment_n_m(input),
+            ActuatorModel::None => 0.0,
+        }
+    }
+
+    /// The magnet's pull at `(current_a, w_m)` and its modal input (see
+    /// [`Self::actuator_input`]); the pole velocity is computed only in contact.
+    #[inline(always)]
+    fn magnet_step(
+        &self,
+        d: &MagnetDrive,
+        current_a: f64,
+        w_m: f64,
+        velocity: impl FnOnce() -> f64,
+    ) -> (crate::actuator::MagnetForce, f64) {
+        let pull = d.pull(current_a, w_m);
+        let contact_n = if pull.in_contact {
+            d.magnet.contact_force_n(pull.gap_m, velocity())
+        } else {
+            0.0
+        };
+        (
+            pull,
+            pull.transmitted_n - self.magnet_eq_force_n - contact_n,
+        )
+    }
+
     /// The actuator input on plant `p` for the command `command` (A or V), held over the step:
     /// the force at the gap point (magnet, contact included, minus the equilibrium force, N) or
     /// the moment (PZT, N m); advances the coil current. Evaluated once per plant per step.
@@ -779,36 +857,29 @@ impl Simulation {
     fn actuator(&self, p: &mut PlantState, command: f64) -> (ActuatorStep, f64) {
         let mut a = ActuatorStep::default();
         match &self.config.actuator {
-            ActuatorParams::Electromagnet(e) => {
-                let cmd = (e.bias_current_a + command).clamp(0.0, e.max_current_a);
+            ActuatorModel::Magnet(d) => {
                 let i = p.coil_current_a;
-                let gap_m = self.equilibrium_gap_m - p.points.gap_m;
-                let f_mag =
-                    e.force_with_inverse_saturation_n(i, gap_m, self.inverse_saturation_1_n);
-                let f_contact = if gap_m < 0.0 {
-                    let gap_velocity_m_s = dot(&self.config.modes.phi_gap, &p.v);
-                    (self.contact.stiffness_n_m * gap_m
-                        - self.contact.damping_n_s_m * gap_velocity_m_s)
-                        .min(0.0)
-                } else {
-                    0.0
-                };
+                let phi_gap = &self.config.modes.phi_gap;
+                let v = &p.v;
+                let (pull, input) = self.magnet_step(d, i, p.points.gap_m, || dot(phi_gap, v));
                 a.current_a = i;
-                a.force_n = f_mag;
-                a.power_w = i * i * e.resistance_ohm;
-                a.gap_m = gap_m;
-                a.contact = gap_m < 0.0;
-                // Coil: the current follows its command with the L/R lag (exact per step).
-                p.coil_current_a = i + (cmd - i) * self.coil_alpha;
-                (a, f_mag - self.magnet_eq_force_n + f_contact)
+                a.force_n = pull.transmitted_n;
+                a.gap_m = pull.gap_m;
+                a.contact = pull.in_contact;
+                // Coil: the current follows its command with the L/R lag (exact per step),
+                // within the driver's range.
+                p.coil_current_a =
+                    d.coil
+                        .advance_a(i, d.bias_current_a + command, self.coil_fraction);
+                (a, input)
             }
-            ActuatorParams::Pzt(z) => {
-                let v = command.clamp(z.min_voltage_v, z.max_voltage_v);
+            ActuatorModel::Pzt(z) => {
+                let v = z.clamp_voltage_v(command);
                 a.voltage_v = v;
-                a.force_n = z.moment_per_volt_n_m_v * v;
-                a.power_w = std::f64::consts::PI * z.power_freq_hz * z.capacitance_f * v * v;
+                a.force_n = z.moment_n_m(v);
                 (a, a.force_n)
             }
+            ActuatorModel::None => (a, 0.0),
         }
     }
 
@@ -851,7 +922,6 @@ struct ActuatorStep {
     current_a: f64,
     voltage_v: f64,
     force_n: f64,
-    power_w: f64,
     gap_m: f64,
     contact: bool,
 }

@@ -1,82 +1,10 @@
-//! Generic modal description of the plant and its exact per-mode discretisation.
+//! The engine's exact per-mode discretisation.
 //!
 //! Each mode is the damped oscillator `q'' + 2 zeta omega q' + omega^2 q = f` (thesis eq 5.4,
 //! with mass-normalised mode shapes so that `f = sum_j phi(x_j) F_j`). It is advanced over one
 //! step `dt` exactly for a force held constant over the step (zero-order hold):
 //! `[q, v](k+1) = Phi [q, v](k) + Gamma f(k)` with `Phi = e^{A dt}` and
 //! `Gamma = A^{-1} (Phi - I) [0, 1]^T`, computed once per mode in closed form.
-
-use serde::{Deserialize, Serialize};
-
-/// Modal description of a blade as the engine needs it: per mode the natural frequency, the
-/// damping ratio and the values of the mass-normalised mode shape at the points where forces act
-/// or displacements are read.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct ModalPoints {
-    /// Natural frequencies in rad/s, one per mode (all > 0).
-    pub omega_rad_s: Vec<f64>,
-    /// Modal damping ratios, one per mode (>= 0).
-    pub zeta: Vec<f64>,
-    /// Mode shape at the actuator, 1/sqrt(kg): the modal force per newton of actuator force.
-    /// For a PZT patch: the slope difference psi'(l2) - psi'(l1) in 1/(m sqrt(kg)), i.e. modal
-    /// force per N m of patch moment.
-    pub phi_actuator: Vec<f64>,
-    /// Mode shape at the displacement sensor, 1/sqrt(kg).
-    pub phi_sensor: Vec<f64>,
-    /// Mode shape at the blade tip, 1/sqrt(kg).
-    pub phi_tip: Vec<f64>,
-    /// Mode shape averaged over the air-load length at the tip, 1/sqrt(kg).
-    pub phi_load: Vec<f64>,
-    /// Mode shape at the electromagnet pole (the point whose displacement closes the gap),
-    /// 1/sqrt(kg). Equal to `phi_actuator` for an electromagnet, unused for a PZT patch.
-    pub phi_gap: Vec<f64>,
-}
-
-impl ModalPoints {
-    /// Number of modes.
-    pub fn n_modes(&self) -> usize {
-        self.omega_rad_s.len()
-    }
-
-    /// Checks that every vector has the same length, every value is finite, every frequency
-    /// positive and every damping ratio non-negative.
-    pub fn check(&self) -> Result<(), String> {
-        let n = self.omega_rad_s.len();
-        if n == 0 {
-            return Err("the modal model has no modes".into());
-        }
-        let vecs = [
-            ("zeta", &self.zeta),
-            ("phi_actuator", &self.phi_actuator),
-            ("phi_sensor", &self.phi_sensor),
-            ("phi_tip", &self.phi_tip),
-            ("phi_load", &self.phi_load),
-            ("phi_gap", &self.phi_gap),
-        ];
-        for (name, v) in vecs {
-            if v.len() != n {
-                return Err(format!(
-                    "{name} has {} entries, omega_rad_s has {n}",
-                    v.len()
-                ));
-            }
-            if v.iter().any(|x| !x.is_finite()) {
-                return Err(format!("{name} has a non-finite entry"));
-            }
-        }
-        if self
-            .omega_rad_s
-            .iter()
-            .any(|w| !(w.is_finite() && *w > 0.0))
-        {
-            return Err("every omega_rad_s must be finite and positive".into());
-        }
-        if self.zeta.iter().any(|z| *z < 0.0) {
-            return Err("every zeta must be non-negative".into());
-        }
-        Ok(())
-    }
-}
 
 /// Exact zero-order-hold step of one damped oscillator.
 #[derive(Debug, Clone, Copy, PartialEq)]

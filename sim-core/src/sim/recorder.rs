@@ -48,6 +48,21 @@ pub struct Metrics {
     pub window_steps: u64,
 }
 
+/// Statistics over a sliding window of recorded samples ([`Recorder::recent`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct WindowStats {
+    /// Length of the window asked for, s.
+    pub span_s: f64,
+    /// Recorded samples inside it.
+    pub samples: usize,
+    /// RMS about the mean of the controlled plant's tip displacement, m.
+    pub rms_controlled_m: f64,
+    /// RMS about the mean of the twin's tip displacement, m.
+    pub rms_uncontrolled_m: f64,
+    /// Mean actuator power, W.
+    pub mean_power_w: f64,
+}
+
 /// Decimated time series (the newest `capacity` samples) plus metrics.
 #[derive(Debug, Clone)]
 pub struct Recorder {
@@ -65,7 +80,10 @@ pub struct Recorder {
     peak_c: f64,
     peak_u: f64,
     window: u64,
-    energy_j: f64,
+    /// Actuator energy before the first recorded step and at the last one, J (the engine's
+    /// power meter is cumulative).
+    energy_base_j: Option<f64>,
+    energy_last_j: f64,
     max_current_a: f64,
     max_voltage_v: f64,
     stable: bool,
@@ -94,7 +112,8 @@ impl Recorder {
             peak_c: 0.0,
             peak_u: 0.0,
             window: 0,
-            energy_j: 0.0,
+            energy_base_j: None,
+            energy_last_j: 0.0,
             max_current_a: 0.0,
             max_voltage_v: 0.0,
             stable: true,
@@ -124,7 +143,10 @@ impl Recorder {
             self.peak_c = self.peak_c.max(out.tip_m.abs());
             self.peak_u = self.peak_u.max(out.tip_uncontrolled_m.abs());
         }
-        self.energy_j += out.power_w * self.dt_s;
+        if self.energy_base_j.is_none() {
+            self.energy_base_j = Some(out.energy_j - out.power_w * self.dt_s);
+        }
+        self.energy_last_j = out.energy_j;
         self.max_current_a = self.max_current_a.max(out.coil_current_a);
         self.max_voltage_v = self.max_voltage_v.max(out.voltage_v.abs());
     }
@@ -175,6 +197,7 @@ impl Recorder {
             0.0
         };
         let duration_s = self.count as f64 * self.dt_s;
+        let energy_j = self.energy_last_j - self.energy_base_j.unwrap_or(self.energy_last_j);
         Metrics {
             rms_uncontrolled_m: ru,
             rms_controlled_m: rc,
@@ -184,11 +207,11 @@ impl Recorder {
             peak_m: self.peak_c,
             peak_uncontrolled_m: self.peak_u,
             mean_power_w: if duration_s > 0.0 {
-                self.energy_j / duration_s
+                energy_j / duration_s
             } else {
                 0.0
             },
-            energy_j: self.energy_j,
+            energy_j,
             max_current_a: self.max_current_a,
             max_voltage_v: self.max_voltage_v,
             stable: self.stable,
@@ -196,6 +219,40 @@ impl Recorder {
             duration_s,
             window_steps: self.window,
         }
+    }
+
+    /// Statistics of the recorded samples of the last `window_s` seconds (a sliding window,
+    /// e.g. the app's "last second"): tip RMS about the mean of both plants and the mean
+    /// power. Zero when nothing is recorded.
+    pub fn recent(&self, window_s: f64) -> WindowStats {
+        let Some(last) = self.samples.back() else {
+            return WindowStats::default();
+        };
+        let (mut n, mut sc, mut su, mut qc, mut qu, mut p) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
+        for o in self.samples.iter().rev() {
+            if last.t_s - o.t_s > window_s {
+                break;
+            }
+            n += 1.0;
+            sc += o.tip_m;
+            su += o.tip_uncontrolled_m;
+            qc += o.tip_m * o.tip_m;
+            qu += o.tip_uncontrolled_m * o.tip_uncontrolled_m;
+            p += o.power_w;
+        }
+        let rms = |s: f64, q: f64| (q / n - (s / n) * (s / n)).max(0.0).sqrt();
+        WindowStats {
+            span_s: window_s,
+            samples: n as usize,
+            rms_controlled_m: rms(sc, qc),
+            rms_uncontrolled_m: rms(su, qu),
+            mean_power_w: p / n,
+        }
+    }
+
+    /// The newest recorded sample.
+    pub fn last(&self) -> Option<&StepOutput> {
+        self.samples.back()
     }
 
     /// The recorded samples as CSV with a header row.
@@ -255,5 +312,40 @@ mod tests {
         assert!((m.peak_m - 1.2e-3).abs() < 1e-9);
         assert_eq!(r.len(), 100);
         assert_eq!(r.decimation(), 10);
+    }
+
+    #[test]
+    fn recent_window_is_rms_about_the_mean_of_the_last_samples() {
+        // Recorded at 1 kHz: the last second holds 1 mm offset + 0.2 mm sine (controlled) and a
+        // 0.5 mm sine (twin); before it, 10 times larger motion that must not count.
+        let dt = 1e-4;
+        let mut r = Recorder::new(dt, 1000.0, 5000);
+        for k in 0..40_000u64 {
+            let t = k as f64 * dt;
+            let s = (std::f64::consts::TAU * 10.0 * t).sin();
+            let big = if t < 3.0 { 10.0 } else { 1.0 };
+            r.push(&StepOutput {
+                t_s: t,
+                tip_m: big * (1e-3 + 2e-4 * s),
+                tip_uncontrolled_m: big * 5e-4 * s,
+                power_w: 2.0,
+                ..StepOutput::default()
+            });
+        }
+        let w = r.recent(0.999);
+        assert_eq!(w.samples, 1000);
+        assert!(
+            (w.rms_controlled_m / (2e-4 / 2f64.sqrt()) - 1.0).abs() < 1e-3,
+            "{w:?}"
+        );
+        assert!(
+            (w.rms_uncontrolled_m / (5e-4 / 2f64.sqrt()) - 1.0).abs() < 1e-3,
+            "{w:?}"
+        );
+        assert!((w.mean_power_w - 2.0).abs() < 1e-12);
+        assert_eq!(
+            Recorder::new(dt, 1000.0, 10).recent(1.0),
+            WindowStats::default()
+        );
     }
 }

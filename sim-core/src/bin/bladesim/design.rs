@@ -1,76 +1,85 @@
-//! `bladesim design`: controller synthesis for a preset (mixed H2/Hinf by LMIs, Riccati Hinf,
-//! switching LQG), evaluated on the full-order model.
+//! `bladesim design`: the controller of a preset or scenario, as the design service makes it
+//! for a run (shipped design when it passes the checks, else synthesised; `--live` always
+//! synthesises), evaluated on the full-order model.
 
 use anyhow::Context;
 use serde_json::json;
-use sim_core::control::synthesis::presets::{DesignPreset, PRESET_NAMES, design_preset};
-use sim_core::control::synthesis::{DesignPlant, Method, design_controller, generalized_for};
+use sim_core::scenario::design::{ControllerChoice, DesignSource, design, design_plant};
+use sim_core::scenario::presets::thesis_reduction;
+use sim_core::synthesis::{DesignMethod, generalized_for};
 
-use crate::Report;
+use crate::{Report, ScenarioArgs};
 
 /// Arguments of `bladesim design`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Preset name (mr-patch-h2hinf, pzt-patch-h2hinf, mr-filled-h2hinf, mr-filled-switching-lqg).
-    #[arg(long)]
-    pub preset: String,
-    /// Synthesis method (default: the preset's).
-    #[arg(long, value_parser = ["mixed", "hinf", "lqg"])]
+    /// The scenario (`--preset NAME` or `--scenario FILE`).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
+    /// Method (default: the scenario's).
+    #[arg(long, value_parser = ["mixed", "hinf", "lqg", "velocity-feedback"])]
     pub method: Option<String>,
-    /// Weighting structure of thesis 4.2 (default: the preset's).
+    /// Weighting structure of thesis 4.2 (default: the scenario's).
     #[arg(long, value_parser = clap::value_parser!(u8).range(1..=3))]
     pub design: Option<u8>,
+    /// Synthesise now even when a shipped design would pass (`assets/controllers/generate.sh`).
+    #[arg(long)]
+    pub live: bool,
     /// Write the generalised plant (A, B1, B2, C1, D11, D12, C2, D21, D22, Cy, Dy1, alpha, beta)
     /// as JSON to this file.
     #[arg(long)]
     pub export_generalized: Option<std::path::PathBuf>,
 }
 
-/// The design preset `name`, or an error listing the known ones (`design` and `bode`).
-pub fn preset(name: &str) -> anyhow::Result<DesignPreset> {
-    design_preset(name).with_context(|| {
-        format!(
-            "unknown preset {name:?}; known: {} (and their -aoa19, -added-mass, -15ms variants)",
-            PRESET_NAMES.join(", ")
-        )
-    })
-}
-
 /// Runs `bladesim design`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
-    let preset = preset(&args.preset)?;
-    let mut spec = preset.spec.clone();
-    if let Some(m) = &args.method {
-        spec.method = match m.as_str() {
-            "mixed" => Method::Mixed,
-            "hinf" => Method::Hinf,
-            _ => Method::Lqg,
+    let mut sc = args.scenario.load()?;
+    if args.method.is_some() || args.design.is_some() {
+        let method = match &args.method {
+            Some(m) => DesignMethod::from_id(m).with_context(|| format!("--method {m}"))?,
+            None => sc.controller.method,
         };
+        sc = sc.with_controller(&ControllerChoice {
+            method,
+            design: args.design.unwrap_or(sc.controller.design),
+            weights: None,
+            lqg: None,
+        });
     }
-    if let Some(d) = args.design {
-        spec.design = d;
+    if args.live {
+        sc.controller.shipped = None;
     }
-    let mut pspec = preset.plant.clone();
-    pspec.reduced_modes = spec.reduced_modes;
-    let plant = DesignPlant::from_plant_spec(&pspec)?;
+    let spec = sc.controller.clone();
+    if spec.method == DesignMethod::Off {
+        anyhow::bail!(
+            "scenario `{}` has no controller (method \"off\"); give --method",
+            sc.name
+        );
+    }
     if let Some(path) = &args.export_generalized {
+        let plant = design_plant(&sc)?;
         let (g, g0) = generalized_for(&plant, &spec)?;
         let mut v = serde_json::to_value(g.to_json())?;
         v["plant_gain_m_per_unit"] = json!(g0);
         std::fs::write(path, serde_json::to_string_pretty(&v)?)
             .with_context(|| format!("writing {}", path.display()))?;
     }
-    let d = design_controller(&plant, &spec)?;
-    let method = match d.method {
-        Method::Mixed => "mixed",
-        Method::Hinf => "hinf",
-        Method::Lqg => "lqg",
-        Method::Off => "off",
+    let d = design(&sc)?.context("no controller")?;
+    // The thesis's figures where the thesis ran this method on this blade.
+    let thesis = thesis_reduction(&sc.name)
+        .filter(|t| t.method == d.method)
+        .map(|t| t.reduction_db.to_vec());
+    let shipped = match &d.source {
+        DesignSource::Shipped(n) => Some(n.clone()),
+        DesignSource::Live => None,
     };
     let json = json!({
-        "preset": preset.name,
-        "method": method,
-        "design": spec.design,
+        "preset": sc.name,
+        "method": d.method.id(),
+        "design": d.design,
+        "source": d.source.id(),
+        "shipped": shipped,
+        "note": d.note,
         "controller": d.continuous.to_json(),
         "controller_discrete": d.discrete.to_json(),
         "sample_rate_hz": spec.sample_rate_hz,
@@ -79,29 +88,38 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "achieved_hinf": d.achieved_hinf,
         "achieved_h2": d.achieved_h2,
         "objective": d.objective,
-        "closed_loop_stable": d.closed_loop_stable,
+        "closed_loop_stable": true,
         "discrete_spectral_radius": d.discrete_spectral_radius,
         "mode_freqs_hz": d.mode_freqs_hz,
         "gain_reduction_db": d.gain_reduction_db,
-        "thesis_reduction_db": preset.thesis_reduction_db,
+        "thesis_reduction_db": thesis,
+        "command_limits": [d.command_limits.0, d.command_limits.1],
         "solve_ms": d.solve_ms,
-        "plant": plant.full.to_json(),
-        "plant_source": "sim_core::plant (blade + actuator) of the scenario preset assets/presets/<preset>.json",
+        "plant": d.plant.full.to_json(),
+        "plant_source": "sim_core::plant::PlantModel of the scenario (the model the engine steps), linearised at its operating point",
     });
+    let source = match &shipped {
+        Some(n) => format!("shipped {n}"),
+        None => "designed now".to_owned(),
+    };
     let mut text = format!(
-        "{} ({method}, design {}): gamma bound {:.4}, achieved Hinf {:.4}, H2 bound {:.4}, achieved H2 {:.4}, solve {:.1} ms\n",
-        preset.name,
-        spec.design,
+        "{} ({}, design {}, {source}): gamma bound {:.4}, achieved Hinf {:.4}, H2 bound {:.4}, achieved H2 {:.4}, solve {:.1} ms\n",
+        sc.name,
+        d.method.id(),
+        d.design,
         d.gamma_bound,
         d.achieved_hinf,
         d.h2_bound,
         d.achieved_h2,
         d.solve_ms
     );
+    if let Some(n) = &d.note {
+        text.push_str(&format!("note: {n}\n"));
+    }
     for (i, (f, r)) in d.mode_freqs_hz.iter().zip(&d.gain_reduction_db).enumerate() {
-        let thesis = preset
-            .thesis_reduction_db
-            .get(i)
+        let thesis = thesis
+            .as_ref()
+            .and_then(|t| t.get(i))
             .map_or(String::new(), |t| format!(" (thesis {t:.2} dB)"));
         text.push_str(&format!(
             "mode {} at {f:.1} Hz: reduction {r:.2} dB{thesis}\n",

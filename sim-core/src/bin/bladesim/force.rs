@@ -3,7 +3,7 @@
 
 use anyhow::Context;
 use serde_json::json;
-use sim_core::actuator::{ActuatorKind, Electromagnet};
+use sim_core::actuator::{ActuatorKind, Coil, Electromagnet};
 use sim_core::validate::check_range;
 
 use crate::Report;
@@ -28,7 +28,13 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         .with_context(|| format!("unknown actuator `{}`", args.actuator))?;
     let mut magnet = Electromagnet::for_kind(kind)
         .with_context(|| format!("actuator `{}` has no electromagnet", args.actuator))?;
-    let current = check_range("current", args.current, 0.0, magnet.max_current_a, "A")?;
+    let current = check_range(
+        "current",
+        args.current,
+        0.0,
+        Coil::default().max_current_a,
+        "A",
+    )?;
     if let Some(g) = args.gap_m {
         magnet.nominal_gap_m = check_range("gap-m", g, 1e-4, 0.05, "m")?;
         magnet.min_gap_m = magnet.min_gap_m.min(0.5 * magnet.nominal_gap_m);

@@ -9,8 +9,8 @@ use std::path::PathBuf;
 use anyhow::{Context, bail};
 use nalgebra::DMatrix;
 use serde_json::json;
-use sim_core::control::{
-    Method, StateSpace, SysJson, bode, c2d, care, dlqr, h2_norm, hinf_norm, lqr,
+use sim_core::lti::{
+    Discretization, StateSpace, SysJson, bode, c2d, care, dlqr, h2_norm, hinf_norm, lqr,
 };
 
 use crate::Report;
@@ -181,8 +181,8 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                 bail!("`c2d` needs --dt (sample time in seconds), e.g. --dt 0.001");
             };
             let method = match args.method {
-                CliMethod::Zoh => Method::Zoh,
-                CliMethod::Tustin => Method::Tustin,
+                CliMethod::Zoh => Discretization::Zoh,
+                CliMethod::Tustin => Discretization::Tustin,
             };
             let d = c2d(&sys, dt, method)?;
             let v = serde_json::to_value(d.to_json())?;

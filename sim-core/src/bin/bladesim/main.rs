@@ -17,6 +17,36 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
+/// Where a command's scenario comes from: `--preset NAME` or `--scenario FILE` (exactly one),
+/// shared by `simulate`, `design` and `bode`.
+#[derive(Debug, Clone, clap::Args)]
+pub struct ScenarioArgs {
+    /// Name of a shipped preset (`assets/presets/`, e.g. `mr-filled-h2hinf`, `reference`).
+    #[arg(long, conflicts_with = "scenario")]
+    pub preset: Option<String>,
+    /// Path of a scenario JSON file.
+    #[arg(long)]
+    pub scenario: Option<std::path::PathBuf>,
+}
+
+impl ScenarioArgs {
+    /// The scenario: the preset, or the file parsed and validated.
+    pub fn load(&self) -> anyhow::Result<sim_core::scenario::Scenario> {
+        use anyhow::Context as _;
+        use sim_core::scenario::Scenario;
+        match (&self.preset, &self.scenario) {
+            (Some(p), None) => Ok(Scenario::preset(p)?),
+            (None, Some(path)) => {
+                let text = std::fs::read_to_string(path)
+                    .with_context(|| format!("reading scenario file {}", path.display()))?;
+                Scenario::from_json_str(&text)
+                    .with_context(|| format!("scenario file {}", path.display()))
+            }
+            _ => anyhow::bail!("give exactly one of --preset NAME or --scenario FILE"),
+        }
+    }
+}
+
 /// What a command produces: one JSON object (printed with `--json`) and a human-readable text.
 #[derive(Debug)]
 pub struct Report {

@@ -38,7 +38,7 @@ pub struct Args {
     /// Blade configuration: hollow, mr-filled, mr-patch, pzt-patch.
     #[arg(long, default_value = "hollow")]
     pub blade: BladeConfig,
-    /// Parameter set: calibrated (to Table 2.1) or table-5.2 (the solid rectangle).
+    /// Parameter set: calibrated (to Table 2.1) or table-5-2 (the solid rectangle).
     #[arg(long, default_value = "calibrated")]
     pub params: ParamSet,
     /// Structural model: beam or lumped.

@@ -22,7 +22,7 @@ pub struct Args {
     /// Bias current i0 in A (MR actuators; default 2 A).
     #[arg(long)]
     pub bias_current: Option<f64>,
-    /// Blade parameter set: calibrated or table-5.2.
+    /// Blade parameter set: calibrated or table-5-2.
     #[arg(long, default_value = "calibrated")]
     pub params: String,
     /// Magnet position along the blade in m (default 2 L / 7).

@@ -2,14 +2,12 @@
 //!
 //! - Tables 2.1, 3.1: the blade model and the magnet law.
 //! - Tables 5.1, 5.3, 5.5 and the switching-LQG reductions (section 5.6.6): each thesis design
-//!   comes from its preset (`control::synthesis::presets::design_preset`: the scenario's
-//!   controller section and plant), and its closed-loop gain reduction at modes 1 and 2 on the
-//!   full-order plant (`synthesis::gain_reduction`) is compared; the smallest reduction at
-//!   modes 3 and up (the thesis: no spillover) is listed too. Fast path, as in the simulator: a
-//!   preset's shipped design (`controller.shipped`, `assets/controllers/`) is re-evaluated on the
-//!   plant when it stabilises it (milliseconds); otherwise, or with `--live`, the controller is
-//!   designed with `design_controller` (the mixed LMI takes seconds to a minute each; the four
-//!   run in parallel threads).
+//!   is its preset's controller as a run gets it from the design service
+//!   (`sim_core::scenario::design::design`: the shipped design when it passes the checks on
+//!   the preset's plant, else synthesised; `--live` always synthesises; the four run in
+//!   parallel threads), and its closed-loop gain reduction at modes 1 and 2 on the full-order
+//!   plant is compared; the smallest reduction at modes 3 and up (the thesis: no spillover) is
+//!   listed too.
 //! - Table 5.4: mean power of repeated-control runs of the simulator with the presets'
 //!   controllers.
 //!
@@ -19,14 +17,12 @@ use std::time::Instant;
 
 use serde::Serialize;
 use serde_json::json;
+use sim_core::actuator::{Electromagnet, table_3_1_comparison};
 use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
-use sim_core::control::synthesis::design::gain_reduction;
-use sim_core::control::synthesis::presets::design_preset;
-use sim_core::control::synthesis::{Method, design_controller};
-use sim_core::control::{StateSpace, SysJson};
-use sim_core::scenario::design::{shipped_text, stabilises};
-use sim_core::scenario::{ControllerSection, Scenario};
-use sim_core::sim::{ElectromagnetParams, Recorder, Schedule};
+use sim_core::scenario::Scenario;
+use sim_core::scenario::design::{DesignSource, design};
+use sim_core::scenario::presets::THESIS_REDUCTIONS;
+use sim_core::sim::{Recorder, Schedule};
 
 use crate::Report;
 
@@ -93,40 +89,6 @@ fn frequencies_hz(config: BladeConfig) -> anyhow::Result<Vec<f64>> {
     Ok(blade::beam_model(&spec, blade::FULL_ORDER_MAX_FREQ_HZ)?.freq_hz())
 }
 
-/// The thesis's closed-loop gain reductions at modes 1 and 2, dB: (table, what, preset, mode 1,
-/// mode 2). Table 5.1 (MR patch), Table 5.3 (PZT patch; it repeats the MR patch's figures for
-/// comparison), Table 5.5 (MR-filled blade), section 5.6.6 (switching LQG, MR-filled blade).
-const GAIN_REDUCTION_DB: [(&str, &str, &str, f64, f64); 4] = [
-    (
-        "5.1/5.3",
-        "MR patch, mixed H2/Hinf",
-        "mr-patch-h2hinf",
-        36.15,
-        9.67,
-    ),
-    (
-        "5.3",
-        "PZT patch, mixed H2/Hinf",
-        "pzt-patch-h2hinf",
-        29.82,
-        14.19,
-    ),
-    (
-        "5.5",
-        "MR filled, mixed H2/Hinf",
-        "mr-filled-h2hinf",
-        15.83,
-        13.07,
-    ),
-    (
-        "5.6",
-        "MR filled, switching LQG",
-        "mr-filled-switching-lqg",
-        18.53,
-        9.36,
-    ),
-];
-
 /// One thesis design made on its preset's plant.
 #[derive(Debug, Clone, Serialize)]
 struct DesignResult {
@@ -145,66 +107,39 @@ struct DesignResult {
     solve_ms: f64,
 }
 
-fn method_id(m: Method) -> &'static str {
-    match m {
-        Method::Mixed => "mixed",
-        Method::Hinf => "hinf",
-        Method::Lqg => "lqg",
-        Method::Off => "off",
-    }
-}
-
-/// The continuous controller of a shipped design if it stabilises `full` (as the simulator's
-/// fast path checks it).
-fn shipped_on(name: &str, full: &StateSpace) -> Option<StateSpace> {
-    let v: serde_json::Value = serde_json::from_str(shipped_text(name)?).ok()?;
-    let k = serde_json::from_value::<SysJson>(v["controller"].clone())
-        .ok()?
-        .to_state_space()
-        .ok()?;
-    stabilises(full, &k).then_some(k)
-}
-
-/// The preset's controller on its plant: the shipped design re-evaluated (unless `live`), or
-/// designed now (as `bladesim design --preset` does).
-fn design(preset: &'static str, live: bool) -> Result<DesignResult, String> {
+/// The preset's controller as a run gets it (with `live`: synthesised now).
+fn design_of(preset: &'static str, live: bool) -> Result<DesignResult, String> {
     let t0 = Instant::now();
-    let p = design_preset(preset).ok_or_else(|| format!("no design preset `{preset}`"))?;
-    let plant = p.design_plant().map_err(|e| e.to_string())?;
-    let shipped = match (&p.spec.shipped, p.spec.method, live) {
-        (Some(name), m, false) if m != Method::Lqg => {
-            shipped_on(name, &plant.full).map(|k| (name.clone(), k))
-        }
-        _ => None,
-    };
-    if let Some((name, k)) = shipped {
-        let (mode_freqs_hz, gain_reduction_db) =
-            gain_reduction(&plant.full, &k).map_err(|e| e.to_string())?;
-        return Ok(DesignResult {
-            preset,
-            method: method_id(p.spec.method).to_owned(),
-            design: p.spec.design,
-            source: format!("shipped `{name}`"),
-            closed_loop_stable: true,
-            mode_freqs_hz,
-            gain_reduction_db,
-            achieved_hinf: None,
-            achieved_h2: None,
-            solve_ms: t0.elapsed().as_secs_f64() * 1e3,
-        });
+    let mut sc = Scenario::preset(preset).map_err(|e| e.to_string())?;
+    if live {
+        sc.controller.shipped = None;
     }
-    let d = design_controller(&plant, &p.spec).map_err(|e| e.to_string())?;
+    let d = design(&sc)
+        .map_err(|e| e.to_string())?
+        .ok_or_else(|| format!("preset `{preset}` has no controller"))?;
+    let live_design = d.source == DesignSource::Live;
     Ok(DesignResult {
         preset,
-        method: method_id(d.method).to_owned(),
-        design: p.spec.design,
-        source: "live".to_owned(),
-        closed_loop_stable: d.closed_loop_stable,
-        mode_freqs_hz: d.mode_freqs_hz,
-        gain_reduction_db: d.gain_reduction_db,
-        achieved_hinf: Some(d.achieved_hinf),
-        achieved_h2: Some(d.achieved_h2),
-        solve_ms: d.solve_ms,
+        method: d.method.id().to_owned(),
+        design: d.design,
+        source: match &d.source {
+            DesignSource::Shipped(n) => format!("shipped `{n}`"),
+            DesignSource::Live => "live".to_owned(),
+        },
+        closed_loop_stable: true,
+        mode_freqs_hz: d.mode_freqs_hz.clone(),
+        gain_reduction_db: d.gain_reduction_db.clone(),
+        achieved_hinf: live_design
+            .then_some(d.achieved_hinf)
+            .filter(|v| v.is_finite()),
+        achieved_h2: live_design
+            .then_some(d.achieved_h2)
+            .filter(|v| v.is_finite()),
+        solve_ms: if live_design {
+            d.solve_ms
+        } else {
+            t0.elapsed().as_secs_f64() * 1e3
+        },
     })
 }
 
@@ -226,20 +161,14 @@ fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
     if !m.stable {
         anyhow::bail!("the {preset} power run diverged");
     }
-    let controller = match &sc.controller {
-        ControllerSection::Synthesis(spec) => match &spec.shipped {
-            Some(name) => format!(
-                "{} design {} (shipped `{name}` if it stabilises the plant, else live)",
-                method_id(spec.method),
-                spec.design
-            ),
-            None => format!(
-                "{} design {} on the plant",
-                method_id(spec.method),
-                spec.design
-            ),
-        },
-        ControllerSection::VelocityFeedback(_) => "built-in velocity feedback".to_owned(),
+    let spec = &sc.controller;
+    let controller = match &spec.shipped {
+        Some(name) => format!(
+            "{} design {} (shipped `{name}` if it passes the checks on the plant, else live)",
+            spec.method.id(),
+            spec.design
+        ),
+        None => format!("{} design {} on the plant", spec.method.id(), spec.design),
     };
     Ok((m.mean_power_w, controller))
 }
@@ -248,7 +177,7 @@ fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
 pub fn run(args: &Args) -> anyhow::Result<Report> {
     let mut rows = Vec::new();
 
-    // Table 2.1 (equivalent beam, calibrated parameter set of MODEL-NOTES 1).
+    // Table 2.1 (equivalent beam, calibrated parameter set of docs/model.md §1).
     let hollow = frequencies_hz(BladeConfig::Hollow)?;
     let filled = frequencies_hz(BladeConfig::MrFilled)?;
     for (k, (h, f)) in TABLE_2_1_HZ.iter().enumerate() {
@@ -271,23 +200,23 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         ));
     }
 
-    // Table 3.1 (quasi-static magnet force at the 1 mm gap).
-    let magnet = ElectromagnetParams::default();
-    for (i, load_cell, em) in sim_core::actuator::TABLE_3_1 {
+    // Table 3.1 (quasi-static magnet force at the 1 mm gap), the force law the engine steps.
+    for r in table_3_1_comparison(&Electromagnet::patch()) {
+        let i = r.current_a;
         rows.push(row(
             "3.1",
             format!("electromagnet force at {i} A, 1 mm"),
             "N",
-            em,
-            Some(magnet.force_n(i, 1e-3) / magnet.transmission(i)),
-            "k i^2 / g^2 with the engine's k (actuator::Electromagnet fit), saturation at 64 N",
+            r.thesis_electromagnet_n,
+            Some(r.model_electromagnet_n),
+            "k i^2 / g^2 (actuator::Electromagnet, k fitted to this column), bag expansion and saturation included",
         ));
         rows.push(row(
             "3.1",
             format!("force at MR patch side at {i} A, 1 mm"),
             "N",
-            load_cell,
-            Some(magnet.force_n(i, 1e-3)),
+            r.thesis_transmitted_n,
+            Some(r.model_transmitted_n),
             "with the Table 3.1 transmission fit (actuator::Transmission)",
         ));
     }
@@ -296,9 +225,9 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     // design made once, the four in parallel.
     let t_designs = Instant::now();
     let designs: Vec<Result<DesignResult, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = GAIN_REDUCTION_DB
+        let handles: Vec<_> = THESIS_REDUCTIONS
             .iter()
-            .map(|&(_, _, preset, _, _)| scope.spawn(move || design(preset, args.live)))
+            .map(|t| scope.spawn(move || design_of(t.preset, args.live)))
             .collect();
         handles
             .into_iter()
@@ -309,7 +238,9 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             .collect()
     });
     let designs_s = t_designs.elapsed().as_secs_f64();
-    for (&(table, what, preset, m1, m2), d) in GAIN_REDUCTION_DB.iter().zip(&designs) {
+    for (t, d) in THESIS_REDUCTIONS.iter().zip(&designs) {
+        let (table, what, preset) = (t.table, t.what, t.preset);
+        let [m1, m2] = t.reduction_db;
         match d {
             Ok(d) => {
                 let note = format!(
@@ -409,10 +340,10 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     }
     let designs_json: Vec<serde_json::Value> = designs
         .iter()
-        .zip(GAIN_REDUCTION_DB)
-        .map(|(d, (_, _, preset, _, _))| match d {
+        .zip(THESIS_REDUCTIONS)
+        .map(|(d, t)| match d {
             Ok(d) => json!(d),
-            Err(e) => json!({ "preset": preset, "error": e }),
+            Err(e) => json!({ "preset": t.preset, "error": e }),
         })
         .collect();
     text.push_str(&format!(

@@ -5,20 +5,16 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use serde_json::json;
-use sim_core::scenario::Scenario;
 use sim_core::sim::{Recorder, Schedule};
 
-use crate::Report;
+use crate::{Report, ScenarioArgs};
 
 /// Arguments of `bladesim simulate`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Name of a shipped preset (see `Scenario::preset_names`).
-    #[arg(long, conflicts_with = "scenario")]
-    pub preset: Option<String>,
-    /// Path of a scenario JSON file.
-    #[arg(long)]
-    pub scenario: Option<PathBuf>,
+    /// The scenario (`--preset NAME` or `--scenario FILE`).
+    #[command(flatten)]
+    pub scenario: ScenarioArgs,
     /// Override the air speed, m/s.
     #[arg(long)]
     pub air_speed: Option<f64>,
@@ -42,16 +38,7 @@ pub struct Args {
 
 /// Runs `bladesim simulate`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
-    let mut sc = match (&args.preset, &args.scenario) {
-        (Some(p), None) => Scenario::preset(p)?,
-        (None, Some(path)) => {
-            let text = std::fs::read_to_string(path)
-                .with_context(|| format!("reading scenario file {}", path.display()))?;
-            Scenario::from_json_str(&text)
-                .with_context(|| format!("scenario file {}", path.display()))?
-        }
-        _ => anyhow::bail!("give exactly one of --preset NAME or --scenario FILE"),
-    };
+    let mut sc = args.scenario.load()?;
     if let Some(v) = args.air_speed {
         sc.load.air_speed_m_s = v;
     }

@@ -76,6 +76,40 @@ impl Controller for LtiController {
     }
 }
 
+/// A run-time controller whose command is clamped to `[min, max]` (A or V): the command
+/// limits a design applies on top of its controller (see `scenario::design`).
+#[derive(Debug)]
+pub struct LimitedController {
+    inner: Box<dyn Controller>,
+    min: f64,
+    max: f64,
+}
+
+impl LimitedController {
+    /// Wraps `inner`; `min <= max` (NaN bounds mean unlimited).
+    pub fn new(inner: Box<dyn Controller>, min: f64, max: f64) -> Self {
+        let min = if min.is_nan() { f64::NEG_INFINITY } else { min };
+        let max = if max.is_nan() {
+            f64::INFINITY
+        } else {
+            max.max(min)
+        };
+        Self { inner, min, max }
+    }
+}
+
+impl Controller for LimitedController {
+    fn dt_s(&self) -> f64 {
+        self.inner.dt_s()
+    }
+    fn step(&mut self, y: f64) -> f64 {
+        self.inner.step(y).clamp(self.min, self.max)
+    }
+    fn reset(&mut self) {
+        self.inner.reset();
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use nalgebra::DMatrix;

@@ -281,7 +281,7 @@ mod tests {
 #[cfg(test)]
 mod modal_tests {
     use super::*;
-    use crate::control::FrequencyEvaluator;
+    use crate::lti::FrequencyEvaluator;
 
     /// 40 states, 7 Hz..1 kHz, zeta = 0.005, physical or scaled (omega q, q_dot) states.
     fn modal(scaled: bool) -> StateSpace {

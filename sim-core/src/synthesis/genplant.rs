@@ -16,9 +16,8 @@ use nalgebra::DMatrix;
 use serde::{Deserialize, Serialize};
 
 use super::SynthesisError;
-use super::linalg::block;
 use super::spec::WeightFilter;
-use crate::control::StateSpace;
+use crate::lti::{StateSpace, block};
 
 /// A generalised plant in the layout of (4.1):
 /// `x' = A x + B1 w + B2 u`, `z_inf = C1 x + D11 w + D12 u`, `z_2 = C2 x + D21 w + D22 u`,

@@ -16,9 +16,13 @@ pub(crate) fn schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), Co
 }
 
 /// Eigenvalues of a square matrix (after balancing), in the order the Schur form gives them.
+/// A matrix with a non-finite entry is an error (balancing it would not terminate).
 pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ControlError> {
     if m.nrows() == 0 {
         return Ok(Vec::new());
+    }
+    if m.iter().any(|v| !v.is_finite()) {
+        return Err(ControlError::NonFinite("eigenvalue input"));
     }
     let d = balance(m);
     let mb = scale_similarity(m, &d);

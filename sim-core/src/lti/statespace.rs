@@ -122,6 +122,20 @@ impl StateSpace {
         Ok(self)
     }
 
+    /// A continuous SISO static gain `y = k u` (no states), python-control `ss([], [], [], k)`.
+    pub fn gain(k: f64) -> Self {
+        Self {
+            a: DMatrix::zeros(0, 0),
+            b: DMatrix::zeros(0, 1),
+            c: DMatrix::zeros(1, 0),
+            d: DMatrix::from_element(1, 1, k),
+            dt: None,
+            input_names: default_names("u", 1),
+            output_names: default_names("y", 1),
+            state_names: Vec::new(),
+        }
+    }
+
     /// Number of states.
     pub fn nstates(&self) -> usize {
         self.a.nrows()

@@ -18,8 +18,12 @@ use nalgebra::DMatrix;
 
 use super::SynthesisError;
 use super::genplant::GeneralizedPlant;
-use super::linalg::{block, sym};
-use crate::control::StateSpace;
+use crate::lti::{StateSpace, block};
+
+/// `(M + M^T) / 2`.
+fn sym(m: &DMatrix<f64>) -> DMatrix<f64> {
+    (m + m.transpose()) * 0.5
+}
 
 /// Result of an LMI synthesis.
 #[derive(Debug, Clone)]
@@ -346,13 +350,14 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
     let use_inf = g.alpha > 0.0;
     let use_h2 = g.beta > 0.0;
     // Frequency normalisation s = w0 s~ (Hinf invariant, H2^2 scales by 1/w0).
-    let w0 = super::linalg::eigenvalues(&g.a)
+    let eig = crate::lti::eigenvalues(&g.a)?;
+    let w0 = eig
         .iter()
         .map(|l| l.norm())
         .fold(0.0_f64, f64::max)
         .max(1e-9)
         .sqrt()
-        * super::linalg::eigenvalues(&g.a)
+        * eig
             .iter()
             .map(|l| l.norm())
             .filter(|v| *v > 1e-9)

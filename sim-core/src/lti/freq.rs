@@ -335,8 +335,8 @@ pub fn bode(
     })
 }
 
-/// Unwraps a phase sequence in degrees in place.
-pub(crate) fn unwrap_deg(p: &mut [f64]) {
+/// Unwraps a phase sequence in degrees in place (consecutive values differ by less than 180).
+pub fn unwrap_deg(p: &mut [f64]) {
     for i in 1..p.len() {
         let mut d = p[i] - p[i - 1];
         d -= 360.0 * (d / 360.0).round();

@@ -7,7 +7,7 @@ use super::{ControlError, StateSpace};
 
 /// Discretisation method of [`c2d`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Method {
+pub enum Discretization {
     /// Zero-order hold on the inputs (exact for piecewise-constant inputs).
     Zoh,
     /// Bilinear (Tustin) transform `s = 2/dt (z - 1)/(z + 1)`, as scipy
@@ -17,16 +17,20 @@ pub enum Method {
 
 /// Discretises a continuous system with sample time `dt_s` (python-control `c2d`).
 ///
-/// - [`Method::Zoh`]: `[[Ad, Bd], [0, I]] = exp([[A, B], [0, 0]] dt)`, by nalgebra's
+/// - [`Discretization::Zoh`]: `[[Ad, Bd], [0, I]] = exp([[A, B], [0, 0]] dt)`, by nalgebra's
 ///   scaling-and-squaring Pade `exp` (Higham 2005) applied to the diagonally balanced
 ///   augmented matrix (exact similarity by powers of two), which keeps the relative accuracy
 ///   near 1e-13 for lightly damped kHz modes in physical units; `Cd = C`, `Dd = D`.
-/// - [`Method::Tustin`]: `Ad = (I - A dt/2)^-1 (I + A dt/2)`, `Bd = dt (I - A dt/2)^-1 B`,
+/// - [`Discretization::Tustin`]: `Ad = (I - A dt/2)^-1 (I + A dt/2)`, `Bd = dt (I - A dt/2)^-1 B`,
 ///   `Cd = C (I - A dt/2)^-1`, `Dd = D + Cd B dt/2` (scipy's convention).
 ///
 /// Errors: the system is already discrete, `dt_s` not positive and finite, or (Tustin) a
 /// pole at `s = 2/dt`.
-pub fn c2d(sys: &StateSpace, dt_s: f64, method: Method) -> Result<StateSpace, ControlError> {
+pub fn c2d(
+    sys: &StateSpace,
+    dt_s: f64,
+    method: Discretization,
+) -> Result<StateSpace, ControlError> {
     if sys.dt.is_some() {
         return Err(ControlError::Domain(
             "c2d: the system is already discrete".into(),
@@ -40,7 +44,7 @@ pub fn c2d(sys: &StateSpace, dt_s: f64, method: Method) -> Result<StateSpace, Co
     let n = sys.nstates();
     let m = sys.ninputs();
     let (ad, bd, cd, dd) = match method {
-        Method::Zoh => {
+        Discretization::Zoh => {
             let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
             aug.view_mut((0, 0), (n, n)).copy_from(&(&sys.a * dt_s));
             aug.view_mut((0, n), (n, m)).copy_from(&(&sys.b * dt_s));
@@ -58,7 +62,7 @@ pub fn c2d(sys: &StateSpace, dt_s: f64, method: Method) -> Result<StateSpace, Co
                 sys.d.clone(),
             )
         }
-        Method::Tustin => {
+        Discretization::Tustin => {
             let eye = DMatrix::<f64>::identity(n, n);
             let ima = &eye - &sys.a * (dt_s / 2.0);
             let inv = inverse(&ima, "c2d tustin: I - A dt/2 (a pole at s = 2/dt)")?;
@@ -92,12 +96,12 @@ mod tests {
             None,
         )
         .unwrap();
-        let d = c2d(&sys, dt, Method::Zoh).unwrap();
+        let d = c2d(&sys, dt, Discretization::Zoh).unwrap();
         assert!((d.a[(0, 0)] - (-a * dt).exp()).abs() < 1e-15);
         assert!((d.b[(0, 0)] - b * (1.0 - (-a * dt).exp()) / a).abs() < 1e-15);
         assert_eq!(d.dt, Some(dt));
         // Tustin: Ad = (1 - a dt/2)/(1 + a dt/2)
-        let t = c2d(&sys, dt, Method::Tustin).unwrap();
+        let t = c2d(&sys, dt, Discretization::Tustin).unwrap();
         assert!((t.a[(0, 0)] - (1.0 - a * dt / 2.0) / (1.0 + a * dt / 2.0)).abs() < 1e-15);
     }
 
@@ -116,7 +120,7 @@ mod tests {
         )
         .unwrap();
         for dt in [1e-4, 2e-4, 5e-4] {
-            let d = c2d(&sys, dt, Method::Zoh).unwrap();
+            let d = c2d(&sys, dt, Discretization::Zoh).unwrap();
             // closed form of exp(A dt)
             let wd = w * (1.0 - z * z).sqrt();
             let s = -z * w;
@@ -168,16 +172,16 @@ mod tests {
         )
         .unwrap();
         assert!(matches!(
-            c2d(&sys, 0.0, Method::Zoh),
+            c2d(&sys, 0.0, Discretization::Zoh),
             Err(ControlError::Argument(_))
         ));
         assert!(matches!(
-            c2d(&sys, f64::NAN, Method::Tustin),
+            c2d(&sys, f64::NAN, Discretization::Tustin),
             Err(ControlError::Argument(_))
         ));
-        let d = c2d(&sys, 0.1, Method::Zoh).unwrap();
+        let d = c2d(&sys, 0.1, Discretization::Zoh).unwrap();
         assert!(matches!(
-            c2d(&d, 0.1, Method::Zoh),
+            c2d(&d, 0.1, Discretization::Zoh),
             Err(ControlError::Domain(_))
         ));
     }

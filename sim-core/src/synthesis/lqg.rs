@@ -12,10 +12,9 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::SynthesisError;
-use super::design::DesignPlant;
-use super::linalg::{care_g, freqresp, spectral_abscissa, zoh};
 use super::spec::{ControllerSpec, LqgSpec};
-use crate::control::{Controller, StateSpace};
+use crate::lti::{Controller, Discretization, StateSpace, c2d, care_g, spectral_abscissa};
+use crate::plant::DesignPlant;
 
 /// Default LQG weights (on the plant normalised to unit static gain; assumed, tuned for a strong
 /// first-mode reduction without spillover).
@@ -150,7 +149,7 @@ impl SwitchingLqg {
         be.view_mut((0, 0), (n, 1)).copy_from(&self.b);
         be.view_mut((0, 1), (n, 1)).copy_from(&self.k_e);
         if let Ok(sys) = StateSpace::new(ae, be, DMatrix::zeros(1, n), DMatrix::zeros(1, 2), None)
-            && let Ok(d) = zoh(&sys, dt)
+            && let Ok(d) = c2d(&sys, dt, Discretization::Zoh)
         {
             self.ad = d.a;
             self.bd_u = d.b.column(0).into_owned();
@@ -226,7 +225,7 @@ pub fn lqg_design(
     w.validate("lqg")?;
     let p = &plant.reduced;
     let n = p.nstates();
-    let g0 = freqresp(p, 0.0)[(0, 0)].norm();
+    let g0 = super::static_gain(p)?;
     if !(g0.is_finite() && g0 > 0.0) {
         return Err(SynthesisError::IllPosed(
             "reduced plant has no finite non-zero static gain".into(),
@@ -247,13 +246,14 @@ pub fn lqg_design(
             q[(i, i)] += w.q_velocity;
         }
     }
-    let pm = care_g(&a, &(&b * b.transpose() / w.r), &q)?;
+    let pm = care_g(&a, &(&b * b.transpose() / w.r), &q)?.x;
     let k_a = b.transpose() * &pm / w.r;
     let s = care_g(
         &a.transpose(),
         &(c.transpose() * &c / w.measurement_noise),
         &(&b * b.transpose() * w.process_noise),
-    )?;
+    )?
+    .x;
     let k_e = &s * c.transpose() / w.measurement_noise;
     if spectral_abscissa(&(&a - &b * &k_a)) >= 0.0 || spectral_abscissa(&(&a - &k_e * &c)) >= 0.0 {
         return Err(SynthesisError::Unstable(

@@ -210,9 +210,9 @@ fn riccati_lqr_lqe_lyap_fixtures() {
         for c in fx["c2d"].as_array().unwrap() {
             let dt = c["dt"].as_f64().unwrap();
             let method = if c["method"] == "zoh" {
-                Method::Zoh
+                Discretization::Zoh
             } else {
-                Method::Tustin
+                Discretization::Tustin
             };
             let d = c2d(&sys, dt, method).unwrap();
             for key in ["a", "b", "c", "d"] {

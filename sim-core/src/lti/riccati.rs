@@ -692,7 +692,7 @@ mod lightly_damped_tests {
 #[cfg(test)]
 mod robustness_tests {
     use super::*;
-    use crate::control::{Method, StateSpace, c2d};
+    use crate::lti::{Discretization, StateSpace, c2d};
 
     fn modal(modes: usize, zeta: f64) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
         let n = 2 * modes;
@@ -746,7 +746,7 @@ mod robustness_tests {
         let (a, b, c) = modal(20, 0.005);
         let sys = StateSpace::new(a, b, c, DMatrix::zeros(1, 1), None).unwrap();
         for dt in [1e-4, 5e-4] {
-            let d = c2d(&sys, dt, Method::Zoh).unwrap();
+            let d = c2d(&sys, dt, Discretization::Zoh).unwrap();
             let sol = dare(
                 &d.a,
                 &d.b,

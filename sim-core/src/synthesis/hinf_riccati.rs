@@ -10,8 +10,7 @@ use nalgebra::DMatrix;
 
 use super::SynthesisError;
 use super::genplant::GeneralizedPlant;
-use super::linalg::{care_g, lft_lower, spectral_abscissa, spectral_radius};
-use crate::control::StateSpace;
+use crate::lti::{StateSpace, care_g, spectral_abscissa, spectral_radius};
 
 /// Result of a Riccati Hinf synthesis.
 #[derive(Debug, Clone)]
@@ -59,14 +58,14 @@ fn central(p: &Parts, gamma: f64) -> Result<StateSpace, SynthesisError> {
     let qx = p.c1.transpose()
         * (DMatrix::<f64>::identity(nz, nz) - &p.d12 * &r1i * p.d12.transpose())
         * &p.c1;
-    let x = care_g(&ax, &gx, &qx)?;
+    let x = care_g(&ax, &gx, &qx)?.x;
     // Y: dual
     let ay = &p.a - &p.b1 * p.dy1.transpose() * &r2i * &p.cy;
     let gy = p.cy.transpose() * &r2i * &p.cy - p.c1.transpose() * &p.c1 * g2;
     let qy = &p.b1
         * (DMatrix::<f64>::identity(nw, nw) - p.dy1.transpose() * &r2i * &p.dy1)
         * p.b1.transpose();
-    let y = care_g(&ay.transpose(), &gy, &qy)?;
+    let y = care_g(&ay.transpose(), &gy, &qy)?.x;
     let tol = 1e-9 * (1.0 + x.norm() + y.norm());
     if x.clone().symmetric_eigen().eigenvalues.min() < -tol
         || y.clone().symmetric_eigen().eigenvalues.min() < -tol
@@ -115,7 +114,8 @@ fn parts_inf(g: &GeneralizedPlant) -> Result<Parts, SynthesisError> {
 }
 
 fn closed_loop_ok(plant: &StateSpace, k: &StateSpace) -> bool {
-    lft_lower(plant, k, 1, 1)
+    plant
+        .lft(k)
         .map(|cl| spectral_abscissa(&cl.a) < 0.0)
         .unwrap_or(false)
 }
@@ -206,13 +206,13 @@ pub fn h2_riccati(g: &GeneralizedPlant) -> Result<StateSpace, SynthesisError> {
     let qx = g.c2.transpose()
         * (DMatrix::<f64>::identity(nz, nz) - &g.d22 * &r1i * g.d22.transpose())
         * &g.c2;
-    let x = care_g(&ax, &gx, &qx)?;
+    let x = care_g(&ax, &gx, &qx)?.x;
     let ay = &g.a - &g.b1 * g.dy1.transpose() * &r2i * &g.cy;
     let gy = g.cy.transpose() * &r2i * &g.cy;
     let qy = &g.b1
         * (DMatrix::<f64>::identity(nw, nw) - g.dy1.transpose() * &r2i * &g.dy1)
         * g.b1.transpose();
-    let y = care_g(&ay.transpose(), &gy, &qy)?;
+    let y = care_g(&ay.transpose(), &gy, &qy)?.x;
     let f = -&r1i * (g.d22.transpose() * &g.c2 + g.b2.transpose() * &x);
     let l = -(&g.b1 * g.dy1.transpose() + &y * g.cy.transpose()) * &r2i;
     let ak = &g.a + &g.b2 * &f + &l * &g.cy;

@@ -1,5 +1,5 @@
-//! Linear-systems toolkit in python-control vocabulary (`ss`, `c2d`, `bode`, `lqr`, `care`, ...)
-//! and controller synthesis ([`synthesis`]).
+//! Linear-systems toolkit in python-control vocabulary (`ss`, `c2d`, `bode`, `lqr`, `care`, ...):
+//! the ground floor of the crate, which imports nothing else of it.
 //!
 //! - [`StateSpace`]: `poles`, `is_stable`, `dcgain`, `series`, `parallel`, `feedback`, `lft`
 //!   (lower LFT), `subsystem`; state ordering as python-control.
@@ -26,16 +26,19 @@ mod linalg;
 mod lqr;
 mod lyapunov;
 mod norms;
+mod realization;
 mod riccati;
+mod stability;
 mod statespace;
-pub mod synthesis;
 
-pub use controller::{Controller, LtiController};
-pub use discretize::{Method, c2d};
+pub use controller::{Controller, LimitedController, LtiController};
+pub use discretize::{Discretization, c2d};
 pub use error::ControlError;
-pub use freq::{Bode, FrequencyEvaluator, bode, frequency_response};
+pub use freq::{Bode, FrequencyEvaluator, bode, frequency_response, unwrap_deg};
 pub use lqr::{Kalman, dlqe, dlqr, lqe, lqr};
 pub use lyapunov::{dlyap, lyap};
 pub use norms::{h2_norm, hinf_norm, hinf_norm_tol};
+pub use realization::{balanced_realization, block};
 pub use riccati::{RiccatiSolution, care, care_g, dare};
+pub use stability::{eigenvalues, natural_frequencies_rad_s, spectral_abscissa, spectral_radius};
 pub use statespace::{StateSpace, SysJson};

@@ -4,19 +4,70 @@ use serde::{Deserialize, Serialize};
 
 use crate::validate::{RangeError, check_range};
 
-/// Synthesis method.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Method {
+/// How the controller is made (the `method` of a scenario's `controller` section).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum DesignMethod {
     /// Mixed H2/Hinf output feedback by LMIs (thesis chapter 4, MATLAB `hinfmix`).
     Mixed,
     /// Hinf central controller by Riccati equations (Glover-Doyle), gamma iteration.
     Hinf,
     /// LQG with the positive-current switching algorithm (section 5.6).
     Lqg,
+    /// Band-limited direct velocity feedback (not a thesis controller; the classical damping
+    /// controller of a flexible structure, kept as a cheap reference).
+    #[serde(alias = "velocity_feedback")]
+    VelocityFeedback,
     /// No control.
     Off,
 }
+
+impl DesignMethod {
+    /// Every method, in the order the app lists them.
+    pub const ALL: [Self; 5] = [
+        Self::Off,
+        Self::Mixed,
+        Self::Hinf,
+        Self::Lqg,
+        Self::VelocityFeedback,
+    ];
+
+    /// The id used in files, on the command line and in the JS API (`mixed`, `hinf`, `lqg`,
+    /// `velocity-feedback`, `off`).
+    pub fn id(self) -> &'static str {
+        match self {
+            Self::Mixed => "mixed",
+            Self::Hinf => "hinf",
+            Self::Lqg => "lqg",
+            Self::VelocityFeedback => "velocity-feedback",
+            Self::Off => "off",
+        }
+    }
+
+    /// Parses an id of [`Self::id`] (old snake_case ids too).
+    pub fn from_id(id: &str) -> Option<Self> {
+        let id = if id == "velocity_feedback" {
+            "velocity-feedback"
+        } else {
+            id
+        };
+        Self::ALL.into_iter().find(|m| m.id() == id)
+    }
+
+    /// Whether the method uses a weighting design 1 to 3 (mixed and Riccati Hinf).
+    pub fn uses_weights(self) -> bool {
+        matches!(self, Self::Mixed | Self::Hinf)
+    }
+}
+
+/// Damping ratio the velocity feedback adds to mode 1 by default (assumed: 10 %, a clearly
+/// visible effect).
+pub const DEFAULT_VF_ADDED_DAMPING: f64 = 0.1;
+/// Default corner of the velocity feedback's filter, Hz. Assumed: 30 Hz, between modes 1 and
+/// 2, so that mode 2 (in antiphase at the non-collocated sensor) is rolled off: the former
+/// 150 Hz destabilised mode 2 on every blade (closed-loop pole at Re = +1.3 rad/s on the MR
+/// patch), which nothing checked before. With 30 Hz: modes 1 / 2 reduced by about 20 / 5 dB.
+pub const DEFAULT_VF_FILTER_HZ: f64 = 30.0;
 
 /// A weighting filter of (4.6), (4.12), (4.14).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -81,7 +132,8 @@ pub struct LqgSpec {
     pub q_velocity: f64,
     /// Input weight R.
     pub r: f64,
-    /// Process noise spectrum W (enters through the disturbance input, Gamma = B_d).
+    /// Process noise spectrum W. It enters through the control input, Gamma = B_u (assumed: the
+    /// thesis leaves Gamma of (5.14) open).
     pub process_noise: f64,
     /// Measurement noise spectrum V.
     pub measurement_noise: f64,
@@ -95,6 +147,11 @@ fn default_rate() -> f64 {
 }
 fn one() -> f64 {
     1.0
+}
+/// The weight of `||T_2||^2` in (4.2): 0.01 (assumed; the thesis gives none: the Hinf part,
+/// robustness and disturbance rejection, dominates and the H2 control-cost part regularises).
+fn default_beta() -> f64 {
+    0.01
 }
 fn default_modes() -> usize {
     2
@@ -111,7 +168,7 @@ fn yes() -> bool {
 #[serde(deny_unknown_fields)]
 pub struct ControllerSpec {
     /// Synthesis method.
-    pub method: Method,
+    pub method: DesignMethod,
     /// Weighting structure 1, 2 or 3 (thesis 4.2); default 1.
     #[serde(default = "default_design")]
     pub design: u8,
@@ -121,8 +178,8 @@ pub struct ControllerSpec {
     /// Weight of `||T_inf||^2` in (4.2); default 1.
     #[serde(default = "one")]
     pub alpha: f64,
-    /// Weight of `||T_2||^2` in (4.2); default 1.
-    #[serde(default = "one")]
+    /// Weight of `||T_2||^2` in (4.2); default 0.01 (assumed, see `default_beta`).
+    #[serde(default = "default_beta")]
     pub beta: f64,
     /// Modes of the design model; default 2.
     #[serde(default = "default_modes")]
@@ -137,11 +194,21 @@ pub struct ControllerSpec {
     #[serde(default)]
     pub lqg: Option<LqgSpec>,
     /// Switching (positive-current) algorithm for LQG, Cases I-IV (5.24-5.29); default true.
+    /// It applies to a magnet without bias (the square-law command, section 5.6); with a bias
+    /// current or a PZT the command takes both signs and the LQG runs linear (assumed).
     #[serde(default = "yes")]
     pub positive_current: bool,
     /// Name of a precomputed design in `assets/controllers/` to use instead of synthesis.
     #[serde(default)]
     pub shipped: Option<String>,
+    /// Velocity feedback: damping ratio added to mode 1 (0 to 1); `None` =
+    /// [`DEFAULT_VF_ADDED_DAMPING`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub added_damping_ratio: Option<f64>,
+    /// Velocity feedback: corner of the velocity filter, Hz (1 Hz to 0.4 x the sample rate);
+    /// `None` = [`DEFAULT_VF_FILTER_HZ`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter_hz: Option<f64>,
 }
 
 impl WeightFilter {
@@ -226,20 +293,30 @@ impl LqgSpec {
 
 impl ControllerSpec {
     /// A spec with every default for `method`.
-    pub fn new(method: Method) -> Self {
+    pub fn new(method: DesignMethod) -> Self {
         Self {
             method,
             design: 1,
             sample_rate_hz: 2000.0,
             alpha: 1.0,
-            beta: 1.0,
+            beta: default_beta(),
             reduced_modes: 2,
             backoff: 0.05,
             weights: None,
             lqg: None,
             positive_current: true,
             shipped: None,
+            added_damping_ratio: None,
+            filter_hz: None,
         }
+    }
+
+    /// The velocity feedback's added damping ratio and filter corner (Hz), defaults applied.
+    pub fn velocity_feedback(&self) -> (f64, f64) {
+        (
+            self.added_damping_ratio.unwrap_or(DEFAULT_VF_ADDED_DAMPING),
+            self.filter_hz.unwrap_or(DEFAULT_VF_FILTER_HZ),
+        )
     }
 
     /// Checks the ranges of every field (errors name field, value and range).
@@ -268,6 +345,18 @@ impl ControllerSpec {
         if let Some(l) = &self.lqg {
             l.validate("controller.lqg")?;
         }
+        if let Some(z) = self.added_damping_ratio {
+            check_range("controller.added_damping_ratio", z, 0.0, 1.0, "")?;
+        }
+        if let Some(f) = self.filter_hz {
+            check_range(
+                "controller.filter_hz",
+                f,
+                1.0,
+                0.4 * self.sample_rate_hz,
+                "Hz",
+            )?;
+        }
         Ok(())
     }
 }
@@ -275,8 +364,8 @@ impl ControllerSpec {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::control::synthesis::design::default_weights;
-    use crate::control::synthesis::lqg::DEFAULT_LQG;
+    use crate::synthesis::lqg::DEFAULT_LQG;
+    use crate::synthesis::weights::default_weights;
 
     #[test]
     fn default_weights_of_every_design_are_valid() {
@@ -289,7 +378,7 @@ mod tests {
 
     #[test]
     fn bad_weights_name_the_field_and_value() {
-        let mut spec = ControllerSpec::new(Method::Mixed);
+        let mut spec = ControllerSpec::new(DesignMethod::Mixed);
         let mut w = default_weights(1, 40.0, 250.0, 700.0);
         w.w1 = WeightFilter::LowPass {
             gain: -1.0,
@@ -301,7 +390,7 @@ mod tests {
         assert_eq!(err.field, "controller.weights.w1.gain");
         assert_eq!(err.value, -1.0);
 
-        let mut spec = ControllerSpec::new(Method::Lqg);
+        let mut spec = ControllerSpec::new(DesignMethod::Lqg);
         spec.lqg = Some(LqgSpec {
             r: 0.0,
             ..DEFAULT_LQG

@@ -5,25 +5,33 @@
 //! The LMI solver (Clarabel with PSD cones, BLAS/LAPACK from the system OpenBLAS) exists only on
 //! native targets: on `wasm32` [`lmi`] is absent and `method: "mixed"` asks for a shipped design
 //! (`assets/controllers/`); Riccati Hinf and LQG work everywhere.
+//!
+//! Layer: above `plant` (the design plants) and `lti`; nothing here knows the engine or the
+//! scenarios.
 
+pub mod analysis;
 pub mod design;
 pub mod genplant;
-pub mod linalg;
+pub mod hinf_riccati;
 #[cfg(not(target_arch = "wasm32"))]
 pub mod lmi;
 pub mod lqg;
-pub mod presets;
-pub mod riccati;
 pub mod spec;
+pub mod weights;
 
-pub use design::{Design, DesignPlant, design_controller, generalized_for};
+pub use analysis::{LoopResponse, close_loop, gain_reduction, log_frequencies_hz, loop_response};
+pub use design::{
+    Design, LoopCheck, achieved_h2_norm, check_loop, design_controller, generalized_for,
+    riccati_form, velocity_feedback,
+};
 pub use genplant::{GeneralizedPlant, GeneralizedPlantJson, build_generalized, weight_ss};
-pub use lqg::SwitchingLqg;
-pub use spec::{ControllerSpec, LqgSpec, Method, WeightFilter, WeightSpec};
+pub use lqg::{DEFAULT_LQG, SwitchingLqg};
+pub use spec::{ControllerSpec, DesignMethod, LqgSpec, WeightFilter, WeightSpec};
+pub use weights::{WeightFrequencies, default_weights, resolved_weights, weight_frequencies};
 
 use thiserror::Error;
 
-use crate::control::ControlError;
+use crate::lti::ControlError;
 
 /// Everything that can go wrong in a synthesis. No synthesis returns an unstable controller as
 /// a success.
@@ -53,4 +61,17 @@ pub enum SynthesisError {
     /// Error of the control toolkit.
     #[error(transparent)]
     Control(#[from] ControlError),
+}
+
+/// `|G_uy(0)|`, the static gain of the command channel of a design plant (m per unit
+/// command) that the designs normalise by; an error unless finite and non-zero.
+pub fn static_gain(plant: &crate::lti::StateSpace) -> Result<f64, SynthesisError> {
+    let g0 = plant.dcgain().ok().map_or(f64::NAN, |g| g[(0, 0)].abs());
+    if g0.is_finite() && g0 > 0.0 {
+        Ok(g0)
+    } else {
+        Err(SynthesisError::IllPosed(
+            "the design plant has no finite non-zero static gain u -> y".into(),
+        ))
+    }
 }

@@ -1,0 +1,156 @@
+//! Closed-loop analysis of a SISO controller `u = K y` on a design plant (inputs `[u, d]`,
+//! output `y`): the closed loop itself, the per-mode gain reduction of Tables 5.1, 5.3, 5.5,
+//! and the frequency responses of the Bode panel and `bladesim bode`, all evaluated with the
+//! fixture-checked [`FrequencyEvaluator`].
+
+use nalgebra::Complex;
+use serde::Serialize;
+
+use super::SynthesisError;
+use crate::lti::{FrequencyEvaluator, StateSpace, block, natural_frequencies_rad_s, unwrap_deg};
+use crate::plant::DesignPlant;
+
+/// Closed loop of plant `g` (input `u` first, then disturbances; output `y` first) with a SISO
+/// controller `u = K y`, both continuous or both discrete with the same `dt`: the loop from
+/// the remaining inputs of `g` to all outputs of `g` (lower LFT).
+pub fn close_loop(g: &StateSpace, k: &StateSpace) -> Result<StateSpace, SynthesisError> {
+    if k.ninputs() != 1 || k.noutputs() != 1 {
+        return Err(SynthesisError::IllPosed(format!(
+            "the controller is {}x{}, a SISO controller u = K y is needed",
+            k.noutputs(),
+            k.ninputs()
+        )));
+    }
+    // Reorder to the LFT layout: inputs [w, u], outputs [z, y], with z = all outputs.
+    let nw = g.ninputs() - 1;
+    let b = block(&[&[
+        &g.b.columns(1, nw).into_owned(),
+        &g.b.columns(0, 1).into_owned(),
+    ]]);
+    let c = block(&[&[&g.c], &[&g.c.rows(0, 1).into_owned()]]);
+    let dw = g.d.columns(1, nw).into_owned();
+    let du = g.d.columns(0, 1).into_owned();
+    let d = block(&[
+        &[&dw, &du],
+        &[&dw.rows(0, 1).into_owned(), &du.rows(0, 1).into_owned()],
+    ]);
+    let p = StateSpace::new(g.a.clone(), b, c, d, g.dt)?;
+    Ok(p.lft(k)?)
+}
+
+/// `d -> y` of the closed loop of `g` with `k`, pointwise: `G_d / (1 - G_u K)`.
+fn closed_d_to_y(g: &FrequencyEvaluator, k: &FrequencyEvaluator, w: f64) -> Complex<f64> {
+    let r = g.response(w);
+    let (gu, gd) = (r[(0, 0)], r[(0, 1)]);
+    gd / (Complex::new(1.0, 0.0) - gu * k.response_siso(w, 0, 0))
+}
+
+/// Per-mode gain reduction (dB, positive = less) of the `d -> y` peak near each open-loop
+/// resonance of the full-order plant `full` with the controller `k`: the peak over +-15 % of
+/// the natural frequency (201 points), open over closed loop. Returns (frequencies in Hz,
+/// reductions in dB).
+pub fn gain_reduction(
+    full: &StateSpace,
+    k: &StateSpace,
+) -> Result<(Vec<f64>, Vec<f64>), SynthesisError> {
+    let g = FrequencyEvaluator::new(full)?;
+    let kk = FrequencyEvaluator::new(k)?;
+    let mut freqs = Vec::new();
+    let mut red = Vec::new();
+    for w in natural_frequencies_rad_s(&full.a)? {
+        let (mut ol_peak, mut cl_peak) = (0.0_f64, 0.0_f64);
+        for j in 0..=200 {
+            let wj = w * (0.85 + 0.3 * j as f64 / 200.0);
+            ol_peak = ol_peak.max(g.response_siso(wj, 1, 0).norm());
+            cl_peak = cl_peak.max(closed_d_to_y(&g, &kk, wj).norm());
+        }
+        freqs.push(w / std::f64::consts::TAU);
+        red.push(20.0 * (ol_peak / cl_peak).log10());
+    }
+    Ok((freqs, red))
+}
+
+/// Open- and closed-loop frequency responses of a design plant (the Bode panel, `bladesim
+/// bode`), on the full-order plant, disturbance force to measured displacement.
+#[derive(Debug, Clone, Default, PartialEq, Serialize)]
+pub struct LoopResponse {
+    /// Frequencies, Hz.
+    pub freq_hz: Vec<f64>,
+    /// Open loop `d -> y`, dB re 1 m/N.
+    pub open_mag_db: Vec<f64>,
+    /// Open-loop phase, deg (unwrapped).
+    pub open_phase_deg: Vec<f64>,
+    /// Closed loop `d -> y` with the controller, dB (empty without one).
+    pub closed_mag_db: Vec<f64>,
+    /// Closed-loop phase, deg (unwrapped; empty without a controller).
+    pub closed_phase_deg: Vec<f64>,
+    /// Natural frequencies of the full-order plant within the grid, Hz.
+    pub modes_hz: Vec<f64>,
+    /// |Delta_m| = |(G_full - G_red) / G_red| (4.7) of the command channel, dB.
+    pub delta_m_db: Vec<f64>,
+    /// |W1| of the design's weights, dB (empty when none is given).
+    pub w1_db: Vec<f64>,
+}
+
+/// `n` log-spaced frequencies from `f0_hz` to `f1_hz` (both included).
+pub fn log_frequencies_hz(f0_hz: f64, f1_hz: f64, n: usize) -> Vec<f64> {
+    let n = n.max(2);
+    (0..n)
+        .map(|i| f0_hz * (f1_hz / f0_hz).powf(i as f64 / (n - 1) as f64))
+        .collect()
+}
+
+fn db(x: f64) -> f64 {
+    20.0 * x.max(1e-300).log10()
+}
+
+fn phases_deg(v: &[Complex<f64>]) -> Vec<f64> {
+    let mut p: Vec<f64> = v.iter().map(|z| z.arg().to_degrees()).collect();
+    unwrap_deg(&mut p);
+    p
+}
+
+/// The frequency responses of `plant` at `freqs_hz`: open loop, closed loop with the
+/// continuous controller `controller` (`u = K y`) when given, Delta_m between the full and
+/// reduced models, and `|W1|` when `w1` is given.
+pub fn loop_response(
+    plant: &DesignPlant,
+    controller: Option<&StateSpace>,
+    w1: Option<&StateSpace>,
+    freqs_hz: &[f64],
+) -> Result<LoopResponse, SynthesisError> {
+    let g = FrequencyEvaluator::new(&plant.full)?;
+    let k = controller.map(FrequencyEvaluator::new).transpose()?;
+    let w1 = w1.map(FrequencyEvaluator::new).transpose()?;
+    let omega: Vec<f64> = freqs_hz.iter().map(|f| f * std::f64::consts::TAU).collect();
+    let open: Vec<Complex<f64>> = omega.iter().map(|&w| g.response_siso(w, 1, 0)).collect();
+    let closed: Vec<Complex<f64>> = match &k {
+        Some(k) => omega.iter().map(|&w| closed_d_to_y(&g, k, w)).collect(),
+        None => Vec::new(),
+    };
+    let f_max = freqs_hz.iter().copied().fold(0.0, f64::max);
+    let u_full = plant.full.subsystem(&[0], &[0])?;
+    let u_reduced = plant.reduced.subsystem(&[0], &[0])?;
+    let delta_m = crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, freqs_hz)
+        .map_err(|e| SynthesisError::Numerical(format!("Delta_m: {e}")))?;
+    Ok(LoopResponse {
+        freq_hz: freqs_hz.to_vec(),
+        open_mag_db: open.iter().map(|z| db(z.norm())).collect(),
+        open_phase_deg: phases_deg(&open),
+        closed_mag_db: closed.iter().map(|z| db(z.norm())).collect(),
+        closed_phase_deg: phases_deg(&closed),
+        modes_hz: natural_frequencies_rad_s(&plant.full.a)?
+            .iter()
+            .map(|w| w / std::f64::consts::TAU)
+            .filter(|f| *f <= f_max)
+            .collect(),
+        delta_m_db: delta_m.iter().map(|v| db(*v)).collect(),
+        w1_db: match &w1 {
+            Some(w1) => omega
+                .iter()
+                .map(|&w| db(w1.response_siso(w, 0, 0).norm()))
+                .collect(),
+            None => Vec::new(),
+        },
+    })
+}

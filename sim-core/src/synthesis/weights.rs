@@ -1,0 +1,137 @@
+//! Weighting filters of the designs placed at the plant's modes (thesis section 4.2): where
+//! the defaults sit (first and last controlled mode, first neglected mode) and what they are.
+
+use super::SynthesisError;
+use super::spec::{ControllerSpec, WeightFilter, WeightSpec};
+use crate::lti::natural_frequencies_rad_s;
+use crate::plant::DesignPlant;
+
+/// The modal frequencies the weights are placed at, rad/s (section 4.2: numerator at the last
+/// controlled mode, denominator at the first neglected one).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WeightFrequencies {
+    /// First controlled mode (mode 1 of the reduced model).
+    pub first_rad_s: f64,
+    /// Last controlled mode (the highest mode of the reduced model).
+    pub last_rad_s: f64,
+    /// First neglected mode: the first full-order mode above 1.2 times the last controlled
+    /// one (3 times it when the full model has none).
+    pub next_rad_s: f64,
+}
+
+/// The weight frequencies of `plant`: from the resonances of its reduced and full-order models.
+pub fn weight_frequencies(plant: &DesignPlant) -> Result<WeightFrequencies, SynthesisError> {
+    let wr = natural_frequencies_rad_s(&plant.reduced.a)?;
+    let wf = natural_frequencies_rad_s(&plant.full.a)?;
+    let (Some(&first_rad_s), Some(&last_rad_s)) = (wr.first(), wr.last()) else {
+        return Err(SynthesisError::IllPosed(
+            "the reduced plant has no lightly damped mode".into(),
+        ));
+    };
+    let next_rad_s = wf
+        .iter()
+        .copied()
+        .find(|w| *w > 1.2 * last_rad_s)
+        .unwrap_or(3.0 * last_rad_s);
+    Ok(WeightFrequencies {
+        first_rad_s,
+        last_rad_s,
+        next_rad_s,
+    })
+}
+
+/// The weights a design of `spec` on `plant` uses: the spec's own, else the defaults of its
+/// weighting design placed at the plant's modes ([`default_weights`]).
+pub fn resolved_weights(
+    plant: &DesignPlant,
+    spec: &ControllerSpec,
+) -> Result<(WeightSpec, WeightFrequencies), SynthesisError> {
+    let f = weight_frequencies(plant)?;
+    let w = spec
+        .weights
+        .unwrap_or_else(|| default_weights(spec.design, f.first_rad_s, f.last_rad_s, f.next_rad_s));
+    Ok((w, f))
+}
+
+/// Default weights of a design (normalised plant), placed at `w_first` (first controlled mode),
+/// `w_last` (last controlled mode) and `w_next` (first neglected mode), rad/s. Gains and
+/// dampings are assumed (the thesis gives no numbers).
+///
+/// - W1, W2 (control effort, Design-1): the modal shape of section 4.2 chosen from Delta_m,
+///   numerator at the last controlled mode, denominator at the first neglected one, so the
+///   controller rolls off before the neglected modes (no spillover).
+/// - We (Design-1 performance on the measurement, assumed): a second-order weight rising
+///   between the controlled modes, numerator at `2 w_first` (zeta 1), denominator at `w_last`
+///   (zeta 0.5), gain 0.5: about (w_last / 2 w_first)^2 more weight at mode 2 than at mode 1, so
+///   both modes are attenuated by similar amounts as in Tables 5.1, 5.3, 5.5 instead of mode 1
+///   taking all the loop gain. Measured on the real plants (sensor at 0.7 m): the low-pass
+///   performance weight of the first version gave 40 / 11 dB on the MR-filled blade with an unstable
+///   controller that drove the magnet into saturation and contact in the simulation, and made
+///   Clarabel stop with a NumericalError on the MR-patch and PZT problems; this weight gives
+///   stable controllers with gain margin above 3 and solves all three. It rolls off at the
+///   first neglected mode (strictly proper, so the Riccati Hinf design applies too).
+/// - Design-2 and Design-3: the same two shapes, placed on the signals of (4.11) and (4.13),
+///   see the comments in the body.
+pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
+    let modal = |gain: f64| WeightFilter::Modal {
+        gain,
+        zeta_num: 0.5,
+        zeta_den: 0.015,
+        omega_num_rad_s: Some(w_last),
+        omega_den_rad_s: Some(w_next),
+        rolloff_rad_s: None,
+    };
+    // Second-order performance weight of Design-1 (see above), `gain` assumed per design;
+    // with the roll-off at the first neglected mode where the weighted signal has a
+    // feedthrough from the noise.
+    let performance = |gain: f64, rolloff: bool| WeightFilter::Modal {
+        gain,
+        zeta_num: 1.0,
+        zeta_den: 0.5,
+        omega_num_rad_s: Some(2.0 * w_first),
+        omega_den_rad_s: Some(w_last),
+        rolloff_rad_s: rolloff.then_some(w_next),
+    };
+    match design {
+        // Design-2 (4.11, Figure 4.3): We on u is the robust-stability / effort weight from
+        // Delta_m (the modal shape, gain 1, assumed); W1 on y_p and W2 on y are the
+        // performance weights. The thesis's low-pass W1, W2 (4.12) gave unstable controllers
+        // (first version); in the spirit of the Design-1 fix they are the second-order
+        // performance weight, W1 gain 0.25 and W2 gain 0.5 (assumed: measured on the three
+        // blades, Riccati Hinf lifts no mode 3+ by more than 0.1 dB, modes 1/2 about 25/16 dB).
+        // W2 filters y = y_p + eps n and so rolls off (finite H2 norm, D21 = 0).
+        2 => WeightSpec {
+            epsilon: 0.05,
+            w1: performance(0.25, false),
+            w2: performance(0.5, true),
+            we: modal(1.0),
+        },
+        // Design-3 (4.13, Figure 4.4): the control signal is penalised only in the H2 channel,
+        // W2 on u, the modal Delta_m weight of (4.14) (gain 0.5 as in Design-1, assumed). With
+        // no control penalty in the Hinf channel, the robust-stability weight must sit there:
+        // W1 on y_p (W1 eps T, W1 Tc) is the same modal Delta_m shape (gain 1, assumed;
+        // (4.8) |Delta_m| <= |W1|) instead of the low-pass of (4.14), which let the PZT design
+        // lift modes 4 to 6 by up to 3 dB or go unstable in discrete time; a roll-off at
+        // 3 times the first neglected mode (assumed) keeps it strictly proper. We on y is the
+        // second-order performance weight, gain 0.5 (assumed), rolled off (D11 = 0).
+        3 => WeightSpec {
+            epsilon: 0.05,
+            w1: WeightFilter::Modal {
+                gain: 1.0,
+                zeta_num: 0.5,
+                zeta_den: 0.015,
+                omega_num_rad_s: Some(w_last),
+                omega_den_rad_s: Some(w_next),
+                rolloff_rad_s: Some(3.0 * w_next),
+            },
+            w2: modal(0.5),
+            we: performance(0.5, true),
+        },
+        _ => WeightSpec {
+            epsilon: 0.05,
+            w1: modal(0.5),
+            w2: modal(0.5),
+            we: performance(0.5, true),
+        },
+    }
+}

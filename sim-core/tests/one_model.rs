@@ -1,0 +1,150 @@
+//! One physical model: the design plant is the linearisation of exactly what the engine steps.
+//! The engine's actuator law is differentiated numerically about the operating point and
+//! compared with the design plant (input gain, negative stiffness, modal frequencies); the
+//! uncontrolled twin's first resonance in a long run (H1 estimate of tip over load) is the
+//! design plant's first mode.
+
+#![allow(clippy::unwrap_used)] // test helpers
+
+use nalgebra::DMatrix;
+use sim_core::lti::natural_frequencies_rad_s;
+use sim_core::plant::ActuatorModel;
+use sim_core::scenario::Scenario;
+use sim_core::scenario::design::design_plant;
+use sim_core::sim::spectrum::transfer_h1;
+use sim_core::sim::{Recorder, Schedule, Simulation};
+use sim_core::synthesis::{ControllerSpec, DesignMethod};
+
+/// The actuated blades' nominal presets.
+const PRESETS: [&str; 3] = ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"];
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs().max(f64::MIN_POSITIVE)
+}
+
+/// The engine's actuator law differentiated by central differences about the operating point:
+/// (negative stiffness dF/dw at the pole, N/m; input gain dF/du, N per A or N m per V).
+fn engine_derivatives(sim: &Simulation) -> (f64, f64) {
+    let (u0, hu) = match &sim.config().actuator {
+        ActuatorModel::Magnet(d) => (d.bias_current_a, 1e-6),
+        ActuatorModel::Pzt(_) => (0.0, 1e-3),
+        ActuatorModel::None => panic!("no actuator"),
+    };
+    let hw = 1e-9;
+    let f = |u: f64, w: f64| sim.actuator_input(u, w, 0.0);
+    let k_w = (f(u0, hw) - f(u0, -hw)) / (2.0 * hw);
+    let k_u = (f(u0 + hu, 0.0) - f(u0 - hu, 0.0)) / (2.0 * hu);
+    (k_w, k_u)
+}
+
+#[test]
+fn the_design_plant_is_the_linearisation_of_the_engine() {
+    for name in PRESETS {
+        let sc = Scenario::preset(name).unwrap();
+        let sim = Simulation::new(sc.sim_config().unwrap()).unwrap();
+        let plant = design_plant(&sc).unwrap();
+        let (k_w, k_u) = engine_derivatives(&sim);
+        let m = &sim.config().modes;
+        let full = &plant.full;
+        let n = m.n_modes();
+        let coil = full.nstates() == 2 * n + 1;
+        // The design plant's modal coupling a[2i+1][2j] = K_w phi_i phi_j / omega_j and input
+        // column (the coil state's column, or B) b_i = K_u phi_i.
+        for i in 0..n {
+            let input = if coil {
+                full.a[(2 * i + 1, 2 * n)]
+            } else {
+                full.b[(2 * i + 1, 0)]
+            };
+            let phi_u = match &sim.config().actuator {
+                ActuatorModel::Pzt(_) => m.phi_actuator[i],
+                _ => m.phi_gap[i],
+            };
+            assert!(
+                rel(input, k_u * phi_u) < 1e-6,
+                "{name} mode {i}: input {input} vs engine {}",
+                k_u * phi_u
+            );
+            for j in 0..n {
+                let coupling = full.a[(2 * i + 1, 2 * j)];
+                let engine = k_w * m.phi_gap[i] * m.phi_gap[j] / m.omega_rad_s[j]
+                    - if i == j { m.omega_rad_s[i] } else { 0.0 };
+                let scale = m.omega_rad_s[i].max(1.0);
+                assert!(
+                    (coupling - engine).abs() < 1e-6 * scale,
+                    "{name} ({i}, {j}): plant {coupling} vs engine {engine}"
+                );
+            }
+        }
+        // Modal frequencies: the engine's linearised stiffness Omega^2 - K_w phi phi^T against
+        // the design plant's, K_ij = -omega_j a[2i+1][2j] (undamped), and the plant's damped
+        // resonances |lambda|, which modal damping of 1 % moves by O(zeta^2).
+        let sorted_sqrt = |k: DMatrix<f64>| {
+            let mut w: Vec<f64> = k
+                .symmetric_eigen()
+                .eigenvalues
+                .iter()
+                .map(|l| l.sqrt())
+                .collect();
+            w.sort_by(f64::total_cmp);
+            w
+        };
+        let engine_w = sorted_sqrt(DMatrix::from_fn(n, n, |i, j| {
+            let d = if i == j {
+                m.omega_rad_s[i].powi(2)
+            } else {
+                0.0
+            };
+            d - k_w * m.phi_gap[i] * m.phi_gap[j]
+        }));
+        let plant_k = DMatrix::from_fn(n, n, |i, j| -m.omega_rad_s[j] * full.a[(2 * i + 1, 2 * j)]);
+        let plant_w = sorted_sqrt(0.5 * (&plant_k + plant_k.transpose()));
+        let damped = natural_frequencies_rad_s(&full.a).unwrap();
+        for ((e, p), d) in engine_w.iter().zip(&plant_w).zip(&damped) {
+            assert!(
+                rel(*p, *e) < 1e-6,
+                "{name}: plant mode {p} rad/s vs engine {e} rad/s"
+            );
+            assert!(
+                rel(*d, *e) < 1e-3,
+                "{name}: damped {d} rad/s vs engine {e} rad/s"
+            );
+        }
+        eprintln!(
+            "{name}: engine K_w {k_w:.3} N/m, K_u {k_u:.6}, first mode {:.4} Hz",
+            engine_w[0] / std::f64::consts::TAU
+        );
+    }
+}
+
+#[test]
+fn the_twin_resonates_at_the_design_plants_first_mode() {
+    for name in PRESETS {
+        let mut sc = Scenario::preset(name).unwrap();
+        sc.controller = ControllerSpec::new(DesignMethod::Off);
+        sc.schedule = Schedule::Off;
+        // 300 s: the H1 estimate's scatter over seeds is about 0.1 % (0.3 % at 120 s).
+        let seconds = 300.0;
+        let (sim, mut state) = sc.build().unwrap();
+        let steps = (seconds / sim.plant_dt_s()).round() as u64;
+        let rate = sc.rates.record_hz;
+        let mut rec = Recorder::new(sim.plant_dt_s(), rate, (seconds * rate) as usize + 2);
+        sim.run_steps(&mut state, steps, &mut rec);
+        assert!(rec.metrics().stable, "{name}");
+        // H1 estimate of tip over load: the resonance without the load spectrum's shape.
+        let twin: Vec<f64> = rec.samples().map(|o| o.tip_uncontrolled_m).collect();
+        let load: Vec<f64> = rec.samples().map(|o| o.load_force_n).collect();
+        let psd = transfer_h1(&load, &twin, rate, 16_384);
+        let plant = design_plant(&sc).unwrap();
+        let f1 = natural_frequencies_rad_s(&plant.full.a).unwrap()[0] / std::f64::consts::TAU;
+        let peak = psd.peak_hz(0.7 * f1, 1.3 * f1).unwrap();
+        eprintln!(
+            "{name}: twin resonance {peak:.4} Hz, design plant mode 1 {f1:.4} Hz ({:+.3} %)",
+            100.0 * (peak / f1 - 1.0)
+        );
+        assert!(
+            rel(peak, f1) < 0.005,
+            "{name}: twin {peak} Hz vs design plant {f1} Hz"
+        );
+    }
+}
