@@ -9,7 +9,7 @@ use std::sync::{Arc, Mutex, OnceLock};
 
 use sim_core::scenario::Scenario;
 use sim_core::scenario::design::{
-    ControllerChoice, ControllerDesign, DesignSource, design, needs_long_synthesis,
+    ControllerChoice, ControllerDesign, DesignSource, design, design_if_fast,
 };
 use sim_core::synthesis::DesignMethod;
 
@@ -60,10 +60,13 @@ fn run(sc: &Scenario) -> DesignResult {
 }
 
 /// Starts the design of the scenario's controller: at once when it is fast or cached
-/// ([`Job::Ready`]); natively a long synthesis runs on a worker thread ([`Job::Pending`]).
+/// ([`Job::Ready`]); natively a long synthesis runs on a worker thread ([`Job::Pending`]). The
+/// web has no threads here: there the slow path runs at once (and says the LMI is native-only).
 pub fn start(sc: &Scenario) -> Job {
-    if cfg!(target_arch = "wasm32") || !needs_long_synthesis(sc) {
-        return Job::Ready(run(sc));
+    match design_if_fast(sc, cfg!(target_arch = "wasm32")) {
+        Ok(Some(d)) => return Job::Ready(Ok(d)),
+        Err(e) => return Job::Ready(Err(e.to_string())),
+        Ok(None) => {}
     }
     let key = format!(
         "{}|{}",
@@ -155,4 +158,66 @@ pub fn norms(d: &ControllerDesign) -> String {
         parts.push(format!("command limited to {lo:.2} .. {hi:.2}"));
     }
     parts.join(", ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::BladeConfig;
+
+    fn scenario(controller: DesignMethod, weights: bool) -> Scenario {
+        let mut s = Settings {
+            blade: BladeConfig::MrPatch,
+            controller,
+            ..Settings::default()
+        };
+        if weights {
+            // Edited weights: never from a shipped file.
+            let sc = crate::engine::scenario(&s, s.blade).expect("scenario");
+            let d = design(&sc).expect("design").expect("a controller");
+            s.weights = d.weights.map(|mut w| {
+                w.epsilon *= 1.01;
+                w
+            });
+        }
+        crate::engine::scenario(&s, s.blade).expect("scenario")
+    }
+
+    #[test]
+    fn fast_designs_are_ready_and_a_live_lmi_runs_on_one_worker_thread() {
+        // Riccati Hinf: milliseconds, at once; the second request comes from the cache.
+        let sc = scenario(DesignMethod::Hinf, false);
+        let (Job::Ready(Ok(Some(a))), Job::Ready(Ok(Some(b)))) = (start(&sc), start(&sc)) else {
+            panic!("Hinf designs at once");
+        };
+        assert!(Arc::ptr_eq(&a, &b), "second request from sim-core's cache");
+        // The shipped mixed design: at once.
+        let sc = scenario(DesignMethod::Mixed, false);
+        let Job::Ready(Ok(Some(d))) = start(&sc) else {
+            panic!("the shipped mixed design is fast");
+        };
+        assert!(matches!(d.source, DesignSource::Shipped(_)));
+        // Edited mixed weights: an LMI on a worker thread; a second request joins it.
+        let sc = scenario(DesignMethod::Mixed, true);
+        assert_eq!(sc.controller.shipped, None);
+        let (Job::Pending(x), Job::Pending(y)) = (start(&sc), start(&sc)) else {
+            panic!("a live LMI runs on a worker thread");
+        };
+        assert!(Arc::ptr_eq(&x, &y), "one worker per design");
+    }
+
+    #[test]
+    fn labels_say_what_runs_and_where_it_came_from() {
+        let sc = scenario(DesignMethod::Mixed, false);
+        let d = design(&sc).expect("design").expect("a controller");
+        assert_eq!(title(&d), "H2/Hinf Design 1");
+        assert!(
+            source(&d).starts_with("shipped design assets/controllers/mr-patch-h2hinf.mixed.json")
+        );
+        let n = norms(&d);
+        assert!(
+            n.contains("mode 1") && n.contains("command limited to -2.00"),
+            "{n}"
+        );
+    }
 }

@@ -474,6 +474,7 @@ impl Settings {
         normalize_old_ids(&mut patch);
         // A preset applies first; the other fields of the same patch then change it.
         let mut start = self.clone();
+        let with_preset = patch.contains_key("preset");
         if let Some(value) = patch.remove("preset") {
             let p = serde_json::from_value::<Preset>(value.clone())
                 .map_err(|e| format!("preset: {e} (got {value})"))?;
@@ -492,7 +493,12 @@ impl Settings {
             }
             obj.insert(key, value);
         }
-        let s: Self = serde_json::from_value(base).map_err(|e| format!("settings JSON: {e}"))?;
+        let mut s: Self =
+            serde_json::from_value(base).map_err(|e| format!("settings JSON: {e}"))?;
+        // Changing the run without naming a preset leaves the preset (as the controls do).
+        if !with_preset && (self.needs_rebuild(&s) || self.controller_changed(&s)) {
+            s.preset = Preset::Custom;
+        }
         s.validate()?;
         Ok(s)
     }

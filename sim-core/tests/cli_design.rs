@@ -117,3 +117,84 @@ fn bode_rejects_bad_range() {
     assert!(!ok);
     assert!(err.contains("fmax_hz"), "{err}");
 }
+
+#[test]
+fn design_and_bode_take_every_preset_and_a_scenario_file_like_simulate() {
+    // `reference` used to be "unknown preset" for design and bode.
+    for args in [
+        &["--json", "design", "--preset", "reference"][..],
+        &[
+            "--json",
+            "bode",
+            "--preset",
+            "reference",
+            "--loop",
+            "closed",
+            "--points",
+            "50",
+        ][..],
+        &[
+            "--json",
+            "design",
+            "--preset",
+            "mr-filled-switching-lqg-15ms",
+        ][..],
+    ] {
+        let (ok, out, err) = bladesim(args);
+        assert!(ok, "{args:?}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert!(v["preset"].is_string(), "{v}");
+    }
+    // The same scenario from a file: the same controller as the preset, and bode's closed loop
+    // lies below its open loop at mode 1.
+    let text = sim_core::scenario::Scenario::preset("mr-patch-h2hinf")
+        .unwrap()
+        .to_json_string();
+    let path = std::env::temp_dir().join(format!("bladesim-sc-{}.json", std::process::id()));
+    std::fs::write(&path, text).unwrap();
+    let file = path.to_string_lossy().into_owned();
+    let design = |src: &[&str]| -> serde_json::Value {
+        let mut args = vec!["--json", "design"];
+        args.extend_from_slice(src);
+        let (ok, out, err) = bladesim(&args);
+        assert!(ok, "{err}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let a = design(&["--scenario", &file]);
+    let b = design(&["--preset", "mr-patch-h2hinf"]);
+    assert_eq!(a["gain_reduction_db"], b["gain_reduction_db"]);
+    assert_eq!(a["source"], "shipped");
+    let (ok, out, err) = bladesim(&[
+        "--json",
+        "bode",
+        "--scenario",
+        &file,
+        "--loop",
+        "closed",
+        "--points",
+        "400",
+    ]);
+    assert!(ok, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = |k: &str| -> Vec<f64> {
+        v[k].as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_f64().unwrap())
+            .collect()
+    };
+    let (freq, closed, open) = (f("freq_hz"), f("mag_db"), f("open_mag_db"));
+    let mode1 = f("modes_hz")[0];
+    let i = freq.iter().position(|x| *x >= mode1).unwrap();
+    assert!(
+        closed[i] < open[i] - 10.0,
+        "mode 1: {} vs {}",
+        closed[i],
+        open[i]
+    );
+    assert_eq!(f("delta_m_db").len(), freq.len());
+    let _ = std::fs::remove_file(&path);
+    // Exactly one source.
+    let (ok, _, err) = bladesim(&["design", "--preset", "reference", "--scenario", &file]);
+    assert!(!ok && err.contains("--scenario"), "{err}");
+}

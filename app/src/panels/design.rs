@@ -1,7 +1,13 @@
 //! Controller design: where the design comes from, its norms, the weights (editable) and a
 //! live redesign.
 
-use sim_core::synthesis::{DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec};
+use sim_core::synthesis::spec::{
+    EPSILON_RANGE, LQG_POSITIVE_RANGE, LQG_WEIGHT_RANGE, WEIGHT_DAMPING_RANGE, WEIGHT_GAIN_RANGE,
+    WEIGHT_OMEGA_RANGE_RAD_S, WEIGHT_SIGMA_RANGE,
+};
+use sim_core::synthesis::{
+    DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec, modal_weight,
+};
 
 use super::{Panel, PanelContext};
 use crate::settings::Preset;
@@ -27,7 +33,7 @@ pub struct DesignPanel {
     loaded_at: Option<u64>,
 }
 
-fn number(ui: &mut egui::Ui, label: &str, v: &mut f64, min: f64, max: f64) -> bool {
+fn number(ui: &mut egui::Ui, label: &str, v: &mut f64, (min, max): (f64, f64)) -> bool {
     let l = ui.label(label);
     let speed = (v.abs() * 0.01).max(1e-6);
     let r = ui
@@ -53,14 +59,7 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
         })
         .show_ui(ui, |ui| {
             if ui.selectable_label(modal, "modal (2nd order)").clicked() && !modal {
-                *f = WeightFilter::Modal {
-                    gain: 0.5,
-                    zeta_num: 0.5,
-                    zeta_den: 0.015,
-                    omega_num_rad_s: Some(w_last),
-                    omega_den_rad_s: Some(w_next),
-                    rolloff_rad_s: None,
-                };
+                *f = modal_weight(0.5, w_last, w_next);
             }
             if ui.selectable_label(!modal, "low-pass").clicked() && modal {
                 *f = WeightFilter::LowPass {
@@ -80,19 +79,44 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             omega_den_rad_s,
             rolloff_rad_s,
         } => {
-            number(ui, &format!("{name} gain"), gain, 1e-6, 1e6);
-            number(ui, &format!("{name} zeta num"), zeta_num, 1e-4, 10.0);
-            number(ui, &format!("{name} zeta den"), zeta_den, 1e-4, 10.0);
+            number(ui, &format!("{name} gain"), gain, WEIGHT_GAIN_RANGE);
+            number(
+                ui,
+                &format!("{name} zeta num"),
+                zeta_num,
+                WEIGHT_DAMPING_RANGE,
+            );
+            number(
+                ui,
+                &format!("{name} zeta den"),
+                zeta_den,
+                WEIGHT_DAMPING_RANGE,
+            );
             let wn = omega_num_rad_s.get_or_insert(w_last);
-            number(ui, &format!("{name} omega num [rad/s]"), wn, 1e-2, 1e6);
+            number(
+                ui,
+                &format!("{name} omega num [rad/s]"),
+                wn,
+                WEIGHT_OMEGA_RANGE_RAD_S,
+            );
             let wd = omega_den_rad_s.get_or_insert(w_next);
-            number(ui, &format!("{name} omega den [rad/s]"), wd, 1e-2, 1e6);
+            number(
+                ui,
+                &format!("{name} omega den [rad/s]"),
+                wd,
+                WEIGHT_OMEGA_RANGE_RAD_S,
+            );
             let mut on = rolloff_rad_s.is_some();
             ui.checkbox(&mut on, format!("{name} roll-off"));
             ui.end_row();
             match (on, rolloff_rad_s.as_mut()) {
                 (true, Some(r)) => {
-                    number(ui, &format!("{name} roll-off [rad/s]"), r, 1e-2, 1e7);
+                    number(
+                        ui,
+                        &format!("{name} roll-off [rad/s]"),
+                        r,
+                        WEIGHT_OMEGA_RANGE_RAD_S,
+                    );
                 }
                 (true, None) => *rolloff_rad_s = Some(w_next),
                 (false, _) => *rolloff_rad_s = None,
@@ -103,9 +127,14 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             sigma,
             omega_rad_s,
         } => {
-            number(ui, &format!("{name} gain"), gain, 1e-6, 1e6);
-            number(ui, &format!("{name} sigma"), sigma, 1e-6, 1e7);
-            number(ui, &format!("{name} omega [rad/s]"), omega_rad_s, 1e-2, 1e6);
+            number(ui, &format!("{name} gain"), gain, WEIGHT_GAIN_RANGE);
+            number(ui, &format!("{name} sigma"), sigma, WEIGHT_SIGMA_RANGE);
+            number(
+                ui,
+                &format!("{name} omega [rad/s]"),
+                omega_rad_s,
+                WEIGHT_OMEGA_RANGE_RAD_S,
+            );
         }
     }
 }
@@ -175,24 +204,27 @@ impl Panel for DesignPanel {
             .show(ui, |ui| {
                 if method == DesignMethod::Lqg {
                     let l = self.lqg.get_or_insert(DEFAULT_LQG);
-                    number(ui, "LQG Q output", &mut l.q_output, 0.0, 1e15);
-                    number(ui, "LQG Q velocity", &mut l.q_velocity, 0.0, 1e15);
-                    number(ui, labels::LQG_R, &mut l.r, 1e-15, 1e15);
-                    number(ui, "LQG process noise W", &mut l.process_noise, 0.0, 1e15);
+                    number(ui, "LQG Q output", &mut l.q_output, LQG_WEIGHT_RANGE);
+                    number(ui, "LQG Q velocity", &mut l.q_velocity, LQG_WEIGHT_RANGE);
+                    number(ui, labels::LQG_R, &mut l.r, LQG_POSITIVE_RANGE);
+                    number(
+                        ui,
+                        "LQG process noise W",
+                        &mut l.process_noise,
+                        LQG_WEIGHT_RANGE,
+                    );
                     number(
                         ui,
                         "LQG measurement noise V",
                         &mut l.measurement_noise,
-                        1e-15,
-                        1e15,
+                        LQG_POSITIVE_RANGE,
                     );
                 } else if let Some(w) = self.weights.as_mut() {
                     number(
                         ui,
                         "epsilon (noise scaling, 4.4)",
                         &mut w.epsilon,
-                        1e-6,
-                        1e3,
+                        EPSILON_RANGE,
                     );
                     filter_ui(ui, "W1", &mut w.w1, w_last, w_next);
                     filter_ui(ui, "W2", &mut w.w2, w_last, w_next);

@@ -1,17 +1,23 @@
-//! Force characterisation: thesis Table 3.1 points against the electromagnet model.
+//! Force characterisation: thesis Table 3.1 against sim-core's electromagnet law (the one the
+//! engine steps and the design plant linearises).
 
 use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+use sim_core::actuator::{Electromagnet, TABLE_3_1};
 
 use super::{Panel, PanelContext};
 
-/// Thesis Table 3.1 at a 1 mm gap: (current [A], force at the MR patch side [N] (load cell),
-/// electromagnet force [N] (from gaussmeter readings)); one copy, in `sim_core::actuator`.
-pub use sim_core::actuator::TABLE_3_1;
-
-/// Electromagnet constant k of f = k i^2 / g^2 [N m^2 / A^2]: the fit of Table 3.1's
-/// electromagnet column at g = 1 mm within 1 % for i >= 1 A (docs/model.md §2). Used
-/// here only until `sim_core::actuator` provides the model.
-pub const K_FIT_N_M2_A2: f64 = 4.30e-7;
+/// The model's curves at a 1 mm gap, blade at rest: (current [A], electromagnet force [N],
+/// force reaching the blade [N]), 0 to 5 A.
+pub fn model_curves() -> Vec<(f64, f64, f64)> {
+    let magnet = Electromagnet::patch();
+    (0..=50)
+        .map(|i| {
+            let c = i as f64 * 0.1;
+            let f = magnet.force(c, 0.0, 0.0);
+            (c, f.electromagnet_n, f.transmitted_n)
+        })
+        .collect()
+}
 
 /// Force panel.
 #[derive(Debug, Default)]
@@ -24,16 +30,20 @@ impl Panel for ForcePanel {
 
     fn help(&self) -> &'static str {
         "Measured electromagnet force (gaussmeter) and the force reaching the MR patch (load \
-         cell) at a 1 mm gap, thesis Table 3.1, against the model f = k i^2 / g^2. The loss \
-         between the two grows from about 17 % at 0.5 A to 35 % at 5 A."
+         cell) at a 1 mm gap, thesis Table 3.1, against the model's law f = k i^2 / g^2 \
+         (k fitted to the electromagnet column) and its transmission (fitted to the load-cell \
+         column): the loss grows from about 17 % at 0.5 A to 35 % at 5 A (docs/model.md §2)."
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, _cx: &mut PanelContext<'_>) {
+        let m = Electromagnet::patch();
         ui.label(format!(
-            "model: f = k i^2 / g^2 with k = {K_FIT_N_M2_A2:.2e} N m^2/A^2, g = 1 mm (fit of the \
-             electromagnet column; the transmission model of sim-core is not wired in yet)"
+            "model (sim-core): f = k i^2 / g^2 with k = {:.4e} N m^2/A^2, g = 1 mm, and the \
+             fitted transmission eta(i) to the blade",
+            m.force_constant_n_m2_a2
         ));
         let h = (ui.available_width() / 3.0).clamp(120.0, 220.0);
+        let curves = model_curves();
         Plot::new("force_plot")
             .height(h)
             .legend(Legend::default())
@@ -44,14 +54,10 @@ impl Panel for ForcePanel {
                 let patch: PlotPoints<'_> = TABLE_3_1.iter().map(|r| [r.0, r.1]).collect();
                 p.points(Points::new("Table 3.1 electromagnet", em).radius(4.0));
                 p.points(Points::new("Table 3.1 at MR patch", patch).radius(4.0));
-                let gap_m: f64 = 1e-3;
-                let model: PlotPoints<'_> = (0..=50)
-                    .map(|i| {
-                        let c = i as f64 * 0.1;
-                        [c, K_FIT_N_M2_A2 * c * c / (gap_m * gap_m)]
-                    })
-                    .collect();
-                p.line(Line::new("model k i^2/g^2", model));
+                let em: PlotPoints<'_> = curves.iter().map(|c| [c.0, c.1]).collect();
+                let tr: PlotPoints<'_> = curves.iter().map(|c| [c.0, c.2]).collect();
+                p.line(Line::new("model k i^2/g^2", em));
+                p.line(Line::new("model at the blade", tr));
             });
     }
 }
@@ -61,12 +67,22 @@ mod tests {
     use super::*;
 
     #[test]
-    fn fit_matches_table_within_1_percent_above_1_a() {
-        for (i, _, em) in TABLE_3_1.iter().filter(|r| r.0 >= 1.0) {
-            let f = K_FIT_N_M2_A2 * i * i / 1e-6;
+    fn the_panel_draws_sim_cores_law_which_matches_table_3_1() {
+        let curves = model_curves();
+        for (i, patch, em) in TABLE_3_1.iter().filter(|r| r.0 >= 1.0) {
+            let c = curves
+                .iter()
+                .find(|c| (c.0 - i).abs() < 1e-9)
+                .expect("a point at the table's current");
             assert!(
-                (f - em).abs() / em < 0.011,
-                "i = {i}: model {f}, table {em}"
+                (c.1 - em).abs() / em < 0.011,
+                "i = {i}: model {}, table {em}",
+                c.1
+            );
+            assert!(
+                (c.2 - patch).abs() / patch < 0.05,
+                "i = {i}: model {}, table {patch}",
+                c.2
             );
         }
     }

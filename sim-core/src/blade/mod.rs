@@ -32,7 +32,7 @@ pub use params::{
 };
 pub use spec::{BladeConfig, BladeSpec, MAX_POINT_MASS_RATIO, PointSpring, RayleighDamping};
 pub use statics::{critical_negative_stiffness_n_m, static_compliance_m_n};
-pub use uncertainty::{frequency_response_siso, multiplicative_uncertainty};
+pub use uncertainty::multiplicative_uncertainty;
 
 use crate::lti::ControlError;
 use crate::validate::RangeError;

@@ -4,6 +4,13 @@
 use super::cantilever::{beta_l, euler_bernoulli_freq_hz, tip_mass_beta_l};
 use super::*;
 
+/// Input 0 to output 0 at `f` Hz, by the toolkit's evaluator.
+fn frequency_response_siso(sys: &crate::lti::StateSpace, f: f64) -> nalgebra::Complex<f64> {
+    crate::lti::FrequencyEvaluator::new(sys)
+        .expect("evaluator")
+        .response_siso(std::f64::consts::TAU * f, 0, 0)
+}
+
 /// Thesis Table 2.1, experimental columns: hollow and MR filled, Hz.
 const TABLE21_HOLLOW_HZ: [f64; 5] = [9.5, 59.5, 167.0, 326.0, 531.5];
 const TABLE21_FILLED_HZ: [f64; 5] = [7.0, 43.25, 122.75, 239.25, 394.50];
@@ -431,12 +438,12 @@ fn state_space_scaled_and_unscaled_agree_and_match_statics() {
     let s2 = m.state_space(&[xa, 0.8], xs, true).expect("ss");
     assert_eq!((s1.nstates(), s1.ninputs(), s1.noutputs()), (14, 2, 1));
     for f in [0.0, 3.0, 9.0, 44.0, 300.0] {
-        let g1 = frequency_response_siso(&s1, f).expect("g");
-        let g2 = frequency_response_siso(&s2, f).expect("g");
+        let g1 = frequency_response_siso(&s1, f);
+        let g2 = frequency_response_siso(&s2, f);
         assert!((g1 - g2).norm() < 1e-12 * g1.norm(), "{f}: {g1} {g2}");
     }
     // DC gain = modal static compliance, close to the exact one.
-    let g0 = frequency_response_siso(&s2, 0.0).expect("g").re;
+    let g0 = frequency_response_siso(&s2, 0.0).re;
     assert!(rel(g0, m.static_compliance_m_n(xa, xs)).abs() < 1e-12);
     let exact = static_compliance_m_n(&spec, xa, xs).expect("c");
     assert!(rel(g0, exact).abs() < 1e-3, "{g0} {exact}");
@@ -510,7 +517,7 @@ fn moment_pair_matches_beam_theory() {
             true,
         )
         .expect("ss");
-    let g0 = frequency_response_siso(&ss, 0.0).expect("g").re;
+    let g0 = frequency_response_siso(&ss, 0.0).re;
     assert!(rel(g0, exact).abs() < 1e-3);
 }
 

@@ -51,6 +51,11 @@ use crate::blade::{
 use crate::lti::{ControlError, StateSpace};
 use crate::validate::{RangeError, check_range};
 
+/// Design current `i_d` of the square-law command of a magnet without bias (the switching
+/// LQG of section 5.6): `i = (g / w0) sqrt(2 i_d u)`. Any positive value gives the same loop
+/// (it scales `u`); assumed 2 A, the middle of Table 3.1's range.
+pub const SQUARE_LAW_DESIGN_CURRENT_A: f64 = 2.0;
+
 /// Errors of the plant assembly.
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum PlantError {

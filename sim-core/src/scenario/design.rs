@@ -20,20 +20,15 @@
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
-use super::Scenario;
 use super::shipped::{ShippedDesign, ShippedError};
+use super::{DesignError, Scenario};
 use crate::lti::{Controller, LimitedController, LtiController, StateSpace};
-use crate::plant::{DesignPlant, PlantModel, PlantSpec};
+use crate::plant::{DesignPlant, PlantModel, PlantSpec, SQUARE_LAW_DESIGN_CURRENT_A};
 use crate::synthesis::{
     ControllerSpec, DesignMethod, GeneralizedPlant, LoopResponse, LqgSpec, SwitchingLqg,
     SynthesisError, WeightFrequencies, WeightSpec, check_loop, design_controller, loop_response,
     resolved_weights, weight_ss,
 };
-
-/// Design current of the square-law command of a magnet without bias (the switching LQG of
-/// section 5.6): `i = (g / w0) sqrt(2 i_d u)`. Any positive value gives the same loop (it
-/// scales `u`); assumed 2 A, the middle of Table 3.1's range.
-pub const SQUARE_LAW_DESIGN_CURRENT_A: f64 = 2.0;
 
 /// Fraction of the critical bias current (the current whose negative stiffness equals the
 /// blade's static stiffness at the magnet, at the nominal gap) that the coil current may
@@ -44,37 +39,6 @@ pub const SQUARE_LAW_DESIGN_CURRENT_A: f64 = 2.0;
 /// The clamp has no anti-windup: every shipped controller is itself stable (asserted by the
 /// tests), so its state stays bounded while the command is clamped.
 pub const MAX_CURRENT_FRACTION_OF_CRITICAL: f64 = 0.75;
-
-/// Why a controller could not be made.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum DesignError {
-    /// The plant could not be built or linearised.
-    #[error("controller ({method}): design plant: {message}")]
-    Plant {
-        /// The method asked for.
-        method: &'static str,
-        /// What went wrong.
-        message: String,
-    },
-    /// The synthesis failed, or its controller does not pass the checks.
-    #[error("controller ({method}): {error}{note}")]
-    Synthesis {
-        /// The method asked for.
-        method: &'static str,
-        /// What went wrong.
-        error: SynthesisError,
-        /// Why a shipped design was not used, if one was asked for.
-        note: String,
-    },
-    /// The named shipped design could not be read.
-    #[error("controller ({method}): {error}")]
-    Shipped {
-        /// The method asked for.
-        method: &'static str,
-        /// What went wrong.
-        error: ShippedError,
-    },
-}
 
 /// Where a design came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -249,44 +213,33 @@ fn key(pspec: &PlantSpec, spec: &ControllerSpec) -> String {
 /// The scenario's controller design (`None` when its controller section says off), from the
 /// cache when this process made it before.
 pub fn design(sc: &Scenario) -> Result<Option<Arc<ControllerDesign>>, super::ScenarioError> {
+    Ok(design_if_fast(sc, true)?.flatten())
+}
+
+/// [`design`] when it is fast: cached, not a mixed LMI, or a shipped design that passes the
+/// checks; `Ok(None)` when it would run a long synthesis (the app runs that on a worker
+/// thread with [`design`]). With `live = true` it always designs.
+pub fn design_if_fast(
+    sc: &Scenario,
+    live: bool,
+) -> Result<Option<Option<Arc<ControllerDesign>>>, super::ScenarioError> {
     if sc.controller.method == DesignMethod::Off {
-        return Ok(None);
+        return Ok(Some(None));
     }
-    sc.validate()?;
     let model = sc.plant_model()?;
     let k = key(&model.spec, &sc.controller);
     if let Some(r) = cache().lock().ok().and_then(|c| c.get(&k).cloned()) {
-        return Ok(Some(r?));
+        return Ok(Some(Some(r?)));
     }
-    let r = make(&model, &sc.controller).map(Arc::new);
+    let live = live || sc.controller.method != DesignMethod::Mixed;
+    let Some(r) = make(&model, &sc.controller, live).transpose() else {
+        return Ok(None);
+    };
+    let r = r.map(Arc::new);
     if let Ok(mut c) = cache().lock() {
         c.insert(k, r.clone());
     }
-    Ok(Some(r?))
-}
-
-/// Whether [`design`] of this scenario would run a long synthesis (a mixed LMI that is not
-/// cached and has no usable shipped design): the app runs those on a worker thread.
-pub fn needs_long_synthesis(sc: &Scenario) -> bool {
-    if sc.controller.method != DesignMethod::Mixed {
-        return false;
-    }
-    let Ok(model) = sc.plant_model() else {
-        return false;
-    };
-    if cache()
-        .lock()
-        .ok()
-        .is_some_and(|c| c.contains_key(&key(&model.spec, &sc.controller)))
-    {
-        return false;
-    }
-    sc.controller.shipped.as_deref().is_none_or(|name| {
-        DesignPlant::of_model(&model)
-            .ok()
-            .and_then(|p| shipped_on(name, &p, &sc.controller).ok())
-            .is_none()
-    })
+    Ok(Some(Some(r?)))
 }
 
 /// The shipped design `name` checked on `plant` at the spec's rate.
@@ -341,8 +294,13 @@ fn coil_current_limit_a(model: &PlantModel) -> Option<f64> {
         .map(|i| MAX_CURRENT_FRACTION_OF_CRITICAL * i)
 }
 
-/// Makes and checks the design of `spec` on `model` (uncached).
-fn make(model: &PlantModel, spec: &ControllerSpec) -> Result<ControllerDesign, DesignError> {
+/// Makes and checks the design of `spec` on `model` (uncached); `Ok(None)` when only a
+/// synthesis would make it and `live` is false.
+fn make(
+    model: &PlantModel,
+    spec: &ControllerSpec,
+    live: bool,
+) -> Result<Option<ControllerDesign>, DesignError> {
     let method = spec.method.id();
     spec.validate()
         .map_err(|e| synthesis_error(spec, e.into(), None))?;
@@ -408,7 +366,7 @@ fn make(model: &PlantModel, spec: &ControllerSpec) -> Result<ControllerDesign, D
         match shipped_on(name, &plant, spec) {
             Ok((d, k, kd, check)) => {
                 let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
-                return Ok(ControllerDesign {
+                return Ok(Some(ControllerDesign {
                     source: DesignSource::Shipped(name.to_owned()),
                     solve_ms: d.solve_ms,
                     gamma_bound: num(d.gamma_bound),
@@ -423,12 +381,14 @@ fn make(model: &PlantModel, spec: &ControllerSpec) -> Result<ControllerDesign, D
                     runtime: Runtime::Lti(Box::new(kd.clone()), command_limits.0, command_limits.1),
                     discrete: kd,
                     ..base
-                });
+                }));
             }
             Err(e) => note = Some(format!("{e}: designed live instead")),
         }
     }
-
+    if !live {
+        return Ok(None);
+    }
     let mut live = spec.clone();
     live.positive_current = base.positive_current;
     let d =
@@ -460,7 +420,7 @@ fn make(model: &PlantModel, spec: &ControllerSpec) -> Result<ControllerDesign, D
         ),
     };
     base.note = note;
-    Ok(ControllerDesign {
+    Ok(Some(ControllerDesign {
         solve_ms: d.solve_ms,
         gamma_bound: d.gamma_bound,
         h2_bound: d.h2_bound,
@@ -475,7 +435,7 @@ fn make(model: &PlantModel, spec: &ControllerSpec) -> Result<ControllerDesign, D
         generalized: d.generalized,
         runtime,
         ..base
-    })
+    }))
 }
 
 /// The user's choice of controller on top of a scenario: method, weighting design and the

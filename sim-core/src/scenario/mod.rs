@@ -3,64 +3,31 @@
 //! A [`Scenario`] describes one experiment: blade, actuator, sensor, controller, load, schedule,
 //! rates, duration and seed. It maps to one [`PlantSpec`] ([`Scenario::plant_spec`]), whose
 //! [`PlantModel`] both the engine steps and the controller is designed on
-//! ([`design::design`]); [`Scenario::build`] validates it and turns it into a [`Simulation`]
-//! and its initial [`SimState`]. Unknown fields are errors; out-of-range values are errors
-//! naming the field, the value and the allowed range. Ids are kebab-case (`mr-filled`,
-//! `table-5-2`); the old snake_case ids still read.
+//! ([`design::design`]); [`Scenario::build`] validates it and turns it into a
+//! [`crate::sim::Simulation`] and its initial [`crate::sim::SimState`]. Unknown fields are
+//! errors; out-of-range values are errors naming the field, the value and the allowed range.
+//! Ids are kebab-case (`mr-filled`, `table-5-2`); the old snake_case ids still read.
 //!
 //! Layer: the top of the crate (above `sim`, `synthesis` and `plant`).
 
 pub mod design;
+mod error;
 pub mod presets;
+mod run;
 pub mod shipped;
 
 use serde::{Deserialize, Serialize};
-use thiserror::Error;
 
 use crate::actuator::{ActuatorKind, SensorParams};
 use crate::aero::{AeroParams, Polar};
-use crate::blade::{self, BladeConfig, BladeError, BladeSpec};
-use crate::lti::Controller;
-use crate::plant::{PlantError, PlantModel, PlantSpec};
-use crate::sim::{RunTiming, Schedule, SimConfig, SimError, SimState, Simulation};
+use crate::blade::{self, BladeConfig, BladeSpec};
+use crate::plant::{PlantModel, PlantSpec, SQUARE_LAW_DESIGN_CURRENT_A};
+use crate::sim::{RunTiming, Schedule, SimConfig};
 use crate::synthesis::{ControllerSpec, DesignMethod};
-use crate::validate::{RangeError, check_range};
+use crate::validate::check_range;
 
+pub use error::{DesignError, ScenarioError};
 pub use presets::{base_preset, preset_names};
-
-/// Errors of scenario parsing, validation and building.
-#[derive(Debug, Error)]
-pub enum ScenarioError {
-    /// The JSON text is not a valid scenario (syntax, unknown field, wrong type).
-    #[error("invalid scenario JSON: {0}")]
-    Json(#[from] serde_json::Error),
-    /// A value is out of its allowed range.
-    #[error(transparent)]
-    Range(#[from] RangeError),
-    /// No preset of that name.
-    #[error("unknown preset `{name}`; presets: {known}")]
-    UnknownPreset {
-        /// The requested name.
-        name: String,
-        /// The known names, comma-separated.
-        known: String,
-    },
-    /// The engine refused the configuration.
-    #[error(transparent)]
-    Sim(#[from] SimError),
-    /// The blade model refused the blade section.
-    #[error("blade: {0}")]
-    Blade(#[from] BladeError),
-    /// The plant assembly refused the scenario.
-    #[error("plant: {0}")]
-    Plant(#[from] PlantError),
-    /// The controller could not be made (the message names the method and why).
-    #[error(transparent)]
-    Design(#[from] design::DesignError),
-    /// Another inconsistency (the message names the fields).
-    #[error("{0}")]
-    Invalid(String),
-}
 
 /// What fills the blade (the scenario's `blade.configuration`; section 2, section 5.5). With
 /// the actuator section it gives the blade configuration ([`Scenario::blade_config`]).
@@ -458,7 +425,7 @@ impl Scenario {
             p.bias_current_a = *bias_current_a;
             // A magnet without bias under LQG: the square-law command (section 5.6).
             if self.controller.method == DesignMethod::Lqg && *bias_current_a <= 0.0 {
-                p.square_law_current_a = Some(design::SQUARE_LAW_DESIGN_CURRENT_A);
+                p.square_law_current_a = Some(SQUARE_LAW_DESIGN_CURRENT_A);
             }
         }
         p
@@ -501,22 +468,5 @@ impl Scenario {
                 seed: self.seed,
             },
         )
-    }
-
-    /// The scenario's run-time controller (None if the section says off): the design
-    /// service's checked design ([`design::design`]).
-    pub fn controller(&self) -> Result<Option<Box<dyn Controller>>, ScenarioError> {
-        Ok(match design::design(self)? {
-            Some(d) => Some(d.controller()?),
-            None => None,
-        })
-    }
-
-    /// Validates and builds the engine and its initial state (with the controller).
-    pub fn build(&self) -> Result<(Simulation, SimState), ScenarioError> {
-        let sim = Simulation::new(self.sim_config()?)?;
-        let controller = self.controller()?;
-        let state = sim.initial_state(controller);
-        Ok((sim, state))
     }
 }

@@ -154,3 +154,16 @@ pub fn loop_response(
         },
     })
 }
+
+/// `|G_uy(0)|`, the static gain of the command channel of a design plant (m per unit
+/// command) that the designs normalise by; an error unless finite and non-zero.
+pub fn static_gain(plant: &StateSpace) -> Result<f64, SynthesisError> {
+    let g0 = plant.dcgain().ok().map_or(f64::NAN, |g| g[(0, 0)].abs());
+    if g0.is_finite() && g0 > 0.0 {
+        Ok(g0)
+    } else {
+        Err(SynthesisError::IllPosed(
+            "the design plant has no finite non-zero static gain u -> y".into(),
+        ))
+    }
+}

@@ -9,7 +9,7 @@ use web_time::Instant;
 use nalgebra::DMatrix;
 
 use super::SynthesisError;
-use super::analysis::{close_loop, gain_reduction};
+use super::analysis::{close_loop, gain_reduction, static_gain};
 use super::genplant::{GeneralizedPlant, build_generalized, weight_ss};
 use super::hinf_riccati::hinf_riccati;
 use super::lqg::{SwitchingLqg, lqg_design};
@@ -83,7 +83,7 @@ pub fn generalized_for(
     plant: &DesignPlant,
     spec: &ControllerSpec,
 ) -> Result<(GeneralizedPlant, f64), SynthesisError> {
-    let g0 = super::static_gain(&plant.reduced)?;
+    let g0 = static_gain(&plant.reduced)?;
     let pr = balanced_realization(&siso_u(&plant.reduced, g0)?);
     let (ws, f) = resolved_weights(plant, spec)?;
     let w1 = weight_ss(&ws.w1, f.last_rad_s, f.next_rad_s)?;

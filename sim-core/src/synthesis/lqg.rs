@@ -12,6 +12,7 @@
 use nalgebra::{DMatrix, DVector};
 
 use super::SynthesisError;
+use super::analysis::static_gain;
 use super::spec::{ControllerSpec, LqgSpec};
 use crate::lti::{Controller, Discretization, StateSpace, c2d, care_g, spectral_abscissa};
 use crate::plant::DesignPlant;
@@ -225,7 +226,7 @@ pub fn lqg_design(
     w.validate("lqg")?;
     let p = &plant.reduced;
     let n = p.nstates();
-    let g0 = super::static_gain(p)?;
+    let g0 = static_gain(p)?;
     if !(g0.is_finite() && g0 > 0.0) {
         return Err(SynthesisError::IllPosed(
             "reduced plant has no finite non-zero static gain".into(),

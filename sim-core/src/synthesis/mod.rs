@@ -19,7 +19,9 @@ pub mod lqg;
 pub mod spec;
 pub mod weights;
 
-pub use analysis::{LoopResponse, close_loop, gain_reduction, log_frequencies_hz, loop_response};
+pub use analysis::{
+    LoopResponse, close_loop, gain_reduction, log_frequencies_hz, loop_response, static_gain,
+};
 pub use design::{
     Design, LoopCheck, achieved_h2_norm, check_loop, design_controller, generalized_for,
     riccati_form, velocity_feedback,
@@ -27,7 +29,9 @@ pub use design::{
 pub use genplant::{GeneralizedPlant, GeneralizedPlantJson, build_generalized, weight_ss};
 pub use lqg::{DEFAULT_LQG, SwitchingLqg};
 pub use spec::{ControllerSpec, DesignMethod, LqgSpec, WeightFilter, WeightSpec};
-pub use weights::{WeightFrequencies, default_weights, resolved_weights, weight_frequencies};
+pub use weights::{
+    WeightFrequencies, default_weights, modal_weight, resolved_weights, weight_frequencies,
+};
 
 use thiserror::Error;
 
@@ -61,17 +65,4 @@ pub enum SynthesisError {
     /// Error of the control toolkit.
     #[error(transparent)]
     Control(#[from] ControlError),
-}
-
-/// `|G_uy(0)|`, the static gain of the command channel of a design plant (m per unit
-/// command) that the designs normalise by; an error unless finite and non-zero.
-pub fn static_gain(plant: &crate::lti::StateSpace) -> Result<f64, SynthesisError> {
-    let g0 = plant.dcgain().ok().map_or(f64::NAN, |g| g[(0, 0)].abs());
-    if g0.is_finite() && g0 > 0.0 {
-        Ok(g0)
-    } else {
-        Err(SynthesisError::IllPosed(
-            "the design plant has no finite non-zero static gain u -> y".into(),
-        ))
-    }
 }

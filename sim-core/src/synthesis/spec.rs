@@ -211,10 +211,35 @@ pub struct ControllerSpec {
     pub filter_hz: Option<f64>,
 }
 
+/// Allowed range of a weight's gain (wide enough for any sensible weight, narrow enough to
+/// keep the generalised plant finite); the design panel's editors use the same ranges.
+pub const WEIGHT_GAIN_RANGE: (f64, f64) = (0.0, 1e6);
+/// Allowed range of a weight's damping ratios.
+pub const WEIGHT_DAMPING_RANGE: (f64, f64) = (1e-4, 10.0);
+/// Allowed range of a weight's frequencies, rad/s.
+pub const WEIGHT_OMEGA_RANGE_RAD_S: (f64, f64) = (1e-2, 1e7);
+/// Allowed range of a low-pass weight's numerator constant sigma.
+pub const WEIGHT_SIGMA_RANGE: (f64, f64) = (0.0, 1e7);
+/// Allowed range of the noise scaling epsilon of (4.4).
+pub const EPSILON_RANGE: (f64, f64) = (1e-6, 1e3);
+/// Allowed range of the LQG state weights and process noise.
+pub const LQG_WEIGHT_RANGE: (f64, f64) = (0.0, 1e15);
+/// Allowed range of the LQG input weight R and measurement noise V (positive, so the Riccati
+/// equations are solvable).
+pub const LQG_POSITIVE_RANGE: (f64, f64) = (1e-15, 1e15);
+
+fn check_in(
+    field: String,
+    v: f64,
+    (min, max): (f64, f64),
+    unit: &'static str,
+) -> Result<f64, RangeError> {
+    check_range(&field, v, min, max, unit)
+}
+
 impl WeightFilter {
-    /// Checks every parameter (`field` prefixes the names in the error, e.g. `weights.w1`).
-    /// Ranges: gains 0 to 1e6, damping 1e-4 to 10, frequencies 1e-2 to 1e7 rad/s, sigma 0 to
-    /// 1e7 (wide enough for any sensible weight, narrow enough to keep the plant finite).
+    /// Checks every parameter against the `WEIGHT_*` ranges (`field` prefixes the names in
+    /// the error, e.g. `weights.w1`).
     pub fn validate(&self, field: &str) -> Result<(), RangeError> {
         match *self {
             Self::Modal {
@@ -225,16 +250,31 @@ impl WeightFilter {
                 omega_den_rad_s,
                 rolloff_rad_s,
             } => {
-                check_range(&format!("{field}.gain"), gain, 0.0, 1e6, "")?;
-                check_range(&format!("{field}.zeta_num"), zeta_num, 1e-4, 10.0, "")?;
-                check_range(&format!("{field}.zeta_den"), zeta_den, 1e-4, 10.0, "")?;
+                check_in(format!("{field}.gain"), gain, WEIGHT_GAIN_RANGE, "")?;
+                check_in(
+                    format!("{field}.zeta_num"),
+                    zeta_num,
+                    WEIGHT_DAMPING_RANGE,
+                    "",
+                )?;
+                check_in(
+                    format!("{field}.zeta_den"),
+                    zeta_den,
+                    WEIGHT_DAMPING_RANGE,
+                    "",
+                )?;
                 for (name, w) in [
                     ("omega_num_rad_s", omega_num_rad_s),
                     ("omega_den_rad_s", omega_den_rad_s),
                     ("rolloff_rad_s", rolloff_rad_s),
                 ] {
                     if let Some(w) = w {
-                        check_range(&format!("{field}.{name}"), w, 1e-2, 1e7, "rad/s")?;
+                        check_in(
+                            format!("{field}.{name}"),
+                            w,
+                            WEIGHT_OMEGA_RANGE_RAD_S,
+                            "rad/s",
+                        )?;
                     }
                 }
             }
@@ -243,13 +283,12 @@ impl WeightFilter {
                 sigma,
                 omega_rad_s,
             } => {
-                check_range(&format!("{field}.gain"), gain, 0.0, 1e6, "")?;
-                check_range(&format!("{field}.sigma"), sigma, 0.0, 1e7, "")?;
-                check_range(
-                    &format!("{field}.omega_rad_s"),
+                check_in(format!("{field}.gain"), gain, WEIGHT_GAIN_RANGE, "")?;
+                check_in(format!("{field}.sigma"), sigma, WEIGHT_SIGMA_RANGE, "")?;
+                check_in(
+                    format!("{field}.omega_rad_s"),
                     omega_rad_s,
-                    1e-2,
-                    1e7,
+                    WEIGHT_OMEGA_RANGE_RAD_S,
                     "rad/s",
                 )?;
             }
@@ -259,9 +298,10 @@ impl WeightFilter {
 }
 
 impl WeightSpec {
-    /// Checks epsilon (1e-6 to 1e3) and the three filters; errors are prefixed with `field`.
+    /// Checks epsilon ([`EPSILON_RANGE`]) and the three filters; errors are prefixed with
+    /// `field`.
     pub fn validate(&self, field: &str) -> Result<(), RangeError> {
-        check_range(&format!("{field}.epsilon"), self.epsilon, 1e-6, 1e3, "")?;
+        check_in(format!("{field}.epsilon"), self.epsilon, EPSILON_RANGE, "")?;
         self.w1.validate(&format!("{field}.w1"))?;
         self.w2.validate(&format!("{field}.w2"))?;
         self.we.validate(&format!("{field}.we"))
@@ -269,22 +309,21 @@ impl WeightSpec {
 }
 
 impl LqgSpec {
-    /// Checks the weights: state weights and process noise 0 to 1e15, R and the measurement
-    /// noise 1e-15 to 1e15 (both must be positive for the Riccati equations to be solvable).
+    /// Checks the weights: state weights and process noise in [`LQG_WEIGHT_RANGE`], R and the
+    /// measurement noise in [`LQG_POSITIVE_RANGE`].
     pub fn validate(&self, field: &str) -> Result<(), RangeError> {
         for (name, v) in [
             ("q_output", self.q_output),
             ("q_velocity", self.q_velocity),
             ("process_noise", self.process_noise),
         ] {
-            check_range(&format!("{field}.{name}"), v, 0.0, 1e15, "")?;
+            check_in(format!("{field}.{name}"), v, LQG_WEIGHT_RANGE, "")?;
         }
-        check_range(&format!("{field}.r"), self.r, 1e-15, 1e15, "")?;
-        check_range(
-            &format!("{field}.measurement_noise"),
+        check_in(format!("{field}.r"), self.r, LQG_POSITIVE_RANGE, "")?;
+        check_in(
+            format!("{field}.measurement_noise"),
             self.measurement_noise,
-            1e-15,
-            1e15,
+            LQG_POSITIVE_RANGE,
             "",
         )?;
         Ok(())

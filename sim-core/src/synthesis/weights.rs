@@ -53,6 +53,20 @@ pub fn resolved_weights(
     Ok((w, f))
 }
 
+/// The modal (second-order) weight of section 4.2 with gain `gain`: numerator at the last
+/// controlled mode `w_last` (damping 0.5), denominator at the first neglected one `w_next`
+/// (damping 0.015), rad/s; dampings assumed (the thesis gives none).
+pub fn modal_weight(gain: f64, w_last: f64, w_next: f64) -> WeightFilter {
+    WeightFilter::Modal {
+        gain,
+        zeta_num: 0.5,
+        zeta_den: 0.015,
+        omega_num_rad_s: Some(w_last),
+        omega_den_rad_s: Some(w_next),
+        rolloff_rad_s: None,
+    }
+}
+
 /// Default weights of a design (normalised plant), placed at `w_first` (first controlled mode),
 /// `w_last` (last controlled mode) and `w_next` (first neglected mode), rad/s. Gains and
 /// dampings are assumed (the thesis gives no numbers).
@@ -73,14 +87,7 @@ pub fn resolved_weights(
 /// - Design-2 and Design-3: the same two shapes, placed on the signals of (4.11) and (4.13),
 ///   see the comments in the body.
 pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
-    let modal = |gain: f64| WeightFilter::Modal {
-        gain,
-        zeta_num: 0.5,
-        zeta_den: 0.015,
-        omega_num_rad_s: Some(w_last),
-        omega_den_rad_s: Some(w_next),
-        rolloff_rad_s: None,
-    };
+    let modal = |gain: f64| modal_weight(gain, w_last, w_next);
     // Second-order performance weight of Design-1 (see above), `gain` assumed per design;
     // with the roll-off at the first neglected mode where the weighted signal has a
     // feedthrough from the noise.

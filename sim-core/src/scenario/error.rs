@@ -1,0 +1,75 @@
+//! Errors of scenarios and of the design service.
+
+use thiserror::Error;
+
+use super::shipped::ShippedError;
+use crate::blade::BladeError;
+use crate::plant::PlantError;
+use crate::sim::SimError;
+use crate::synthesis::SynthesisError;
+use crate::validate::RangeError;
+
+/// Errors of scenario parsing, validation and building.
+#[derive(Debug, Error)]
+pub enum ScenarioError {
+    /// The JSON text is not a valid scenario (syntax, unknown field, wrong type).
+    #[error("invalid scenario JSON: {0}")]
+    Json(#[from] serde_json::Error),
+    /// A value is out of its allowed range.
+    #[error(transparent)]
+    Range(#[from] RangeError),
+    /// No preset of that name.
+    #[error("unknown preset `{name}`; presets: {known}")]
+    UnknownPreset {
+        /// The requested name.
+        name: String,
+        /// The known names, comma-separated.
+        known: String,
+    },
+    /// The engine refused the configuration.
+    #[error(transparent)]
+    Sim(#[from] SimError),
+    /// The blade model refused the blade section.
+    #[error("blade: {0}")]
+    Blade(#[from] BladeError),
+    /// The plant assembly refused the scenario.
+    #[error("plant: {0}")]
+    Plant(#[from] PlantError),
+    /// The controller could not be made (the message names the method and why).
+    #[error(transparent)]
+    Design(#[from] DesignError),
+    /// Another inconsistency (the message names the fields).
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// Why a controller could not be made.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum DesignError {
+    /// The plant could not be built or linearised.
+    #[error("controller ({method}): design plant: {message}")]
+    Plant {
+        /// The method asked for.
+        method: &'static str,
+        /// What went wrong.
+        message: String,
+    },
+    /// The synthesis failed, or its controller does not pass the checks.
+    #[error("controller ({method}): {error}{note}")]
+    Synthesis {
+        /// The method asked for.
+        method: &'static str,
+        /// What went wrong.
+        error: SynthesisError,
+        /// Why a shipped design was not used, if one was asked for.
+        note: String,
+    },
+    /// The named shipped design could not be read.
+    #[error("controller ({method}): {error}")]
+    Shipped {
+        /// The method asked for.
+        method: &'static str,
+        /// What went wrong.
+        error: ShippedError,
+    },
+}
