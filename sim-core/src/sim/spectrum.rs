@@ -50,10 +50,7 @@ fn segment_ffts(x: &[f64], n: usize) -> Vec<Vec<Complex<f64>>> {
 pub fn welch_psd(x: &[f64], rate_hz: f64, segment_len: usize) -> Psd {
     let n = segment_len.max(8);
     if x.len() < n || rate_hz.is_nan() || rate_hz <= 0.0 {
-        return Psd {
-            freq_hz: Vec::new(),
-            density: Vec::new(),
-        };
+        return Psd::on_bins(0, rate_hz, Vec::new());
     }
     let segs = segment_ffts(x, n);
     let (_, w2) = hann(n);
@@ -69,12 +66,7 @@ pub fn welch_psd(x: &[f64], rate_hz: f64, segment_len: usize) -> Psd {
             segs.iter().map(|s| s[k].norm_sqr()).sum::<f64>() * scale * one_sided
         })
         .collect();
-    Psd {
-        freq_hz: (0..n / 2 + 1)
-            .map(|k| k as f64 * rate_hz / n as f64)
-            .collect(),
-        density,
-    }
+    Psd::on_bins(n, rate_hz, density)
 }
 
 /// The H1 estimate of the transfer function from `input` to `output` (same rate, same
@@ -85,10 +77,7 @@ pub fn transfer_h1(input: &[f64], output: &[f64], rate_hz: f64, segment_len: usi
     let n = segment_len.max(8);
     let len = input.len().min(output.len());
     if len < n || rate_hz.is_nan() || rate_hz <= 0.0 {
-        return Psd {
-            freq_hz: Vec::new(),
-            density: Vec::new(),
-        };
+        return Psd::on_bins(0, rate_hz, Vec::new());
     }
     let (xi, yo) = (
         segment_ffts(&input[..len], n),
@@ -105,15 +94,19 @@ pub fn transfer_h1(input: &[f64], output: &[f64], rate_hz: f64, segment_len: usi
             }
         })
         .collect();
-    Psd {
-        freq_hz: (0..n / 2 + 1)
-            .map(|k| k as f64 * rate_hz / n as f64)
-            .collect(),
-        density,
-    }
+    Psd::on_bins(n, rate_hz, density)
 }
 
 impl Psd {
+    /// `density` on the one-sided FFT bins of `n` samples at `rate_hz` (empty for `n = 0`).
+    fn on_bins(n: usize, rate_hz: f64, density: Vec<f64>) -> Self {
+        let bins = if n == 0 { 0 } else { n / 2 + 1 };
+        Self {
+            freq_hz: (0..bins).map(|k| k as f64 * rate_hz / n as f64).collect(),
+            density,
+        }
+    }
+
     /// The frequency of the largest density within `[f_lo_hz, f_hi_hz]` (Hz), refined by a
     /// parabola through the peak bin and its neighbours on the log density; `None` when the
     /// band holds no bin.
