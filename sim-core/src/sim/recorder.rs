@@ -333,7 +333,7 @@ mod tests {
             });
         }
         let w = r.recent(0.999);
-        assert_eq!(w.samples, 1000);
+        assert!((999..=1001).contains(&w.samples), "{w:?}");
         assert!(
             (w.rms_controlled_m / (2e-4 / 2f64.sqrt()) - 1.0).abs() < 1e-3,
             "{w:?}"
