@@ -27,4 +27,6 @@ echo "== clippy for the web build (app on wasm32)"
 cargo clippy -p app --target wasm32-unknown-unknown -- -D warnings
 echo "== web bundle (web/build.sh) and browser tests + budgets (tests/browser/run.mjs)"
 bash web/build.sh
-node tests/browser/run.mjs
+# The page-vs-CLI test runs the `bladesim` that `cargo test` built above (cargo run would
+# rebuild it with other dependency features).
+BLADESIM_CLI="$(pwd)/target/debug/bladesim" node tests/browser/run.mjs

@@ -151,12 +151,12 @@ await test("the page and the CLI compute the same run (CSV samples within 1e-9 m
   const pageCsv = await page.evaluate(() => window.bladesim.csv());
   writeFileSync(artifact("page-run.csv"), pageCsv);
   const cliPath = artifact("cli-run.csv");
-  execFileSync(
-    "cargo",
-    ["run", "-q", "-p", "sim-core", "--bin", "bladesim", "--", "simulate", "--preset", preset,
-      "--seed", String(seed), "--duration", "20", "--csv", cliPath],
-    { cwd: ROOT, stdio: ["ignore", "ignore", "inherit"] },
-  );
+  // $BLADESIM_CLI: the binary `cargo test` just built (tests/run-all.sh); else cargo builds it.
+  const args = ["simulate", "--preset", preset, "--seed", String(seed), "--duration", "20", "--csv", cliPath];
+  const [cmd, cmdArgs] = process.env.BLADESIM_CLI
+    ? [process.env.BLADESIM_CLI, args]
+    : ["cargo", ["run", "-q", "-p", "sim-core", "--bin", "bladesim", "--", ...args]];
+  execFileSync(cmd, cmdArgs, { cwd: ROOT, stdio: ["ignore", "ignore", "inherit"] });
   const cliText = readFileSync(cliPath, "utf8");
   assert(pageCsv.split("\n")[0] === cliText.split("\n")[0], `same columns: ${pageCsv.split("\n")[0]}`);
   const pageRows = parseCsv(pageCsv);
