@@ -175,15 +175,7 @@ pub fn design_controller(
     // Achieved norms on the generalised plant (normalised controller).
     let (mut achieved_hinf, mut achieved_h2) = (f64::NAN, f64::NAN);
     if let Some((g, kn)) = &generalized {
-        let cl_inf = g.hinf_plant()?.lft(kn)?;
-        let cl_2 = g.h2_plant()?.lft(kn)?;
-        if spectral_abscissa(&cl_inf.a) >= 0.0 {
-            return Err(SynthesisError::Unstable(
-                "controller does not stabilise the generalised plant".into(),
-            ));
-        }
-        achieved_hinf = crate::lti::hinf_norm(&cl_inf)?.0;
-        achieved_h2 = achieved_h2_norm(&cl_2)?;
+        (achieved_hinf, achieved_h2) = g.achieved_norms(kn)?;
         if gamma_bound.is_finite() && achieved_hinf > gamma_bound * (1.0 + 1e-3) {
             return Err(SynthesisError::Numerical(format!(
                 "achieved Hinf norm {achieved_hinf:.4} exceeds the bound {gamma_bound:.4}"
@@ -346,16 +338,4 @@ fn unnormalise(k: &StateSpace, g0: f64) -> Result<StateSpace, SynthesisError> {
         &k.d / g0,
         None,
     )?)
-}
-
-/// H2 norm of a synthesised H2 loop: a feedthrough at round-off level (the LMI's `D_hat` from
-/// its equality constraint) counts as zero; a real one makes the norm infinite.
-pub fn achieved_h2_norm(sys: &StateSpace) -> Result<f64, SynthesisError> {
-    let tol = 1e-10 * (1.0 + sys.c.norm() + sys.b.norm());
-    if sys.d.iter().all(|v| v.abs() <= tol) && sys.d.iter().any(|v| *v != 0.0) {
-        let mut clean = sys.clone();
-        clean.d.fill(0.0);
-        return Ok(crate::lti::h2_norm(&clean)?);
-    }
-    Ok(crate::lti::h2_norm(sys)?)
 }

@@ -161,6 +161,49 @@ impl GeneralizedPlant {
         }
     }
 
+    /// The generalised plant of its JSON export form (checked by [`Self::validate`]).
+    pub fn from_json(j: &GeneralizedPlantJson) -> Result<Self, SynthesisError> {
+        let m = |name: &str, rows: &[Vec<f64>]| -> Result<DMatrix<f64>, SynthesisError> {
+            let c = rows.first().map_or(0, Vec::len);
+            if rows.iter().any(|r| r.len() != c) {
+                return Err(SynthesisError::IllPosed(format!(
+                    "generalised plant: the rows of {name} differ in length"
+                )));
+            }
+            Ok(DMatrix::from_fn(rows.len(), c, |i, k| rows[i][k]))
+        };
+        let g = Self {
+            a: m("A", &j.A)?,
+            b1: m("B1", &j.B1)?,
+            b2: m("B2", &j.B2)?,
+            c1: m("C1", &j.C1)?,
+            d11: m("D11", &j.D11)?,
+            d12: m("D12", &j.D12)?,
+            c2: m("C2", &j.C2)?,
+            d21: m("D21", &j.D21)?,
+            d22: m("D22", &j.D22)?,
+            cy: m("Cy", &j.Cy)?,
+            dy1: m("Dy1", &j.Dy1)?,
+            alpha: j.alpha,
+            beta: j.beta,
+        };
+        g.validate()?;
+        Ok(g)
+    }
+
+    /// Hinf norm of `T_inf` and H2 norm of `T_2` with the controller `u = K y` (on this plant's
+    /// scaling); an error when `K` does not stabilise the plant.
+    pub fn achieved_norms(&self, k: &StateSpace) -> Result<(f64, f64), SynthesisError> {
+        let cl_inf = self.hinf_plant()?.lft(k)?;
+        let cl_2 = self.h2_plant()?.lft(k)?;
+        if crate::lti::spectral_abscissa(&cl_inf.a) >= 0.0 {
+            return Err(SynthesisError::Unstable(
+                "controller does not stabilise the generalised plant".into(),
+            ));
+        }
+        Ok((crate::lti::hinf_norm(&cl_inf)?.0, achieved_h2_norm(&cl_2)?))
+    }
+
     /// The plant for the Hinf channel only, inputs `[w, u]`, outputs `[z_inf, y]`.
     pub fn hinf_plant(&self) -> Result<StateSpace, SynthesisError> {
         self.channel_plant(&self.c1, &self.d11, &self.d12)
@@ -390,4 +433,16 @@ pub fn build_generalized(
     };
     g.validate()?;
     Ok(g)
+}
+
+/// H2 norm of a synthesised H2 loop: a feedthrough at round-off level (the LMI's `D_hat` from
+/// its equality constraint) counts as zero; a real one makes the norm infinite.
+pub fn achieved_h2_norm(sys: &StateSpace) -> Result<f64, SynthesisError> {
+    let tol = 1e-10 * (1.0 + sys.c.norm() + sys.b.norm());
+    if sys.d.iter().all(|v| v.abs() <= tol) && sys.d.iter().any(|v| *v != 0.0) {
+        let mut clean = sys.clone();
+        clean.d.fill(0.0);
+        return Ok(crate::lti::h2_norm(&clean)?);
+    }
+    Ok(crate::lti::h2_norm(sys)?)
 }

@@ -5,10 +5,9 @@
 //! Change of variables: X, Y (symmetric), A_hat, B_hat, C_hat, D_hat. Minimises
 //! `alpha gamma^2 + beta trace(Q)` (4.2) subject to the Hinf LMI (bound gamma on `T_inf`), the
 //! H2 LMIs (`||T_2||_2^2 < trace(Q)`, with `D21 + D22 D_hat Dy1 = 0` so the H2 channel has no
-//! feedthrough) and `[Y I; I X] > 0` (4.3). Then backs gamma^2 and trace(Q) off by `backoff`
-//! each and re-solves as a feasibility problem (an interior-point method returns a well-centred point,
-//! away from `XY = I`), checks `cond(I - XY)` and reconstructs the controller from
-//! `N M^T = I - XY` (SVD).
+//! feedthrough) and `[Y I; I X] > 0` (4.3), and reconstructs the controller at the optimum
+//! from `N M^T = I - XY` (SVD). Only when `I - XY` is too ill-conditioned there, a second
+//! solve backs gamma^2 and trace(Q) off by `backoff` each and maximises the coupling margin.
 
 use std::collections::BTreeMap;
 
@@ -18,7 +17,7 @@ use nalgebra::DMatrix;
 
 use super::SynthesisError;
 use super::genplant::GeneralizedPlant;
-use crate::lti::{StateSpace, block};
+use crate::lti::StateSpace;
 
 /// `(M + M^T) / 2`.
 fn sym(m: &DMatrix<f64>) -> DMatrix<f64> {
@@ -30,11 +29,11 @@ fn sym(m: &DMatrix<f64>) -> DMatrix<f64> {
 pub struct LmiSolution {
     /// The controller `u = K y` (continuous).
     pub controller: StateSpace,
-    /// Guaranteed Hinf bound gamma of the reconstructed controller (after back-off).
+    /// Guaranteed Hinf bound gamma of the reconstructed controller.
     pub gamma_bound: f64,
-    /// Guaranteed H2 bound `sqrt(trace(Q))` (after back-off).
+    /// Guaranteed H2 bound `sqrt(trace(Q))`.
     pub h2_bound: f64,
-    /// Optimal objective `alpha gamma^2 + beta trace(Q)` before back-off.
+    /// Optimal objective `alpha gamma^2 + beta trace(Q)` of the LMIs.
     pub objective: f64,
     /// Condition number of `I - XY` used in the reconstruction.
     pub cond_i_minus_xy: f64,
@@ -263,6 +262,8 @@ impl Problem {
         let settings = DefaultSettings {
             verbose: false,
             max_iter: 400,
+            // faer's sparse LDL: about 6x faster than the default QDLDL on the blade problems.
+            direct_solve_method: "faer".into(),
             ..DefaultSettings::default()
         };
         let mut solver = DefaultSolver::new(&p, q, &a, &self.b, &self.cones, settings)
@@ -281,12 +282,27 @@ fn value(a: &Aff, x: &[f64]) -> DMatrix<f64> {
     m
 }
 
+/// Where the bounded-real LMI carries `gamma^2`. Alone the two forms are equivalent
+/// (`||T_inf|| < gamma`); sharing the Lyapunov matrices X, Y with the H2 LMIs they are
+/// different relaxations of (4.2), and on the blade problems the output form reaches an
+/// objective about three times lower (docs/model.md §6; `tests/fixtures/lmi`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum BoundedRealForm {
+    /// `[.. B^T .. -gamma^2 I ; C .. D .. -I]`: the disturbance block scaled.
+    GammaSquaredOnInput,
+    /// `[.. B^T .. -I ; C .. D .. -gamma^2 I]`: the output block scaled (the default).
+    GammaSquaredOnOutput,
+}
+
 /// Options of the LMI synthesis.
 #[derive(Debug, Clone, Copy)]
 pub struct LmiOptions {
-    /// Relative back-off of the optimal gamma^2 and trace(Q) before reconstruction (e.g. 0.05).
+    /// Form of the bounded-real LMI.
+    pub form: BoundedRealForm,
+    /// Relative back-off of the optimal gamma^2 and trace(Q) in the second stage, used only when
+    /// the optimum's `I - XY` is too ill-conditioned to rebuild from (e.g. 0.05).
     pub backoff: f64,
-    /// Strictness margin of the LMIs (on the frequency-normalised problem).
+    /// Strictness margin of the LMIs.
     pub margin: f64,
     /// Upper bound on the eigenvalues of X and Y (keeps the SDP bounded).
     pub bound: f64,
@@ -295,9 +311,10 @@ pub struct LmiOptions {
 impl Default for LmiOptions {
     fn default() -> Self {
         Self {
+            form: BoundedRealForm::GammaSquaredOnOutput,
             backoff: 0.05,
-            margin: 1e-5,
-            bound: 1e6,
+            margin: 1e-7,
+            bound: 1e4,
         }
     }
 }
@@ -319,13 +336,14 @@ pub fn mixed_h2_hinf(
         },
         LmiOptions {
             margin: opts.margin * 0.1,
-            bound: opts.bound * 0.1,
+            bound: opts.bound * 10.0,
             ..*opts
         },
         LmiOptions {
             margin: opts.margin * 10.0,
             bound: opts.bound * 0.1,
             backoff: opts.backoff * 2.0,
+            ..*opts
         },
     ];
     let mut last = None;
@@ -349,26 +367,9 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
     let nz2 = g.c2.nrows();
     let use_inf = g.alpha > 0.0;
     let use_h2 = g.beta > 0.0;
-    // Frequency normalisation s = w0 s~ (Hinf invariant, H2^2 scales by 1/w0).
-    let eig = crate::lti::eigenvalues(&g.a)?;
-    let w0 = eig
-        .iter()
-        .map(|l| l.norm())
-        .fold(0.0_f64, f64::max)
-        .max(1e-9)
-        .sqrt()
-        * eig
-            .iter()
-            .map(|l| l.norm())
-            .filter(|v| *v > 1e-9)
-            .fold(f64::INFINITY, f64::min)
-            .min(1e12)
-            .sqrt();
-    let w0 = if w0.is_finite() && w0 > 0.0 { w0 } else { 1.0 };
-    let a = &g.a / w0;
-    let b1 = &g.b1 / w0;
-    let b2 = &g.b2 / w0;
-    let beta_eff = g.beta * w0;
+    // No frequency normalisation: on the blade problems it left Clarabel short of the optimum
+    // (status AlmostSolved, objective 25 % high) where the plant as built solves to optimality.
+    let (a, b1, b2) = (&g.a, &g.b1, &g.b2);
     let (c1, d11, d12) = (&g.c1, &g.d11, &g.d12);
     let (c2, d21, d22) = (&g.c2, &g.d21, &g.d22);
     let (cy, dy1) = (&g.cy, &g.dy1);
@@ -400,19 +401,19 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
             let mrg = opts.margin;
 
             let m11 = y
-                .lmul(&a)
+                .lmul(a)
                 .add(&y.rmul(&a.transpose()))
-                .add(&ch.lmul(&b2))
-                .add(&ch.lmul(&b2).tr());
-            let acl = dh.lmul(&b2).rmul(cy).plus_const(&a); // A + B2 Dh Cy
+                .add(&ch.lmul(b2))
+                .add(&ch.lmul(b2).tr());
+            let acl = dh.lmul(b2).rmul(cy).plus_const(a); // A + B2 Dh Cy
             let m21 = ah.add(&acl.tr());
             let m22 = x
-                .rmul(&a)
+                .rmul(a)
                 .add(&x.lmul(&a.transpose()))
                 .add(&bh.rmul(cy))
                 .add(&bh.rmul(cy).tr());
-            let b1cl = dh.lmul(&b2).rmul(dy1).plus_const(&b1); // B1 + B2 Dh Dy1
-            let xb1 = x.rmul(&b1).add(&bh.rmul(dy1)); // X B1 + Bh Dy1
+            let b1cl = dh.lmul(b2).rmul(dy1).plus_const(b1); // B1 + B2 Dh Dy1
+            let xb1 = x.rmul(b1).add(&bh.rmul(dy1)); // X B1 + Bh Dy1
             // coupling [Y I; I X] > 0
             // In stage 2, [Y I; I X - t I] >= 0 with t maximised keeps X - Y^-1 (and so I - XY)
             // away from singular.
@@ -435,18 +436,27 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
                 let m41 = y.lmul(c1).add(&ch.lmul(d12));
                 let m42 = dh.lmul(d12).rmul(cy).plus_const(c1);
                 let m43 = dh.lmul(d12).rmul(dy1).plus_const(d11);
-                let gi = {
-                    let mut t = Aff::zeros(nw, nw);
-                    for (k, m) in &gg.t {
-                        t.t.insert(*k, m[(0, 0)] * eye(nw));
+                // -gamma^2 I (gamma^2 = g) on one side, -I on the other.
+                let minus_g = |k: usize| {
+                    let mut t = Aff::zeros(k, k);
+                    for (j, m) in &gg.t {
+                        t.t.insert(*j, m[(0, 0)] * eye(k));
                     }
                     t.neg()
+                };
+                let (win, wout) = match opts.form {
+                    BoundedRealForm::GammaSquaredOnInput => {
+                        (minus_g(nw), Aff::constant(-eye(nz1)))
+                    }
+                    BoundedRealForm::GammaSquaredOnOutput => {
+                        (Aff::constant(-eye(nw)), minus_g(nz1))
+                    }
                 };
                 let lmi = Aff::sym_blocks(&[
                     vec![m11.clone()],
                     vec![m21.clone(), m22.clone()],
-                    vec![b1cl.tr(), xb1.tr(), gi],
-                    vec![m41, m42, m43, Aff::constant(-eye(nz1))],
+                    vec![b1cl.tr(), xb1.tr(), win],
+                    vec![m41, m42, m43, wout],
                 ]);
                 p.psd(&lmi.neg().plus_const(&(-eye(lmi.nrows()) * mrg)));
             }
@@ -467,7 +477,7 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
                 p.psd(&lmi2.plus_const(&(-eye(lmi2.nrows()) * mrg)));
                 p.zero(&dh.lmul(d22).rmul(dy1).plus_const(d21));
             }
-            // objective expression alpha g + beta_eff trace(Q)
+            // objective expression alpha g + beta trace(Q)
             let mut obj = Aff::zeros(1, 1);
             if use_inf {
                 obj = obj.add(&Aff {
@@ -487,7 +497,7 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
             if use_h2 {
                 obj = obj.add(&Aff {
                     c0: DMatrix::zeros(1, 1),
-                    t: tr.t.iter().map(|(k, m)| (*k, m * beta_eff)).collect(),
+                    t: tr.t.iter().map(|(k, m)| (*k, m * g.beta)).collect(),
                 });
             } else {
                 p.zero(&q);
@@ -524,7 +534,7 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
     let (p1, v1, e1) = build(None)?;
     let mut qv = vec![0.0; v1.n];
     for (k, m) in &e1[8].t {
-        qv[*k] += m[(0, 0)];
+        qv[*k] += m[(0, 0)] * OBJECTIVE_SCALE;
     }
     let (x1, st1, it1) = p1.solve(v1.n, &qv)?;
     match st1 {
@@ -546,87 +556,54 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
             "non-finite optimal objective".into(),
         ));
     }
-    let xs = value(&e1[0], &x1);
-    let ys = value(&e1[1], &x1);
-    let lmax = |m: &DMatrix<f64>| m.clone().symmetric_eigen().eigenvalues.max();
-    let rx = (10.0 * lmax(&xs)).clamp(1e-6, opts.bound);
-    let ry = (10.0 * lmax(&ys)).clamp(1e-6, opts.bound);
-
-    // Stage 2: feasibility with both bounds backed off.
-    let f = 1.0 + opts.backoff.max(1e-4);
-    let g1 = value(&e1[6], &x1)[(0, 0)].max(0.0);
-    let q1 = value(&e1[10], &x1)[(0, 0)].max(0.0);
-    let (p2, v2, e2) = build(Some((g1 * f + 1e-12, q1 * f + 1e-12, rx, ry)))?;
-    let mut q2 = vec![0.0; v2.n];
-    for (k, m) in &e2[9].t {
-        // maximise t, weighted to the scale of X and Y (a unit weight against X of order 1e4
-        // made Clarabel stop with a NumericalError on the blade problems)
-        q2[*k] -= m[(0, 0)] / rx.max(ry);
-    }
-    let (x2, st2, it2) = p2.solve(v2.n, &q2)?;
-    let xsol = match st2 {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => x2,
-        _ => x1.clone(),
+    // The optimum itself, when I - XY is well conditioned there (the usual case): the achieved
+    // norms then reach the optimal bounds.
+    let direct = Reconstruction::at(&e1, &x1, a, b2, cy);
+    let (rec, iterations) = match direct {
+        Ok(r) if r.cond < COND_DIRECT => (r, it1),
+        _ => {
+            // Stage 2: gamma^2 and trace(Q) backed off by `backoff` each, the coupling margin t
+            // of [Y I; I X - tI] >= 0 maximised, so X - Y^-1 (and I - XY) leaves singularity.
+            let xs = value(&e1[0], &x1);
+            let ys = value(&e1[1], &x1);
+            let lmax = |m: &DMatrix<f64>| m.clone().symmetric_eigen().eigenvalues.max();
+            let rx = (10.0 * lmax(&xs)).clamp(1e-6, opts.bound);
+            let ry = (10.0 * lmax(&ys)).clamp(1e-6, opts.bound);
+            let f = 1.0 + opts.backoff.max(1e-4);
+            let g1 = value(&e1[6], &x1)[(0, 0)].max(0.0);
+            let q1 = value(&e1[10], &x1)[(0, 0)].max(0.0);
+            let (p2, v2, e2) = build(Some((g1 * f + 1e-12, q1 * f + 1e-12, rx, ry)))?;
+            let mut q2 = vec![0.0; v2.n];
+            for (k, m) in &e2[9].t {
+                // maximise t, weighted to the scale of X and Y (a unit weight against X of
+                // order 1e4 made Clarabel stop with a NumericalError on the blade problems)
+                q2[*k] -= m[(0, 0)] / rx.max(ry);
+            }
+            let (x2, st2, it2) = p2.solve(v2.n, &q2)?;
+            let r = if matches!(st2, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+                Reconstruction::at(&e2, &x2, a, b2, cy)?
+            } else {
+                Reconstruction::at(&e1, &x1, a, b2, cy)?
+            };
+            (r, it1 + it2)
+        }
     };
-    let es = if matches!(st2, SolverStatus::Solved | SolverStatus::AlmostSolved) {
-        &e2
-    } else {
-        &e1
-    };
-    let xm = sym(&value(&es[0], &xsol));
-    let ym = sym(&value(&es[1], &xsol));
-    let ah = value(&es[2], &xsol);
-    let bh = value(&es[3], &xsol);
-    let ch = value(&es[4], &xsol);
-    let dh = value(&es[5], &xsol);
-    let gval = value(&es[6], &xsol)[(0, 0)];
-    let qval = value(&es[7], &xsol);
-
-    // Reconstruction: N M^T = I - X Y.
-    let eye = DMatrix::<f64>::identity(n, n);
-    let ixy = &eye - &xm * &ym;
-    let svd = ixy.clone().svd(true, true);
-    let sv = &svd.singular_values;
-    let smax = sv.max();
-    let smin = sv.min();
-    let cond = if smin > 0.0 {
-        smax / smin
-    } else {
-        f64::INFINITY
-    };
-    if cond.is_nan() || cond >= 1e12 {
+    if rec.cond.is_nan() || rec.cond >= 1e12 {
         return Err(SynthesisError::Numerical(format!(
-            "cond(I - XY) = {cond:.2e}: controller reconstruction is ill-conditioned"
+            "cond(I - XY) = {:.2e}: controller reconstruction is ill-conditioned",
+            rec.cond
         )));
     }
-    let (Some(u), Some(vt)) = (svd.u, svd.v_t) else {
-        return Err(SynthesisError::Numerical("SVD of I - XY failed".into()));
-    };
-    let sq = DMatrix::from_diagonal(&sv.map(f64::sqrt));
-    // With the closed-loop Lyapunov matrix [X N; N^T *] and its inverse [Y M; M^T *]:
-    // N M^T = I - X Y (so M N^T = I - Y X).
-    let nn = &u * &sq; // N
-    let mm = vt.transpose() * &sq; // M, so N M^T = U S V^T
-    let mt_inv = mm
-        .transpose()
-        .try_inverse()
-        .ok_or_else(|| SynthesisError::Numerical("M is singular".into()))?;
-    let n_inv = nn
-        .clone()
-        .try_inverse()
-        .ok_or_else(|| SynthesisError::Numerical("N is singular".into()))?;
-    let dk = dh.clone();
-    let ck = (&ch - &dk * cy * &ym) * &mt_inv;
-    let bk = &n_inv * (&bh - &xm * &b2 * &dk);
-    let ak = &n_inv
-        * (&ah
-            - &nn * &bk * cy * &ym
-            - &xm * &b2 * &ck * mm.transpose()
-            - &xm * (&a + &b2 * &dk * cy) * &ym)
-        * &mt_inv;
-    // Undo the frequency normalisation.
-    let k = StateSpace::new(ak * w0, bk * w0, ck, dk, None)?;
-    let _ = block(&[&[&eye]]);
+    let Reconstruction {
+        ak,
+        bk,
+        ck,
+        dk,
+        gval,
+        qval,
+        cond,
+    } = rec;
+    let k = StateSpace::new(ak, bk, ck, dk, None)?;
     Ok(LmiSolution {
         controller: k,
         gamma_bound: if use_inf {
@@ -635,12 +612,99 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
             f64::NAN
         },
         h2_bound: if use_h2 {
-            (qval.trace() * w0).max(0.0).sqrt()
+            qval.trace().max(0.0).sqrt()
         } else {
             f64::NAN
         },
         objective: obj1,
         cond_i_minus_xy: cond,
-        iterations: it1 + it2,
+        iterations,
     })
+}
+
+/// Factor on the objective handed to Clarabel. The blade optima of (4.2) are 0.01-0.05, where
+/// Clarabel's gap tolerance stopped 3-5 % above the optimum (and the answer moved with the
+/// variable bound); at order one it reaches the optimum in about 30 iterations.
+const OBJECTIVE_SCALE: f64 = 100.0;
+
+/// Largest `cond(I - XY)` at which the controller is rebuilt from the optimum itself; above it
+/// the backed-off, re-centred second stage runs (cvxpy's optimum on the blade problems has
+/// about 1e6, and rebuilds to within 1e-3 of its bounds).
+const COND_DIRECT: f64 = 1e9;
+
+/// A controller rebuilt from the LMI variables, with its bounds.
+struct Reconstruction {
+    ak: DMatrix<f64>,
+    bk: DMatrix<f64>,
+    ck: DMatrix<f64>,
+    dk: DMatrix<f64>,
+    gval: f64,
+    qval: DMatrix<f64>,
+    cond: f64,
+}
+
+impl Reconstruction {
+    /// Rebuilds the controller from `N M^T = I - XY` (SVD) at the solution `xsol` of the
+    /// problem whose expressions are `es` (X, Y, A_hat, B_hat, C_hat, D_hat, gamma^2, Q, ...).
+    fn at(
+        es: &[Aff],
+        xsol: &[f64],
+        a: &DMatrix<f64>,
+        b2: &DMatrix<f64>,
+        cy: &DMatrix<f64>,
+    ) -> Result<Self, SynthesisError> {
+        let xm = sym(&value(&es[0], xsol));
+        let ym = sym(&value(&es[1], xsol));
+        let ah = value(&es[2], xsol);
+        let bh = value(&es[3], xsol);
+        let ch = value(&es[4], xsol);
+        let dh = value(&es[5], xsol);
+        let gval = value(&es[6], xsol)[(0, 0)];
+        let qval = value(&es[7], xsol);
+        let n = xm.nrows();
+        let eye = DMatrix::<f64>::identity(n, n);
+        let ixy = &eye - &xm * &ym;
+        let svd = ixy.svd(true, true);
+        let sv = &svd.singular_values;
+        let smin = sv.min();
+        let cond = if smin > 0.0 {
+            sv.max() / smin
+        } else {
+            f64::INFINITY
+        };
+        let (Some(u), Some(vt)) = (svd.u.clone(), svd.v_t.clone()) else {
+            return Err(SynthesisError::Numerical("SVD of I - XY failed".into()));
+        };
+        let sq = DMatrix::from_diagonal(&sv.map(f64::sqrt));
+        // With the closed-loop Lyapunov matrix [X N; N^T *] and its inverse [Y M; M^T *]:
+        // N M^T = I - X Y (so M N^T = I - Y X).
+        let nn = &u * &sq; // N
+        let mm = vt.transpose() * &sq; // M, so N M^T = U S V^T
+        let mt_inv = mm
+            .transpose()
+            .try_inverse()
+            .ok_or_else(|| SynthesisError::Numerical("M is singular".into()))?;
+        let n_inv = nn
+            .clone()
+            .try_inverse()
+            .ok_or_else(|| SynthesisError::Numerical("N is singular".into()))?;
+        let dk = dh;
+        let ck = (&ch - &dk * cy * &ym) * &mt_inv;
+        let bk = &n_inv * (&bh - &xm * b2 * &dk);
+        let ak = &n_inv
+            * (&ah
+                - &nn * &bk * cy * &ym
+                - &xm * b2 * &ck * mm.transpose()
+                - &xm * (a + b2 * &dk * cy) * &ym)
+            * &mt_inv;
+        Ok(Self {
+            ak,
+            bk,
+            ck,
+            dk,
+            gval,
+            qval,
+            cond,
+        })
+    }
 }
