@@ -712,8 +712,8 @@ mod tests {
 
     #[test]
     fn edited_weights_travel_in_the_link_and_belong_to_one_design() {
-        use sim_core::synthesis::{DEFAULT_LQG, default_weights};
-        let mut w = default_weights(2, 40.0, 250.0, 700.0);
+        use sim_core::synthesis::{DEFAULT_LQG, WeightSet, default_weights};
+        let mut w = default_weights(WeightSet::Thesis, 2, 40.0, 250.0, 700.0);
         w.epsilon = 0.125;
         let s = Settings {
             controller: DesignMethod::Hinf,
@@ -739,7 +739,7 @@ mod tests {
         };
         assert_eq!(other.clone().weights_for_design(&s).weights, None);
         let sent = Settings {
-            weights: Some(default_weights(3, 40.0, 250.0, 700.0)),
+            weights: Some(default_weights(WeightSet::Thesis, 3, 40.0, 250.0, 700.0)),
             ..other
         };
         assert!(sent.clone().weights_for_design(&s).weights.is_some());

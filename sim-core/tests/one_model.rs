@@ -148,3 +148,27 @@ fn the_twin_resonates_at_the_design_plants_first_mode() {
         );
     }
 }
+
+#[test]
+fn the_reduced_model_keeps_the_full_models_first_resonances() {
+    // With a bias the magnet's negative stiffness couples the blade modes; the reduced model is
+    // the first modes of the full linearisation, so its resonances are the full model's (the
+    // retained blade modes coupled among themselves were 0.1 to 0.3 % off, which made
+    // |Delta_m| about 0.3 at mode 1).
+    for name in PRESETS {
+        let sc = Scenario::preset(name).unwrap();
+        let plant = design_plant(&sc).unwrap();
+        let wr = natural_frequencies_rad_s(&plant.reduced.a).unwrap();
+        let wf = natural_frequencies_rad_s(&plant.full.a).unwrap();
+        assert_eq!(wr.len(), 2, "{name}");
+        for k in 0..2 {
+            assert!(
+                rel(wr[k], wf[k]) < 1e-4,
+                "{name} mode {}: reduced {} vs full {} rad/s",
+                k + 1,
+                wr[k],
+                wf[k]
+            );
+        }
+    }
+}

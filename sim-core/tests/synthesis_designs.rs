@@ -171,13 +171,13 @@ fn a_design_that_destabilises_the_full_order_plant_is_an_error() {
     // Design-3 with the thesis's low-pass W1 (4.14) instead of the modal Delta_m weight: on
     // the PZT blade the Riccati controller's discrete closed loop is unstable; the design must
     // be refused with an `Unstable` error, not returned.
-    use sim_core::synthesis::{SynthesisError, WeightFilter, default_weights};
+    use sim_core::synthesis::{SynthesisError, WeightFilter, WeightSet, default_weights};
     let sc = scenario("pzt-patch-h2hinf", Some(DesignMethod::Hinf), Some(3));
     let plant = design_plant(&sc).unwrap();
     let d = design_controller(&plant, &sc.controller).unwrap();
     let mut spec = sc.controller.clone();
     let w = |i: usize| 2.0 * std::f64::consts::PI * d.mode_freqs_hz[i];
-    let mut ws = default_weights(3, w(0), w(1), w(2));
+    let mut ws = default_weights(WeightSet::Thesis, 3, w(0), w(1), w(2));
     ws.w1 = WeightFilter::LowPass {
         gain: 1.0,
         sigma: 1.3 * w(1),
@@ -273,7 +273,7 @@ fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
 
 #[test]
 fn shipped_controllers_are_stable_so_the_clamp_cannot_wind_up() {
-    // The command clamp (scenario::design::MAX_CURRENT_FRACTION_OF_CRITICAL) has no
+    // The command clamp (the driver range, scenario::design::make) has no
     // anti-windup; that is safe only for controllers that are stable on their own.
     let mut names: Vec<String> = BLADES
         .iter()

@@ -66,24 +66,61 @@ impl PlantModel {
             ActuatorModel::None => vec![0.0; nm],
         };
 
+        // Second-order form in modal coordinates: stiffness, damping, input, load and sensor
+        // vectors, with the states scaled as (omega_k q_k, q_k').
+        let (nr_full, pf) = (full.n_modes(), &self.points);
+        let stiffness = |p: &super::ModalPoints, n: usize| {
+            DMatrix::from_fn(n, n, |i, j| {
+                let d = if i == j { p.omega_rad_s[i].powi(2) } else { 0.0 };
+                d - k_w * p.phi_gap[i] * p.phi_gap[j]
+            })
+        };
+        let modal = Modal {
+            omega: omega.clone(),
+            stiffness: stiffness(&pts, nm),
+            damping: DMatrix::from_fn(nm, nm, |i, j| {
+                if i == j { 2.0 * pts.zeta[i] * omega[i] } else { 0.0 }
+            }),
+            b_u: b_u.clone(),
+            b_load: pts.phi_load.clone(),
+            c_sensor: pts.phi_sensor.clone(),
+        };
+        // Reduced with a bias: the first modes of the full linearisation (the modes the
+        // negative stiffness couples), not the retained blade modes coupled among themselves,
+        // so the reduced model's resonances are the full model's (thesis: the first two modes
+        // of (2.48); docs/model.md section 5).
+        let modal = if order == Order::Reduced && k_w != 0.0 && nm < nr_full {
+            let b_full: Vec<f64> = match &self.actuator {
+                ActuatorModel::Magnet(_) => {
+                    let k_i = lin.map_or(0.0, |l| l.k_i_n_a);
+                    pf.phi_gap.iter().map(|p| k_i * p).collect()
+                }
+                _ => b_u.clone(),
+            };
+            let d_full = DMatrix::from_fn(nr_full, nr_full, |i, j| {
+                if i == j { 2.0 * pf.zeta[i] * pf.omega_rad_s[i] } else { 0.0 }
+            });
+            modal.coupled_reduction(&stiffness(pf, nr_full), &d_full, &b_full, pf, nm)
+        } else {
+            modal
+        };
+        let om = &modal.omega;
         let mut a = DMatrix::zeros(n, n);
         let mut b = DMatrix::zeros(n, 2);
         let mut c = DMatrix::zeros(1, n);
         for i in 0..nm {
-            let (w, z) = (omega[i], pts.zeta[i]);
-            a[(2 * i, 2 * i + 1)] = w;
-            a[(2 * i + 1, 2 * i)] = -w;
-            a[(2 * i + 1, 2 * i + 1)] = -2.0 * z * w;
+            a[(2 * i, 2 * i + 1)] = om[i];
             for j in 0..nm {
-                a[(2 * i + 1, 2 * j)] += k_w * psi_m[i] * psi_m[j] / omega[j];
+                a[(2 * i + 1, 2 * j)] = -modal.stiffness[(i, j)] / om[j];
+                a[(2 * i + 1, 2 * j + 1)] = -modal.damping[(i, j)];
             }
             if coil_state {
-                a[(2 * i + 1, n - 1)] = b_u[i];
+                a[(2 * i + 1, n - 1)] = modal.b_u[i];
             } else {
-                b[(2 * i + 1, 0)] = b_u[i];
+                b[(2 * i + 1, 0)] = modal.b_u[i];
             }
-            b[(2 * i + 1, 1)] = pts.phi_load[i];
-            c[(0, 2 * i)] = pts.phi_sensor[i] / w;
+            b[(2 * i + 1, 1)] = modal.b_load[i];
+            c[(0, 2 * i)] = modal.c_sensor[i] / om[i];
         }
         if coil_state {
             let tau = self.spec.coil.time_constant_s();
@@ -153,5 +190,59 @@ impl PlantModel {
             min_stiffness_eigenvalue_rad2_s2: min_eig,
             bias_static_deflection_m: defl,
         })
+    }
+}
+
+/// A linear modal model `q'' + D q' + K q = b_u u + b_load f`, `y = c_sensor q`, states scaled
+/// by `omega`.
+struct Modal {
+    omega: Vec<f64>,
+    stiffness: DMatrix<f64>,
+    damping: DMatrix<f64>,
+    b_u: Vec<f64>,
+    b_load: Vec<f64>,
+    c_sensor: Vec<f64>,
+}
+
+impl Modal {
+    /// The first `n` modes of the full model with stiffness `k_full` and damping `d_full`
+    /// (mass-normalised coordinates, input `b_full`, points `pf`): `self` unchanged when a
+    /// kept eigenvalue is not positive (statically unstable: no real frequency to scale by).
+    fn coupled_reduction(
+        self,
+        k_full: &DMatrix<f64>,
+        d_full: &DMatrix<f64>,
+        b_full: &[f64],
+        pf: &super::ModalPoints,
+        n: usize,
+    ) -> Self {
+        let eig = SymmetricEigen::new(k_full.clone());
+        let mut order: Vec<usize> = (0..eig.eigenvalues.len()).collect();
+        order.sort_by(|&i, &j| eig.eigenvalues[i].total_cmp(&eig.eigenvalues[j]));
+        let kept = &order[..n];
+        if kept.iter().any(|&k| eig.eigenvalues[k] <= 0.0) {
+            return self;
+        }
+        // Columns of the kept eigenvectors, each signed like the blade mode it comes from.
+        let v = DMatrix::from_fn(k_full.nrows(), n, |r, c| {
+            let col = eig.eigenvectors.column(kept[c]);
+            let s = if col[c] < 0.0 { -1.0 } else { 1.0 };
+            s * col[r]
+        });
+        let project = |x: &[f64]| -> Vec<f64> {
+            (0..n)
+                .map(|k| (0..x.len()).map(|r| v[(r, k)] * x[r]).sum())
+                .collect()
+        };
+        Self {
+            omega: kept.iter().map(|&k| eig.eigenvalues[k].sqrt()).collect(),
+            stiffness: DMatrix::from_fn(n, n, |i, j| {
+                if i == j { eig.eigenvalues[kept[i]] } else { 0.0 }
+            }),
+            damping: v.transpose() * d_full * &v,
+            b_u: project(b_full),
+            b_load: project(&pf.phi_load),
+            c_sensor: project(&pf.phi_sensor),
+        }
     }
 }

@@ -11,8 +11,8 @@
 //!   yet, so there a mixed design without a usable shipped one is an error).
 //! - Every controller passes [`check_loop`] (continuous and discrete closed-loop stability on
 //!   the full-order plant) before it runs; a failure is an error, never run.
-//! - The command limits and estimators of the run are part of the design: the coil-current
-//!   limit [`MAX_CURRENT_FRACTION_OF_CRITICAL`], and for the switching LQG the square-law
+//! - The command limits and estimators of the run are part of the design: the driver's
+//!   coil-current range, and for the switching LQG the square-law
 //!   output with its gap estimate.
 //! - One cache per process, keyed by the design plant, the controller section and the rate:
 //!   a rebuilt run (new air speed, new seed) never designs again; failures are cached too.
@@ -26,19 +26,10 @@ use crate::lti::{Controller, LimitedController, LtiController, StateSpace};
 use crate::plant::{DesignPlant, PlantModel, PlantSpec, SQUARE_LAW_DESIGN_CURRENT_A};
 use crate::synthesis::{
     ControllerSpec, DesignMethod, GeneralizedPlant, LoopResponse, LqgSpec, SwitchingLqg,
-    SynthesisError, WeightFrequencies, WeightSpec, check_loop, design_controller, loop_response,
+    DeltaMCheck, SynthesisError, WeightFrequencies, WeightSpec, check_loop, delta_m_cover,
+    design_controller, loop_response,
     resolved_weights, weight_ss,
 };
-
-/// Fraction of the critical bias current (the current whose negative stiffness equals the
-/// blade's static stiffness at the magnet, at the nominal gap) that the coil current may
-/// reach under control. Assumed: 0.75, so the controller cannot pull the blade into the
-/// magnet statically (snap-in of `k i^2 / g^2`); the command is clamped at `0.75 i_crit - i0`
-/// above the bias (and the driver clamps the current at 0 below).
-///
-/// The clamp has no anti-windup: every shipped controller is itself stable (asserted by the
-/// tests), so its state stays bounded while the command is clamped.
-pub const MAX_CURRENT_FRACTION_OF_CRITICAL: f64 = 0.75;
 
 /// Where a design came from.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -135,17 +126,76 @@ impl ControllerDesign {
 
     /// The frequency responses of the closed loop (Bode, Delta_m, |W1|) at `freqs_hz`.
     pub fn loop_response(&self, freqs_hz: &[f64]) -> Result<LoopResponse, SynthesisError> {
-        let w1 = w1_of(self.weights.as_ref(), self.weight_frequencies.as_ref())?;
+        let w1 = robust_weight_of(
+            self.design,
+            self.weights.as_ref(),
+            self.weight_frequencies.as_ref(),
+        )?;
         loop_response(&self.plant, Some(&self.continuous), w1.as_ref(), freqs_hz)
+    }
+
+    /// The weights as state space (`w1`, `w2`, `we`; mixed and Hinf designs), in the form of
+    /// `bladesim lti`'s SYS.json.
+    pub fn weights_state_space(&self) -> Result<Option<[StateSpace; 3]>, SynthesisError> {
+        let (Some(w), Some(f)) = (&self.weights, &self.weight_frequencies) else {
+            return Ok(None);
+        };
+        let ss = |x| weight_ss(x, f.last_rad_s, f.next_rad_s);
+        Ok(Some([ss(&w.w1)?, ss(&w.w2)?, ss(&w.we)?]))
+    }
+
+    /// (4.8) for the design's robust-stability weight ([`WeightSpec::robust_weight`]) over the
+    /// design band and the full-order model's band; `None` without weights.
+    pub fn delta_m_cover(&self) -> Result<Option<DeltaMCheck>, SynthesisError> {
+        robust_weight_of(
+            self.design,
+            self.weights.as_ref(),
+            self.weight_frequencies.as_ref(),
+        )?
+        .map(|w| delta_m_cover(&self.plant, &w))
+        .transpose()
     }
 }
 
-fn w1_of(
+impl ControllerDesign {
+    /// This design (made on another plant) checked and evaluated on `model`'s plant: the
+    /// checks of [`check_loop`] and the per-mode reduction there; the run-time controller is
+    /// unchanged.
+    fn on_model(self, model: &PlantModel) -> Result<Self, DesignError> {
+        let method = self.method.id();
+        let plant = DesignPlant::of_model(model).map_err(|e| DesignError::Plant {
+            method,
+            message: e.to_string(),
+        })?;
+        let check = check_loop(&plant, &self.continuous, &self.discrete).map_err(|e| {
+            DesignError::Synthesis {
+                method,
+                error: e,
+                note: " (the nominal design on this perturbed plant)".into(),
+            }
+        })?;
+        Ok(Self {
+            discrete_spectral_radius: check.discrete_spectral_radius,
+            mode_freqs_hz: check.mode_freqs_hz,
+            gain_reduction_db: check.gain_reduction_db,
+            plant,
+            ..self
+        })
+    }
+}
+
+/// The robust-stability weight of weighting design `design` as state space.
+fn robust_weight_of(
+    design: u8,
     w: Option<&WeightSpec>,
     f: Option<&WeightFrequencies>,
 ) -> Result<Option<StateSpace>, SynthesisError> {
     Ok(match (w, f) {
-        (Some(w), Some(f)) => Some(weight_ss(&w.w1, f.last_rad_s, f.next_rad_s)?),
+        (Some(w), Some(f)) => Some(weight_ss(
+            w.robust_weight(design),
+            f.last_rad_s,
+            f.next_rad_s,
+        )?),
         _ => None,
     })
 }
@@ -162,7 +212,7 @@ pub fn open_loop_response(
     spec.design = design.clamp(1, 3);
     let w1 = resolved_weights(&plant, &spec)
         .ok()
-        .map(|(w, f)| w1_of(Some(&w), Some(&f)))
+        .map(|(w, f)| robust_weight_of(spec.design, Some(&w), Some(&f)))
         .transpose()
         .map_err(|e| synthesis_error(&spec, e, None))?
         .flatten();
@@ -232,7 +282,19 @@ pub fn design_if_fast(
         return Ok(Some(Some(r?)));
     }
     let live = live || sc.controller.method != DesignMethod::Mixed;
-    let Some(r) = make(&model, &sc.controller, live).transpose() else {
+    let r = match &sc.controller.designed_on {
+        None => make(&model, &sc.controller, live),
+        Some(p) => {
+            // The nominal design, then checked and evaluated on this scenario's plant.
+            let nominal = Scenario::preset(p)?.plant_model()?;
+            let spec = ControllerSpec {
+                designed_on: None,
+                ..sc.controller.clone()
+            };
+            make(&nominal, &spec, live).and_then(|d| d.map(|d| d.on_model(&model)).transpose())
+        }
+    };
+    let Some(r) = r.transpose() else {
         return Ok(None);
     };
     let r = r.map(Arc::new);
@@ -285,13 +347,15 @@ fn shipped_on(
     Ok((d, k, kd, check))
 }
 
-/// The coil-current limit of [`MAX_CURRENT_FRACTION_OF_CRITICAL`] (A), `None` for a PZT or
-/// when the critical current is beyond the driver.
+/// The coil-current limit of the command (A): the driver's maximum (0 to 17 A, section 3.3),
+/// `None` for a PZT. No tighter clamp: pulling the blade onto the magnet is contact, which the
+/// engine models and reports (the first round's 0.75 x critical current was an assumption).
 fn coil_current_limit_a(model: &PlantModel) -> Option<f64> {
     model
-        .critical_bias_current_a()
+        .actuator
+        .magnet()
+        .map(|d| d.coil.max_current_a)
         .filter(|i| i.is_finite() && *i > 0.0)
-        .map(|i| MAX_CURRENT_FRACTION_OF_CRITICAL * i)
 }
 
 /// Makes and checks the design of `spec` on `model` (uncached); `Ok(None)` when only a

@@ -11,6 +11,7 @@
 //! Layer: the top of the crate (above `sim`, `synthesis` and `plant`).
 
 pub mod design;
+pub mod measure;
 mod error;
 pub mod presets;
 mod run;

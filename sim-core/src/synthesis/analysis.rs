@@ -155,6 +155,82 @@ pub fn loop_response(
     })
 }
 
+/// How far a robust-stability weight covers the multiplicative uncertainty, (4.8)
+/// `|Delta_m(jw)| <= |W(jw)|`, over the band of the full-order model.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DeltaMCover {
+    /// Largest `|Delta_m| / |W|` in the band (<= 1: (4.8) holds).
+    pub worst_ratio: f64,
+    /// Where it is, Hz.
+    pub worst_at_hz: f64,
+    /// The band checked, Hz.
+    pub band_hz: [f64; 2],
+    /// Whether (4.8) holds everywhere in the band.
+    pub holds: bool,
+}
+
+/// (4.8) over two bands: the design band (a tenth of mode 1 to 1.5 times the first neglected
+/// mode, where the reduced model and its first error live) and the full-order model's band (to
+/// 1.2 times its highest mode).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct DeltaMCheck {
+    /// Up to 1.5 times the first neglected mode.
+    pub design_band: DeltaMCover,
+    /// Up to 1.2 times the highest mode of the full-order model.
+    pub full_band: DeltaMCover,
+}
+
+/// Checks (4.8) for the weight `w` (SISO) on `plant` over both bands of [`DeltaMCheck`]:
+/// `|Delta_m| / |W|` on 4000 log-spaced frequencies per band and at every resonance of the
+/// full-order model in it (where Delta_m peaks).
+pub fn delta_m_cover(plant: &DesignPlant, w: &StateSpace) -> Result<DeltaMCheck, SynthesisError> {
+    let modes_hz: Vec<f64> = natural_frequencies_rad_s(&plant.full.a)?
+        .iter()
+        .map(|w| w / std::f64::consts::TAU)
+        .collect();
+    let n_reduced = natural_frequencies_rad_s(&plant.reduced.a)?.len();
+    let (Some(&f1), Some(&fmax)) = (modes_hz.first(), modes_hz.last()) else {
+        return Err(SynthesisError::IllPosed(
+            "the full-order plant has no lightly damped mode".into(),
+        ));
+    };
+    let f_next = modes_hz.get(n_reduced).copied().unwrap_or(fmax);
+    Ok(DeltaMCheck {
+        design_band: cover_on(plant, w, [0.1 * f1, 1.5 * f_next], &modes_hz)?,
+        full_band: cover_on(plant, w, [0.1 * f1, 1.2 * fmax], &modes_hz)?,
+    })
+}
+
+fn cover_on(
+    plant: &DesignPlant,
+    w: &StateSpace,
+    band_hz: [f64; 2],
+    modes_hz: &[f64],
+) -> Result<DeltaMCover, SynthesisError> {
+    let mut freqs = log_frequencies_hz(band_hz[0], band_hz[1], 4000);
+    freqs.extend(modes_hz.iter().copied().filter(|f| *f <= band_hz[1]));
+    let u_full = plant.full.subsystem(&[0], &[0])?;
+    let u_reduced = plant.reduced.subsystem(&[0], &[0])?;
+    let dm = crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, &freqs)
+        .map_err(|e| SynthesisError::Numerical(format!("Delta_m: {e}")))?;
+    let we = FrequencyEvaluator::new(w)?;
+    let (mut worst_ratio, mut worst_at_hz) = (0.0_f64, f64::NAN);
+    for (f, d) in freqs.iter().zip(&dm) {
+        let mag = we.response_siso(f * std::f64::consts::TAU, 0, 0).norm();
+        let r = if mag > 0.0 { d / mag } else { f64::INFINITY };
+        if r > worst_ratio || worst_at_hz.is_nan() {
+            worst_ratio = r;
+            worst_at_hz = *f;
+        }
+    }
+    Ok(DeltaMCover {
+        worst_ratio,
+        worst_at_hz,
+        band_hz,
+        holds: worst_ratio <= 1.0,
+    })
+}
+
 /// `|G_uy(0)|`, the static gain of the command channel of a design plant (m per unit
 /// command) that the designs normalise by; an error unless finite and non-zero.
 pub fn static_gain(plant: &StateSpace) -> Result<f64, SynthesisError> {

@@ -159,6 +159,9 @@ fn default_modes() -> usize {
 fn default_backoff() -> f64 {
     0.05
 }
+fn is_thesis_set(s: &super::weights::WeightSet) -> bool {
+    *s == super::weights::WeightSet::Thesis
+}
 fn yes() -> bool {
     true
 }
@@ -187,9 +190,13 @@ pub struct ControllerSpec {
     /// Relative back-off of the optimal bounds before reconstruction; default 0.05.
     #[serde(default = "default_backoff")]
     pub backoff: f64,
-    /// Weights; `None` = the defaults of the design, placed at the plant's modes.
+    /// Weights; `None` = the defaults of the design in `weight_set`, placed at the plant's
+    /// modes.
     #[serde(default)]
     pub weights: Option<WeightSpec>,
+    /// The family of default weights when `weights` is `None`; default the thesis's forms.
+    #[serde(default, skip_serializing_if = "is_thesis_set")]
+    pub weight_set: super::weights::WeightSet,
     /// LQG weights; `None` = defaults.
     #[serde(default)]
     pub lqg: Option<LqgSpec>,
@@ -201,6 +208,10 @@ pub struct ControllerSpec {
     /// Name of a precomputed design in `assets/controllers/` to use instead of synthesis.
     #[serde(default)]
     pub shipped: Option<String>,
+    /// Preset whose plant the controller is designed on (`None`: this scenario's own): the
+    /// robustness presets run the nominal controller on their perturbed plant.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub designed_on: Option<String>,
     /// Velocity feedback: damping ratio added to mode 1 (0 to 1); `None` =
     /// [`DEFAULT_VF_ADDED_DAMPING`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -298,6 +309,12 @@ impl WeightFilter {
 }
 
 impl WeightSpec {
+    /// The robust-stability weight of weighting design `design`, the one (4.8) asks to cover
+    /// Delta_m: W1 in Designs 1 and 3, We (on the control signal) in Design-2.
+    pub fn robust_weight(&self, design: u8) -> &WeightFilter {
+        if design == 2 { &self.we } else { &self.w1 }
+    }
+
     /// Checks epsilon ([`EPSILON_RANGE`]) and the three filters; errors are prefixed with
     /// `field`.
     pub fn validate(&self, field: &str) -> Result<(), RangeError> {
@@ -342,9 +359,11 @@ impl ControllerSpec {
             reduced_modes: 2,
             backoff: 0.05,
             weights: None,
+            weight_set: super::weights::WeightSet::Thesis,
             lqg: None,
             positive_current: true,
             shipped: None,
+            designed_on: None,
             added_damping_ratio: None,
             filter_hz: None,
         }
@@ -404,12 +423,12 @@ impl ControllerSpec {
 mod tests {
     use super::*;
     use crate::synthesis::lqg::DEFAULT_LQG;
-    use crate::synthesis::weights::default_weights;
+    use crate::synthesis::weights::{WeightSet, default_weights};
 
     #[test]
     fn default_weights_of_every_design_are_valid() {
         for design in 1..=3 {
-            let w = default_weights(design, 40.0, 250.0, 700.0);
+            let w = default_weights(WeightSet::Thesis, design, 40.0, 250.0, 700.0);
             assert_eq!(w.validate("weights"), Ok(()), "design {design}");
         }
         assert_eq!(DEFAULT_LQG.validate("lqg"), Ok(()));
@@ -418,7 +437,7 @@ mod tests {
     #[test]
     fn bad_weights_name_the_field_and_value() {
         let mut spec = ControllerSpec::new(DesignMethod::Mixed);
-        let mut w = default_weights(1, 40.0, 250.0, 700.0);
+        let mut w = default_weights(WeightSet::Thesis, 1, 40.0, 250.0, 700.0);
         w.w1 = WeightFilter::LowPass {
             gain: -1.0,
             sigma: 1.0,

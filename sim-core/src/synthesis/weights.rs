@@ -47,9 +47,15 @@ pub fn resolved_weights(
     spec: &ControllerSpec,
 ) -> Result<(WeightSpec, WeightFrequencies), SynthesisError> {
     let f = weight_frequencies(plant)?;
-    let w = spec
-        .weights
-        .unwrap_or_else(|| default_weights(spec.design, f.first_rad_s, f.last_rad_s, f.next_rad_s));
+    let w = spec.weights.unwrap_or_else(|| {
+        default_weights(
+            spec.weight_set,
+            spec.design,
+            f.first_rad_s,
+            f.last_rad_s,
+            f.next_rad_s,
+        )
+    });
     Ok((w, f))
 }
 
@@ -67,10 +73,101 @@ pub fn modal_weight(gain: f64, w_last: f64, w_next: f64) -> WeightFilter {
     }
 }
 
-/// Default weights of a design (normalised plant), placed at `w_first` (first controlled mode),
-/// `w_last` (last controlled mode) and `w_next` (first neglected mode), rad/s. Gains and
-/// dampings are assumed (the thesis gives no numbers).
+/// Which family of default weights a design uses when its weights are not given.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum WeightSet {
+    /// The forms of (4.6), (4.12), (4.14): Design-1 and Design-3 with the first-order
+    /// `W_e = k sigma / (s + omega_e)`, Design-2 with the second-order one ([`thesis_weights`]).
+    #[default]
+    Thesis,
+    /// The weights of the project's first round, kept for comparison: Design-1 with a
+    /// second-order band `W_e` between the controlled modes ([`second_order_we_weights`]).
+    SecondOrderWe,
+}
+
+impl WeightSet {
+    /// Every set, in the order the app lists them.
+    pub const ALL: [Self; 2] = [Self::Thesis, Self::SecondOrderWe];
+
+    /// The id of files and the command line (`thesis`, `second-order-we`).
+    pub fn id(self) -> &'static str {
+        match self {
+            Self::Thesis => "thesis",
+            Self::SecondOrderWe => "second-order-we",
+        }
+    }
+
+    /// Parses an id of [`Self::id`].
+    pub fn from_id(id: &str) -> Option<Self> {
+        Self::ALL.into_iter().find(|s| s.id() == id)
+    }
+}
+
+/// Default weights of weighting design `design` in the set `set` (see [`thesis_weights`] and
+/// [`second_order_we_weights`]).
+pub fn default_weights(
+    set: WeightSet,
+    design: u8,
+    w_first: f64,
+    w_last: f64,
+    w_next: f64,
+) -> WeightSpec {
+    match set {
+        WeightSet::Thesis => thesis_weights(design, w_first, w_last, w_next),
+        WeightSet::SecondOrderWe => second_order_we_weights(design, w_first, w_last, w_next),
+    }
+}
+
+/// Gain of the Design-1 performance weight `W_e = k_e sigma / (s + omega_e)` (4.6), its DC
+/// gain with `sigma = omega_e`. Assumed 0.5, the level at which the independent LMI solve of
+/// docs/model.md section 6 gave about 35 / 9 dB on all three blades; presets calibrate it
+/// per blade to Tables 5.1, 5.3 and 5.5.
+pub const DEFAULT_WE_GAIN: f64 = 0.5;
+/// Corner of the first-order `W_e` relative to the first controlled mode (assumed: 2, so
+/// W_e weights mode 1 fully and mode 2 at about `2 w_1 / w_2`).
+pub const DEFAULT_WE_CORNER_OVER_W1: f64 = 2.0;
+
+/// The first-order weight `gain sigma / (s + omega)` of (4.6), (4.12), (4.14) with
+/// `sigma = omega` (so `gain` is its DC gain).
+pub fn low_pass_weight(gain: f64, omega_rad_s: f64) -> WeightFilter {
+    WeightFilter::LowPass {
+        gain,
+        sigma: omega_rad_s,
+        omega_rad_s,
+    }
+}
+
+/// The thesis's weight forms, placed at `w_first` (first controlled mode), `w_last` (last
+/// controlled mode) and `w_next` (first neglected mode), rad/s; gains and dampings assumed
+/// (the thesis gives no numbers).
 ///
+/// - Design-1 (4.6): W1, W2 the modal shape from Delta_m, We first order with its corner at
+///   [`DEFAULT_WE_CORNER_OVER_W1`] `w_first` and DC gain [`DEFAULT_WE_GAIN`].
+/// - Design-2 (4.12): We on u second order (the modal Delta_m shape, gain 1); W1 on y_p and W2
+///   on y: the thesis's low-pass form gave unstable controllers, so they keep the
+///   second-order performance shape of [`second_order_we_weights`] (a departure, docs/model.md
+///   section 6).
+/// - Design-3 (4.14): W2 on u the modal shape (gain 0.5), We first order as in Design-1;
+///   W1 on y_p the modal Delta_m shape rolled off at 3 `w_next` (the thesis's low-pass W1
+///   let the PZT design lift modes 4 to 6; a departure, docs/model.md section 6).
+pub fn thesis_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
+    let we = low_pass_weight(DEFAULT_WE_GAIN, DEFAULT_WE_CORNER_OVER_W1 * w_first);
+    match design {
+        2 => second_order_we_weights(2, w_first, w_last, w_next),
+        3 => WeightSpec {
+            we,
+            ..second_order_we_weights(3, w_first, w_last, w_next)
+        },
+        _ => WeightSpec {
+            we,
+            ..second_order_we_weights(1, w_first, w_last, w_next)
+        },
+    }
+}
+
+/// The first round's default weights (normalised plant), kept for comparison, placed at
+/// `w_first`, `w_last` and `w_next`, rad/s. Gains and dampings are assumed.
 /// - W1, W2 (control effort, Design-1): the modal shape of section 4.2 chosen from Delta_m,
 ///   numerator at the last controlled mode, denominator at the first neglected one, so the
 ///   controller rolls off before the neglected modes (no spillover).
@@ -86,7 +183,7 @@ pub fn modal_weight(gain: f64, w_last: f64, w_next: f64) -> WeightFilter {
 ///   first neglected mode (strictly proper, so the Riccati Hinf design applies too).
 /// - Design-2 and Design-3: the same two shapes, placed on the signals of (4.11) and (4.13),
 ///   see the comments in the body.
-pub fn default_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
+pub fn second_order_we_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
     let modal = |gain: f64| modal_weight(gain, w_last, w_next);
     // Second-order performance weight of Design-1 (see above), `gain` assumed per design;
     // with the roll-off at the first neglected mode where the weighted signal has a

@@ -73,6 +73,17 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         DesignSource::Shipped(n) => Some(n.clone()),
         DesignSource::Live => None,
     };
+    let weights = d.weights_state_space()?.map(|[w1, w2, we]| {
+        json!({"w1": w1.to_json(), "w2": w2.to_json(), "we": we.to_json(), "spec": d.weights})
+    });
+    let cover = d.delta_m_cover()?;
+    // The switching LQG is nonlinear: its reduction is measured on the running loop.
+    let measured = if d.method == DesignMethod::Lqg {
+        let modes: Vec<f64> = d.mode_freqs_hz.iter().copied().take(2).collect();
+        Some(sim_core::scenario::measure::measured_reduction(&sc, &modes)?)
+    } else {
+        None
+    };
     let json = json!({
         "preset": sc.name,
         "method": d.method.id(),
@@ -95,6 +106,10 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "thesis_reduction_db": thesis,
         "command_limits": [d.command_limits.0, d.command_limits.1],
         "solve_ms": d.solve_ms,
+        "weights": weights,
+        "measured_reduction_db": measured.as_ref().map(|m| &m.reduction_db),
+        "measured_reduction": measured,
+        "delta_m_cover": cover,
         "plant": d.plant.full.to_json(),
         "plant_source": "sim_core::plant::PlantModel of the scenario (the model the engine steps), linearised at its operating point",
     });
@@ -115,6 +130,26 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     );
     if let Some(n) = &d.note {
         text.push_str(&format!("note: {n}\n"));
+    }
+    if let Some(m) = &measured {
+        for (k, (r, [lo, hi])) in m.reduction_db.iter().zip(&m.range_db).enumerate() {
+            text.push_str(&format!(
+                "mode {} measured on the running loop: {r:.2} dB (seeds {:?}: {lo:.2} to {hi:.2} dB, {:.0} s each)\n",
+                k + 1,
+                m.seeds,
+                m.seconds
+            ));
+        }
+    }
+    for c in cover.iter().flat_map(|c| [c.design_band, c.full_band]) {
+        text.push_str(&format!(
+            "(4.8) |Delta_m| <= |W| over {:.1}-{:.0} Hz: worst ratio {:.3} at {:.1} Hz ({})\n",
+            c.band_hz[0],
+            c.band_hz[1],
+            c.worst_ratio,
+            c.worst_at_hz,
+            if c.holds { "holds" } else { "does not hold" }
+        ));
     }
     for (i, (f, r)) in d.mode_freqs_hz.iter().zip(&d.gain_reduction_db).enumerate() {
         let thesis = thesis

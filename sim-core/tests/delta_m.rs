@@ -1,0 +1,57 @@
+//! (4.8) `|Delta_m(jw)| <= |W1(jw)|`: the check itself, and the default weights of the presets
+//! over the design band.
+
+#![allow(clippy::unwrap_used)] // test helpers
+
+use nalgebra::DMatrix;
+use sim_core::lti::StateSpace;
+use sim_core::scenario::Scenario;
+use sim_core::scenario::design::design_plant;
+use sim_core::synthesis::delta_m_cover;
+
+fn gain(k: f64) -> StateSpace {
+    StateSpace::new(
+        DMatrix::zeros(0, 0),
+        DMatrix::zeros(0, 1),
+        DMatrix::zeros(1, 0),
+        DMatrix::from_element(1, 1, k),
+        None,
+    )
+    .unwrap()
+}
+
+#[test]
+fn the_check_finds_the_worst_ratio_of_a_constant_weight() {
+    // With W = k constant the worst ratio is max |Delta_m| / k: scaling k scales it exactly.
+    let sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    let plant = design_plant(&sc).unwrap();
+    let one = delta_m_cover(&plant, &gain(1.0)).unwrap();
+    let ten = delta_m_cover(&plant, &gain(10.0)).unwrap();
+    for (a, b) in [
+        (one.design_band, ten.design_band),
+        (one.full_band, ten.full_band),
+    ] {
+        assert!((a.worst_ratio / b.worst_ratio - 10.0).abs() < 1e-9);
+        assert_eq!(a.worst_at_hz, b.worst_at_hz);
+    }
+    // Delta_m peaks at a neglected resonance, above the reduced model's modes.
+    assert!(one.full_band.worst_at_hz > 100.0, "{:?}", one.full_band);
+    let big = delta_m_cover(&plant, &gain(2.0 * one.full_band.worst_ratio)).unwrap();
+    assert!(big.full_band.holds && big.design_band.holds);
+    assert!(!one.full_band.holds);
+}
+
+#[test]
+fn the_default_weights_cover_delta_m_over_the_design_band() {
+    for name in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
+        let sc = Scenario::preset(name).unwrap();
+        let d = sim_core::scenario::design::design(&sc).unwrap().unwrap();
+        let c = d.delta_m_cover().unwrap().unwrap();
+        assert!(
+            c.design_band.holds,
+            "{name}: |Delta_m| / |W1| = {:.3} at {:.1} Hz",
+            c.design_band.worst_ratio,
+            c.design_band.worst_at_hz
+        );
+    }
+}
