@@ -46,6 +46,15 @@ pub struct PztPatch {
     pub min_voltage_v: f64,
     /// Largest driver voltage (V): +400 V (section 5.3.4).
     pub max_voltage_v: f64,
+    /// Offset voltage the control command adds to (V). Assumed 150 V, the middle of the
+    /// driver's range, so the command reaches -250..+250 V both ways (the thesis gives no
+    /// offset; without one the command saturated at -100 V at switch-on).
+    #[serde(default = "default_offset_voltage_v")]
+    pub offset_voltage_v: f64,
+}
+
+fn default_offset_voltage_v() -> f64 {
+    150.0
 }
 
 impl Default for PztPatch {
@@ -63,6 +72,7 @@ impl Default for PztPatch {
             loss_tangent: 0.02,
             min_voltage_v: -100.0,
             max_voltage_v: 400.0,
+            offset_voltage_v: default_offset_voltage_v(),
         }
     }
 }
@@ -104,7 +114,26 @@ impl PztPatch {
             1e4,
             "V",
         )?;
+        check_range(
+            "pzt.offset_voltage_v",
+            self.offset_voltage_v,
+            self.min_voltage_v,
+            self.max_voltage_v,
+            "V",
+        )?;
         Ok(())
+    }
+
+    /// The driver voltage for control command `command_v` about the offset: `offset +
+    /// command`, clamped to the driver's range.
+    pub fn voltage_for_command_v(&self, command_v: f64) -> f64 {
+        self.clamp_voltage_v(self.offset_voltage_v + command_v)
+    }
+
+    /// The moment (N m) at driver voltage `voltage_v` relative to the offset's static moment:
+    /// what moves the blade from its equilibrium.
+    pub fn moment_about_offset_n_m(&self, voltage_v: f64) -> f64 {
+        self.moment_n_m(voltage_v) - self.moment_n_m(self.offset_voltage_v)
     }
 
     /// `e31 = d31 E_p` (C/m^2): -11.16 C/m^2 with the defaults.

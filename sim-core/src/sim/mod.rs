@@ -773,7 +773,8 @@ impl Simulation {
         out.actuator_force_n = a.force_n;
         out.power_w = state.power.record(
             match cfg.actuator {
-                ActuatorModel::Pzt(_) => a.voltage_v,
+                // The power of the AC part: the offset is a static charge.
+                ActuatorModel::Pzt(z) => a.voltage_v - z.offset_voltage_v,
                 ActuatorModel::Magnet(_) | ActuatorModel::None => a.current_a,
             },
             self.dt_s,
@@ -817,13 +818,13 @@ impl Simulation {
     /// The actuator's input to the modes, per unit of the modal input vector: for the magnet
     /// the force at the pole (N, + towards the magnet) at coil current `input` (A), pole
     /// displacement `w_m` and velocity `v_m_s` (both from the equilibrium), i.e. the pull minus
-    /// its equilibrium value minus the contact force; for the PZT the moment (N m) at voltage
-    /// `input` (V). What [`Self::step`] applies; public so that tests can linearise the engine
+    /// its equilibrium value minus the contact force; for the PZT the moment (N m) at driver
+    /// voltage `input` (V) minus the offset voltage's static moment. What [`Self::step`] applies; public so that tests can linearise the engine
     /// by finite differences.
     pub fn actuator_input(&self, input: f64, w_m: f64, v_m_s: f64) -> f64 {
         match &self.config.actuator {
             ActuatorModel::Magnet(d) => self.magnet_step(d, input, w_m, || v_m_s).1,
-            ActuatorModel::Pzt(z) => z.moment_n_m(input),
+            ActuatorModel::Pzt(z) => z.moment_about_offset_n_m(input),
             ActuatorModel::None => 0.0,
         }
     }
@@ -874,9 +875,9 @@ impl Simulation {
                 (a, input)
             }
             ActuatorModel::Pzt(z) => {
-                let v = z.clamp_voltage_v(command);
+                let v = z.voltage_for_command_v(command);
                 a.voltage_v = v;
-                a.force_n = z.moment_n_m(v);
+                a.force_n = z.moment_about_offset_n_m(v);
                 (a, a.force_n)
             }
             ActuatorModel::None => (a, 0.0),
