@@ -27,6 +27,9 @@ pub struct ScenarioArgs {
     /// Path of a scenario JSON file.
     #[arg(long)]
     pub scenario: Option<std::path::PathBuf>,
+    /// Override the sensor position along the blade, m (the thesis gives none; presets 0.7 m).
+    #[arg(long)]
+    pub sensor_position_m: Option<f64>,
 }
 
 impl ScenarioArgs {
@@ -34,16 +37,25 @@ impl ScenarioArgs {
     pub fn load(&self) -> anyhow::Result<sim_core::scenario::Scenario> {
         use anyhow::Context as _;
         use sim_core::scenario::Scenario;
-        match (&self.preset, &self.scenario) {
-            (Some(p), None) => Ok(Scenario::preset(p)?),
+        let mut sc = match (&self.preset, &self.scenario) {
+            (Some(p), None) => Scenario::preset(p)?,
             (None, Some(path)) => {
                 let text = std::fs::read_to_string(path)
                     .with_context(|| format!("reading scenario file {}", path.display()))?;
                 Scenario::from_json_str(&text)
-                    .with_context(|| format!("scenario file {}", path.display()))
+                    .with_context(|| format!("scenario file {}", path.display()))?
             }
             _ => anyhow::bail!("give exactly one of --preset NAME or --scenario FILE"),
+        };
+        if let Some(x) = self.sensor_position_m {
+            // A shipped design was made for the preset's sensor: design for this one.
+            if x != sc.sensor.position_m {
+                sc.controller.shipped = None;
+            }
+            sc.sensor.position_m = x;
+            sc.validate().with_context(|| format!("--sensor-position-m {x}"))?;
         }
+        Ok(sc)
     }
 }
 
