@@ -1,43 +1,442 @@
 //! Dense linear-algebra building blocks the control toolkit needs and nalgebra does not offer:
-//! balancing, quasi-triangular Lyapunov/Stein solvers, eigenvalues without panics.
+//! balancing, a real Schur form that converges on repeated eigenvalues, quasi-triangular
+//! Lyapunov/Stein solvers, eigenvalues without panics. Every routine checks that its input is
+//! finite and bounds its iterations.
 
-use nalgebra::{Complex, DMatrix, DVector, linalg::Schur};
+use nalgebra::{Complex, DMatrix, DVector, linalg::Hessenberg};
 
 use super::ControlError;
 
-/// Real Schur form `M = Q T Q'` (T quasi upper triangular), without panicking on failure.
-pub(crate) fn schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), ControlError> {
-    if m.iter().any(|v| !v.is_finite()) {
-        return Err(ControlError::NonFinite("Schur input"));
-    }
-    Schur::try_new(m.clone(), f64::EPSILON, 100_000)
-        .map(Schur::unpack)
-        .ok_or_else(|| ControlError::NotConverged("real Schur (QR) iteration".into()))
+/// `2^e` for `|e| <= 1000` (exact; two factors so that neither overflows nor is subnormal).
+fn pow2(e: i32) -> f64 {
+    let half = e / 2;
+    2.0_f64.powi(half) * 2.0_f64.powi(e - half)
 }
 
-/// Eigenvalues of a square matrix (after balancing), in the order the Schur form gives them.
-/// A matrix with a non-finite entry is an error (balancing it would not terminate).
+/// Exponent `e` such that `M / 2^e` has its largest entry in `[0.5, 1)`; 0 for a zero matrix.
+/// Scaling by a power of two is exact and keeps the Householder norms of the QR iteration
+/// from overflowing for entries near `f64::MAX` (or underflowing near `f64::MIN_POSITIVE`).
+fn exponent_of(m: &DMatrix<f64>) -> i32 {
+    let amax = m.amax();
+    if amax == 0.0 || !amax.is_finite() {
+        return 0;
+    }
+    // frexp from the bits; a subnormal is first lifted by 2^64
+    let (x, bias) = if amax < f64::MIN_POSITIVE {
+        (amax * pow2(64), -64)
+    } else {
+        (amax, 0)
+    };
+    ((x.to_bits() >> 52) & 0x7ff) as i32 - 1022 + bias
+}
+
+/// `m / 2^e`, in two exact steps.
+fn scaled(m: &DMatrix<f64>, e: i32) -> DMatrix<f64> {
+    let (s1, s2) = (pow2(-(e / 2)), pow2(-(e - e / 2)));
+    m.map(|v| v * s1 * s2)
+}
+
+fn require_finite(m: &DMatrix<f64>, what: &'static str) -> Result<(), ControlError> {
+    if m.iter().all(|v| v.is_finite()) {
+        Ok(())
+    } else {
+        Err(ControlError::NonFinite(what))
+    }
+}
+
+/// Real Schur form `M = Q T Q'` (T quasi upper triangular with 2x2 blocks for complex pairs
+/// only), by Householder Hessenberg reduction and the Francis double-shift QR iteration with
+/// exceptional shifts and the Ahues-Tisseur deflation test (LAPACK `dhseqr`/`dlahqr`), which
+/// converges on repeated and clustered eigenvalues. Errors: a non-finite entry, no convergence
+/// within `30 max(10, n)` iterations per eigenvalue, or a `T` that overflows.
+pub(crate) fn schur(m: &DMatrix<f64>) -> Result<(DMatrix<f64>, DMatrix<f64>), ControlError> {
+    require_finite(m, "Schur input")?;
+    let n = m.nrows();
+    if n == 0 {
+        return Ok((DMatrix::zeros(0, 0), DMatrix::zeros(0, 0)));
+    }
+    let e = exponent_of(m);
+    let (mut q, mut t) = Hessenberg::new(scaled(m, e)).unpack();
+    francis_qr(&mut t, Some(&mut q))?;
+    let t = scaled(&t, -e);
+    require_finite(&t, "Schur form T (the eigenvalues overflow f64)")?;
+    Ok((q, t))
+}
+
+/// Eigenvalues of a square matrix (after balancing), in the order the Schur form gives them:
+/// a complex pair as `re + i im`, `re - i im`. Errors: a non-finite entry, no convergence,
+/// or an eigenvalue beyond the range of `f64` (e.g. entries of 1e308).
 pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, ControlError> {
+    require_finite(m, "eigenvalue input")?;
     if m.nrows() == 0 {
         return Ok(Vec::new());
     }
-    if m.iter().any(|v| !v.is_finite()) {
-        return Err(ControlError::NonFinite("eigenvalue input"));
+    let e = exponent_of(m);
+    let ms = scaled(m, e);
+    let d = balance(&ms);
+    let mut t = Hessenberg::new(scale_similarity(&ms, &d)).unpack_h();
+    francis_qr(&mut t, None)?;
+    let back = |v: f64| v * pow2(e / 2) * pow2(e - e / 2);
+    let out: Vec<Complex<f64>> = quasi_triangular_eigenvalues(&t)
+        .into_iter()
+        .map(|z| Complex::new(back(z.re), back(z.im)))
+        .collect();
+    if out.iter().any(|z| !(z.re.is_finite() && z.im.is_finite())) {
+        return Err(ControlError::NonFinite(
+            "eigenvalues (they overflow f64: the matrix entries are too large)",
+        ));
     }
-    let d = balance(m);
-    let mb = scale_similarity(m, &d);
-    let s = Schur::try_new(mb, f64::EPSILON, 100_000)
-        .ok_or_else(|| ControlError::NotConverged("eigenvalue (QR) iteration".into()))?;
-    Ok(s.complex_eigenvalues().iter().copied().collect())
+    Ok(out)
+}
+
+/// Eigenvalues of a standardised quasi upper triangular matrix (see [`francis_qr`]).
+fn quasi_triangular_eigenvalues(t: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let mut out = Vec::with_capacity(t.nrows());
+    for (i, size) in blocks(t) {
+        if size == 1 {
+            out.push(Complex::new(t[(i, i)], 0.0));
+        } else {
+            // standardised block [a b; c a] with b c < 0
+            let re = t[(i, i)];
+            let im = t[(i, i + 1)].abs().sqrt() * t[(i + 1, i)].abs().sqrt();
+            out.push(Complex::new(re, im));
+            out.push(Complex::new(re, -im));
+        }
+    }
+    out
+}
+
+/// Francis double-shift QR on an upper Hessenberg `h` (LAPACK `dlahqr` with `wantt`, `ilo =
+/// 1`, `ihi = n`): `h` becomes the real Schur form, each 2x2 block standardised (`dlanv2`:
+/// equal diagonal, complex eigenvalues; a real pair is split), and `z <- z Q`. Exceptional
+/// shifts every 10 iterations without deflation break the cycles the plain Francis shift falls
+/// into on repeated eigenvalues. At most `30 max(10, n)` iterations per deflation.
+fn francis_qr(h: &mut DMatrix<f64>, mut z: Option<&mut DMatrix<f64>>) -> Result<(), ControlError> {
+    const EXCEPTIONAL_EVERY: usize = 10;
+    const DAT1: f64 = 0.75;
+    const DAT2: f64 = -0.4375;
+    let n = h.nrows();
+    for j in 0..n {
+        for i in j + 2..n {
+            h[(i, j)] = 0.0;
+        }
+    }
+    if n < 2 {
+        return Ok(());
+    }
+    let ulp = f64::EPSILON;
+    let smlnum = f64::MIN_POSITIVE * (n as f64 / ulp);
+    let itmax = 30 * n.max(10);
+    let mut kdefl = 0usize;
+    // active block rows/columns l..=i
+    let mut i = n - 1;
+    loop {
+        let mut l = 0usize;
+        let mut split = false;
+        for _its in 0..=itmax {
+            // a single small subdiagonal element
+            let mut k = i;
+            while k > l {
+                let sub = h[(k, k - 1)].abs();
+                if sub <= smlnum {
+                    break;
+                }
+                let mut tst = h[(k - 1, k - 1)].abs() + h[(k, k)].abs();
+                if tst == 0.0 {
+                    if k >= 2 {
+                        tst += h[(k - 1, k - 2)].abs();
+                    }
+                    if k + 1 < n {
+                        tst += h[(k + 1, k)].abs();
+                    }
+                }
+                if sub <= ulp * tst {
+                    let sup = h[(k - 1, k)].abs();
+                    let (ab, ba) = (sub.max(sup), sub.min(sup));
+                    let diff = (h[(k - 1, k - 1)] - h[(k, k)]).abs();
+                    let hkk = h[(k, k)].abs();
+                    let (aa, bb) = (hkk.max(diff), hkk.min(diff));
+                    let s = aa + ab;
+                    if ba * (ab / s) <= smlnum.max(ulp * (bb * (aa / s))) {
+                        break;
+                    }
+                }
+                k -= 1;
+            }
+            l = k;
+            if l > 0 {
+                h[(l, l - 1)] = 0.0;
+            }
+            if l + 1 >= i {
+                split = true;
+                break;
+            }
+            kdefl += 1;
+            // shifts: exceptional every 10 (alternating ends) or Francis' double shift
+            let (h11, h12, h21, h22) = if kdefl.is_multiple_of(2 * EXCEPTIONAL_EVERY) {
+                let s = h[(i, i - 1)].abs() + h[(i - 1, i - 2)].abs();
+                let a = DAT1 * s + h[(i, i)];
+                (a, DAT2 * s, s, a)
+            } else if kdefl.is_multiple_of(EXCEPTIONAL_EVERY) {
+                let s = h[(l + 1, l)].abs() + h[(l + 2, l + 1)].abs();
+                let a = DAT1 * s + h[(l, l)];
+                (a, DAT2 * s, s, a)
+            } else {
+                (h[(i - 1, i - 1)], h[(i - 1, i)], h[(i, i - 1)], h[(i, i)])
+            };
+            let s = h11.abs() + h12.abs() + h21.abs() + h22.abs();
+            let (rt1r, rt1i, rt2r, rt2i) = if s == 0.0 {
+                (0.0, 0.0, 0.0, 0.0)
+            } else {
+                let (h11, h12, h21, h22) = (h11 / s, h12 / s, h21 / s, h22 / s);
+                let tr = (h11 + h22) / 2.0;
+                let det = (h11 - tr) * (h22 - tr) - h12 * h21;
+                let rtdisc = det.abs().sqrt();
+                if det >= 0.0 {
+                    (tr * s, rtdisc * s, tr * s, -rtdisc * s)
+                } else {
+                    // real shifts: use the one closer to h22, twice
+                    let (r1, r2) = (tr + rtdisc, tr - rtdisc);
+                    let r = if (r1 - h22).abs() <= (r2 - h22).abs() {
+                        r1 * s
+                    } else {
+                        r2 * s
+                    };
+                    (r, 0.0, r, 0.0)
+                }
+            };
+            // two consecutive small subdiagonal elements: where the bulge starts
+            let mut m = i - 2;
+            let mut v = [0.0_f64; 3];
+            loop {
+                let s = (h[(m, m)] - rt2r).abs() + rt2i.abs() + h[(m + 1, m)].abs();
+                let h21s = h[(m + 1, m)] / s;
+                v[0] = h21s * h[(m, m + 1)] + (h[(m, m)] - rt1r) * ((h[(m, m)] - rt2r) / s)
+                    - rt1i * (rt2i / s);
+                v[1] = h21s * (h[(m, m)] + h[(m + 1, m + 1)] - rt1r - rt2r);
+                v[2] = h21s * h[(m + 2, m + 1)];
+                let s = v[0].abs() + v[1].abs() + v[2].abs();
+                for x in &mut v {
+                    *x /= s;
+                }
+                if m == l {
+                    break;
+                }
+                let h00 = h[(m, m - 1)].abs() * (v[1].abs() + v[2].abs());
+                let h01 = ulp
+                    * v[0].abs()
+                    * (h[(m - 1, m - 1)].abs() + h[(m, m)].abs() + h[(m + 1, m + 1)].abs());
+                if h00 <= h01 {
+                    break;
+                }
+                m -= 1;
+            }
+            // double-shift QR step: chase the bulge from row m down to row i
+            for k in m..i {
+                let nr = 3.min(i - k + 1);
+                if k > m {
+                    for (r, x) in v.iter_mut().enumerate().take(nr) {
+                        *x = h[(k + r, k - 1)];
+                    }
+                }
+                let t1 = householder(&mut v[..nr]);
+                if k > m {
+                    h[(k, k - 1)] = v[0];
+                    h[(k + 1, k - 1)] = 0.0;
+                    if k + 1 < i {
+                        h[(k + 2, k - 1)] = 0.0;
+                    }
+                } else if m > l {
+                    h[(k, k - 1)] *= 1.0 - t1;
+                }
+                let (v2, t2) = (v[1], t1 * v[1]);
+                let (v3, t3) = if nr == 3 {
+                    (v[2], t1 * v[2])
+                } else {
+                    (0.0, 0.0)
+                };
+                let reflect = |x: &mut DMatrix<f64>, rows: bool, range: std::ops::Range<usize>| {
+                    for j in range {
+                        let at = |r: usize| if rows { (k + r, j) } else { (j, k + r) };
+                        let mut sum = x[at(0)] + v2 * x[at(1)];
+                        if nr == 3 {
+                            sum += v3 * x[at(2)];
+                        }
+                        x[at(0)] -= sum * t1;
+                        x[at(1)] -= sum * t2;
+                        if nr == 3 {
+                            x[at(2)] -= sum * t3;
+                        }
+                    }
+                };
+                reflect(h, true, k..n);
+                reflect(h, false, 0..(k + 3).min(i) + 1);
+                if let Some(z) = z.as_deref_mut() {
+                    reflect(z, false, 0..n);
+                }
+            }
+        }
+        if !split {
+            return Err(ControlError::NotConverged(format!(
+                "real Schur (QR) iteration: eigenvalue {} of {n} not found in {itmax} iterations",
+                i + 1
+            )));
+        }
+        if l + 1 == i {
+            // a 2x2 block has split off: standardise it and rotate the rest of H and Z
+            let (blk, cs, sn) =
+                standardize_2x2(h[(i - 1, i - 1)], h[(i - 1, i)], h[(i, i - 1)], h[(i, i)]);
+            h[(i - 1, i - 1)] = blk[0];
+            h[(i - 1, i)] = blk[1];
+            h[(i, i - 1)] = blk[2];
+            h[(i, i)] = blk[3];
+            let rot = |x: &mut DMatrix<f64>, p: (usize, usize), q: (usize, usize)| {
+                let (a, b) = (x[p], x[q]);
+                x[p] = cs * a + sn * b;
+                x[q] = cs * b - sn * a;
+            };
+            for j in i + 1..n {
+                rot(h, (i - 1, j), (i, j));
+            }
+            for j in 0..i - 1 {
+                rot(h, (j, i - 1), (j, i));
+            }
+            if let Some(z) = z.as_deref_mut() {
+                for j in 0..n {
+                    rot(z, (j, i - 1), (j, i));
+                }
+            }
+        }
+        kdefl = 0;
+        if l == 0 {
+            return Ok(());
+        }
+        i = l - 1;
+        if i == 0 {
+            return Ok(());
+        }
+    }
+}
+
+/// Elementary reflector (LAPACK `dlarfg`): on return `v = [beta, w...]` with
+/// `(I - tau [1; w][1; w]') x = [beta; 0]` for the input `x = v`; returns `tau` (0: identity).
+fn householder(v: &mut [f64]) -> f64 {
+    let alpha = v[0];
+    let xnorm = v[1..].iter().fold(0.0_f64, |acc, x| acc.hypot(*x));
+    if xnorm == 0.0 {
+        return 0.0;
+    }
+    let beta = -alpha.hypot(xnorm).copysign(alpha);
+    let tau = (beta - alpha) / beta;
+    let scale = 1.0 / (alpha - beta);
+    for x in &mut v[1..] {
+        *x *= scale;
+    }
+    v[0] = beta;
+    tau
+}
+
+/// Schur factorisation of a real 2x2 block (LAPACK `dlanv2`): returns `[a, b, c, d]` of
+/// `[cs sn; -sn cs] [A B; C D] [cs -sn; sn cs]`, either upper triangular (real eigenvalues) or
+/// with `a = d` and `b c < 0` (a complex pair), and the rotation `(cs, sn)`.
+fn standardize_2x2(a: f64, b: f64, c: f64, d: f64) -> ([f64; 4], f64, f64) {
+    const MULTPL: f64 = 4.0;
+    let eps = f64::EPSILON;
+    let sign = |x: f64, y: f64| x.abs().copysign(y);
+    let (mut a, mut b, mut c, mut d) = (a, b, c, d);
+    let (mut cs, mut sn) = (1.0, 0.0);
+    if c == 0.0 {
+    } else if b == 0.0 {
+        // swap rows and columns
+        cs = 0.0;
+        sn = 1.0;
+        std::mem::swap(&mut a, &mut d);
+        b = -c;
+        c = 0.0;
+    } else if a - d == 0.0 && b.signum() != c.signum() {
+    } else {
+        let temp = a - d;
+        let p = 0.5 * temp;
+        let bcmax = b.abs().max(c.abs());
+        let bcmis = b.abs().min(c.abs()) * b.signum() * c.signum();
+        let scale = p.abs().max(bcmax);
+        let zz = (p / scale) * p + (bcmax / scale) * bcmis;
+        if zz >= MULTPL * eps {
+            // real eigenvalues
+            let zz = p + sign(scale.sqrt() * zz.sqrt(), p);
+            a = d + zz;
+            d -= (bcmax / zz) * bcmis;
+            let tau = c.hypot(zz);
+            cs = zz / tau;
+            sn = c / tau;
+            b -= c;
+            c = 0.0;
+        } else {
+            // complex or nearly equal real eigenvalues: make the diagonal equal
+            let sigma = b + c;
+            let sc = temp.abs().max(sigma.abs());
+            if sc > 0.0 {
+                let (ts, ss) = (temp / sc, sigma / sc);
+                let tau = ss.hypot(ts);
+                cs = (0.5 * (1.0 + ss.abs() / tau)).sqrt();
+                sn = -(0.5 * ts / (tau * cs)) * sign(1.0, sigma);
+            }
+            let aa = a * cs + b * sn;
+            let bb = -a * sn + b * cs;
+            let cc = c * cs + d * sn;
+            let dd = -c * sn + d * cs;
+            a = aa * cs + cc * sn;
+            b = bb * cs + dd * sn;
+            c = -aa * sn + cc * cs;
+            d = -bb * sn + dd * cs;
+            let mid = 0.5 * (a + d);
+            a = mid;
+            d = mid;
+            if c != 0.0 {
+                if b != 0.0 {
+                    if b.signum() == c.signum() {
+                        // real eigenvalues after all: reduce to upper triangular
+                        let sab = b.abs().sqrt();
+                        let sac = c.abs().sqrt();
+                        let pp = sign(sab * sac, c);
+                        let tau = 1.0 / (b + c).abs().sqrt();
+                        a = mid + pp;
+                        d = mid - pp;
+                        b -= c;
+                        c = 0.0;
+                        let cs1 = sab * tau;
+                        let sn1 = sac * tau;
+                        let t = cs * cs1 - sn * sn1;
+                        sn = cs * sn1 + sn * cs1;
+                        cs = t;
+                    }
+                } else {
+                    b = -c;
+                    c = 0.0;
+                    let t = cs;
+                    cs = -sn;
+                    sn = t;
+                }
+            }
+        }
+    }
+    ([a, b, c, d], cs, sn)
 }
 
 /// Diagonal balancing of a square matrix (Parlett-Reinsch, powers of 2, no permutations, as
 /// LAPACK `dgebal` with job 'S'): returns `d` such that `diag(d)^-1 M diag(d)` has rows and
-/// columns of similar norms. Powers of two keep the scaling exact.
+/// columns of similar norms. Powers of two keep the scaling exact. Bounded: at most 100 sweeps,
+/// factors within `2^±512`; a matrix with a non-finite entry is left unscaled (`d = 1`), and
+/// the callers report it.
 pub(crate) fn balance(m: &DMatrix<f64>) -> DVector<f64> {
+    let d_max = pow2(512);
     let n = m.nrows();
     let mut d = DVector::from_element(n, 1.0);
-    let mut b = m.clone();
+    if m.iter().any(|v| !v.is_finite()) || n == 0 {
+        return d;
+    }
+    // row and column sums stay finite on the scaled copy (balancing is scale invariant)
+    let mut b = scaled(m, exponent_of(m));
     let radix = 2.0_f64;
     for _sweep in 0..100 {
         let mut converged = true;
@@ -50,26 +449,27 @@ pub(crate) fn balance(m: &DMatrix<f64>) -> DVector<f64> {
                     r += b[(i, j)].abs();
                 }
             }
-            if c == 0.0 || r == 0.0 {
+            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
                 continue;
             }
             let s = c + r;
             let mut f = 1.0;
             let mut cc = c;
             let mut rr = r;
-            while cc < rr / radix {
+            while cc < rr / radix && f < d_max {
                 cc *= radix;
                 rr /= radix;
                 f *= radix;
             }
-            while cc >= rr * radix {
+            while cc >= rr * radix && f > 1.0 / d_max {
                 cc /= radix;
                 rr *= radix;
                 f /= radix;
             }
-            if (cc + rr) < 0.95 * s {
+            let di = d[i] * f;
+            if (cc + rr) < 0.95 * s && (1.0 / d_max..=d_max).contains(&di) {
                 converged = false;
-                d[i] *= f;
+                d[i] = di;
                 for j in 0..n {
                     b[(i, j)] /= f;
                     b[(j, i)] *= f;
@@ -252,4 +652,186 @@ pub(crate) fn inverse(m: &DMatrix<f64>, what: &str) -> Result<DMatrix<f64>, Cont
         )));
     }
     Ok(inv)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `-1` on the diagonal and `off` elsewhere: eigenvalues `-1 - off` (n - 1 times) and
+    /// `-1 + (n - 1) off` (the clustered case: plain Francis shifts cycle on it).
+    fn clustered(n: usize, off: f64) -> DMatrix<f64> {
+        DMatrix::from_fn(n, n, |i, j| if i == j { -1.0 } else { off })
+    }
+
+    fn sorted_re(ev: &[Complex<f64>]) -> Vec<f64> {
+        let mut re: Vec<f64> = ev.iter().map(|z| z.re).collect();
+        re.sort_by(f64::total_cmp);
+        re
+    }
+
+    fn schur_residual(m: &DMatrix<f64>) -> (f64, f64) {
+        let (q, t) = schur(m).unwrap();
+        let n = m.nrows();
+        let rec = (&q * &t * q.transpose() - m).norm() / m.norm().max(f64::MIN_POSITIVE);
+        let orth = (q.transpose() * &q - DMatrix::identity(n, n)).norm();
+        (rec, orth)
+    }
+
+    #[test]
+    fn clustered_symmetric_eigenvalues_converge() {
+        for n in [10, 30, 50, 100, 200] {
+            let m = clustered(n, 0.01);
+            let ev = eigenvalues(&m).unwrap_or_else(|e| panic!("n = {n}: {e}"));
+            assert_eq!(ev.len(), n);
+            let re = sorted_re(&ev);
+            for r in &re[..n - 1] {
+                assert!((r + 1.01).abs() < 1e-12, "n = {n}: {r}");
+            }
+            assert!((re[n - 1] - (-1.0 + 0.01 * (n - 1) as f64)).abs() < 1e-12);
+            assert!(ev.iter().all(|z| z.im.abs() < 1e-12));
+            let (rec, orth) = schur_residual(&m);
+            assert!(rec < 1e-13 && orth < 1e-12, "n = {n}: {rec:e} {orth:e}");
+        }
+    }
+
+    #[test]
+    fn repeated_and_defective_eigenvalues_converge() {
+        // identity, zero, a Jordan block, a companion matrix of (s + 1)^6, a rotation
+        let jordan = DMatrix::from_fn(8, 8, |i, j| {
+            if i == j {
+                -2.0
+            } else if j == i + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        // (s + 1)^6 = s^6 + 6 s^5 + 15 s^4 + 20 s^3 + 15 s^2 + 6 s + 1
+        let coeffs = [6.0, 15.0, 20.0, 15.0, 6.0, 1.0];
+        let companion = DMatrix::from_fn(6, 6, |i, j| {
+            if i == 0 {
+                -coeffs[j]
+            } else if i == j + 1 {
+                1.0
+            } else {
+                0.0
+            }
+        });
+        let rotation =
+            DMatrix::from_row_slice(3, 3, &[0.0, 1.0, 0.0, -1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        for (name, m, expect_re, tol) in [
+            ("identity", DMatrix::identity(12, 12), 1.0, 1e-15),
+            ("zero", DMatrix::zeros(7, 7), 0.0, 0.0),
+            ("jordan", jordan, -2.0, 1e-12),
+            ("companion", companion, -1.0, 1e-2),
+        ] {
+            let ev = eigenvalues(&m).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(ev.len(), m.nrows());
+            for z in &ev {
+                assert!((z.re - expect_re).abs() <= tol, "{name}: {z}");
+            }
+            let (rec, orth) = schur_residual(&m);
+            assert!(rec < 1e-13 && orth < 1e-12, "{name}: {rec:e} {orth:e}");
+        }
+        let ev = eigenvalues(&rotation).unwrap();
+        let mut im: Vec<f64> = ev.iter().map(|z| z.im).collect();
+        im.sort_by(f64::total_cmp);
+        assert!((im[0] + 1.0).abs() < 1e-15 && im[1] == 0.0 && (im[2] - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn agrees_with_nalgebra_on_generic_matrices() {
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        for n in [1, 2, 3, 5, 8, 13, 21] {
+            let m = DMatrix::from_fn(n, n, |_, _| rng.random_range(-1.0..1.0));
+            let ours = eigenvalues(&m).unwrap();
+            let theirs = m.complex_eigenvalues();
+            // each of ours is close to one of theirs (generic matrices: distinct eigenvalues)
+            for z in &ours {
+                let dist = theirs
+                    .iter()
+                    .map(|w| (w - z).norm())
+                    .fold(f64::INFINITY, f64::min);
+                assert!(dist < 1e-10, "n = {n}: {z} not in nalgebra's eigenvalues");
+            }
+            let sum: Complex<f64> = ours.iter().sum();
+            assert!((sum.re - m.trace()).abs() < 1e-12 && sum.im.abs() < 1e-12);
+            let (rec, orth) = schur_residual(&m);
+            assert!(rec < 1e-13 && orth < 1e-12, "n = {n}: {rec:e} {orth:e}");
+            // complex pairs come as standardised 2x2 blocks: equal diagonal, b c < 0
+            let (_, t) = schur(&m).unwrap();
+            for (i, size) in blocks(&t) {
+                if size == 2 {
+                    assert_eq!(t[(i, i)], t[(i + 1, i + 1)]);
+                    assert!(t[(i, i + 1)] * t[(i + 1, i)] < 0.0);
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn huge_and_tiny_entries_give_finite_results_or_an_error() {
+        // entries of 1e308: the eigenvalues themselves overflow -> an error, never NaN
+        let big = DMatrix::from_element(10, 10, 1e308);
+        let err = eigenvalues(&big).unwrap_err();
+        assert!(matches!(err, ControlError::NonFinite(_)), "{err}");
+        assert!(schur(&big).is_err());
+        // a diagonal of 1e308 is representable: found exactly
+        let diag = DMatrix::from_diagonal(&DVector::from_vec(vec![1e308, -1e308, 5e307]));
+        let re = sorted_re(&eigenvalues(&diag).unwrap());
+        assert_eq!(re, vec![-1e308, 5e307, 1e308]);
+        // 1e300 entries (the norms of the old QR overflowed): finite and scaled right
+        let m = clustered(6, 0.01) * 1e300;
+        let re = sorted_re(&eigenvalues(&m).unwrap());
+        assert!((re[0] / 1e300 + 1.01).abs() < 1e-12);
+        // tiny entries: scaled up and back
+        let m = clustered(6, 0.01) * 1e-310;
+        let re = sorted_re(&eigenvalues(&m).unwrap());
+        assert!((re[0] / 1e-310 + 1.01).abs() < 1e-3, "{}", re[0]);
+    }
+
+    #[test]
+    fn non_finite_input_is_an_error_and_balance_terminates() {
+        for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
+            let mut m = clustered(4, 0.5);
+            m[(1, 2)] = bad;
+            assert!(matches!(eigenvalues(&m), Err(ControlError::NonFinite(_))));
+            assert!(matches!(schur(&m), Err(ControlError::NonFinite(_))));
+            // the old balance looped forever on an infinite row sum
+            assert_eq!(balance(&m), DVector::from_element(4, 1.0));
+        }
+        // finite entries whose row sums overflow f64 (1e308 + 1e308): bounded, finite scaling
+        let mut m = DMatrix::from_element(5, 5, 1e308);
+        m[(0, 4)] = 1e-300;
+        let d = balance(&m);
+        assert!(d.iter().all(|v| v.is_finite() && *v > 0.0));
+        // a wildly graded matrix: the scaling stays within 2^+-512
+        let g = DMatrix::from_fn(6, 6, |i, j| 10f64.powi(60 * (i as i32 - j as i32)));
+        let d = balance(&g);
+        assert!(d.iter().all(|v| (pow2(-512)..=pow2(512)).contains(v)));
+        assert!(d.iter().any(|v| *v != 1.0), "graded matrix is balanced");
+    }
+
+    #[test]
+    fn pow2_and_exponent_are_exact() {
+        assert_eq!(pow2(0), 1.0);
+        assert_eq!(pow2(1000), 2f64.powi(1000));
+        assert_eq!(pow2(-1000), 2f64.powi(-500) * 2f64.powi(-500));
+        for v in [
+            1.0,
+            0.75,
+            3.0,
+            1e308,
+            f64::MAX,
+            1e-310,
+            5e-324,
+            f64::MIN_POSITIVE,
+        ] {
+            let e = exponent_of(&DMatrix::from_element(1, 1, v));
+            let f = scaled(&DMatrix::from_element(1, 1, v), e)[(0, 0)];
+            assert!((0.5..1.0).contains(&f), "{v}: e = {e}, f = {f}");
+        }
+    }
 }
