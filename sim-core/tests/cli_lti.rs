@@ -198,3 +198,125 @@ fn errors_name_the_problem() {
     let (ok, _, err) = run(&PathBuf::from("/nonexistent/sys.json"), &["--op", "poles"]);
     assert!(!ok && err.contains("cannot read"), "{err}");
 }
+
+/// Runs `bladesim --json lti ...` and fails the test if it does not finish within 30 s (the
+/// issue's `c2d --dt 1e307` never returned).
+fn run_bounded(file: &PathBuf, args: &[&str]) -> (bool, String, String) {
+    let mut child = Command::new(env!("CARGO_BIN_EXE_bladesim"))
+        .arg("--json")
+        .arg("lti")
+        .arg("--input")
+        .arg(file)
+        .args(args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("run bladesim");
+    let start = std::time::Instant::now();
+    loop {
+        if child.try_wait().expect("wait").is_some() {
+            break;
+        }
+        if start.elapsed().as_secs() > 30 {
+            let _ = child.kill();
+            panic!("bladesim lti {args:?} did not return within 30 s");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    let out = child.wait_with_output().expect("output");
+    (
+        out.status.success(),
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+fn matrix_json(n: usize, entry: impl Fn(usize, usize) -> f64) -> String {
+    let rows: Vec<Vec<f64>> = (0..n)
+        .map(|i| (0..n).map(|j| entry(i, j)).collect())
+        .collect();
+    serde_json::to_string(&rows).expect("json")
+}
+
+/// SYS.json with state matrix `a` (n x n), B = 1, C = 1, D = 0, Q = I, R = 1.
+fn sys_with(n: usize, a: &str) -> String {
+    let ones_col: Vec<Vec<f64>> = (0..n).map(|_| vec![1.0]).collect();
+    let ones_row = vec![vec![1.0; n]];
+    format!(
+        r#"{{"a": {a}, "b": {}, "c": {}, "d": [[0]], "dt": null, "q": {}, "r": [[1]]}}"#,
+        serde_json::to_string(&ones_col).expect("json"),
+        serde_json::to_string(&ones_row).expect("json"),
+        matrix_json(n, |i, j| if i == j { 1.0 } else { 0.0 })
+    )
+}
+
+#[test]
+fn huge_sample_times_return_at_once_with_the_reason() {
+    let file = write("so_c2d_huge.json", SECOND_ORDER);
+    for dt in ["1e307", "1e308", "1e40"] {
+        let (ok, stdout, stderr) = run_bounded(&file, &["--op", "c2d", "--dt", dt]);
+        assert!(!ok, "dt {dt}: {stdout}");
+        assert!(stderr.contains("dt·A overflows"), "dt {dt}: {stderr}");
+    }
+    // entries of 1e300 with dt = 1e10
+    let big = r#"{"a": [[-1e300, 0], [0, -1e300]], "b": [[1], [1]], "c": [[1, 1]], "d": [[0]], "dt": null}"#;
+    let file = write("big_c2d.json", big);
+    let (ok, _, stderr) = run_bounded(&file, &["--op", "c2d", "--dt", "1e10"]);
+    assert!(!ok && stderr.contains("dt·A overflows"), "{stderr}");
+}
+
+#[test]
+fn clustered_eigenvalues_work_in_every_op() {
+    // the issue's 10x10 symmetric matrix: -1 on the diagonal, 0.01 elsewhere (and larger)
+    for n in [10, 30, 60] {
+        let a = matrix_json(n, |i, j| if i == j { -1.0 } else { 0.01 });
+        let file = write(&format!("clustered_{n}.json"), &sys_with(n, &a));
+        let v = ok_json(&file, &["--op", "poles"]);
+        let mut re: Vec<f64> = serde_json::from_value(v["poles_re"].clone()).unwrap();
+        re.sort_by(f64::total_cmp);
+        assert!((re[0] + 1.01).abs() < 1e-12, "n {n}: {re:?}");
+        assert!((re[n - 1] - (-1.0 + 0.01 * (n - 1) as f64)).abs() < 1e-12);
+        let (ok, _, stderr) = run_bounded(&file, &["--op", "norms"]);
+        assert!(ok, "norms n {n}: {stderr}");
+        if n <= 30 {
+            for op in ["lqr", "care"] {
+                let (ok, stdout, stderr) = run_bounded(&file, &["--op", op]);
+                assert!(ok, "{op} n {n}: {stderr}");
+                assert!(
+                    !stdout.contains("null") && !stdout.contains("NaN"),
+                    "{stdout}"
+                );
+            }
+        }
+    }
+}
+
+#[test]
+fn entries_near_f64_max_are_errors_never_nan() {
+    // finite entries of 1e308: the eigenvalues overflow; every op fails with a reason or
+    // prints finite numbers, and never prints NaN with exit status 0
+    let a = matrix_json(3, |_, _| 1e308);
+    let file = write("max_entries.json", &sys_with(3, &a));
+    for args in [
+        vec!["--op", "poles"],
+        vec!["--op", "norms"],
+        vec!["--op", "lqr"],
+        vec!["--op", "care"],
+        vec!["--op", "c2d", "--dt", "0.001"],
+        vec!["--op", "bode", "--freqs-hz", "1,10"],
+    ] {
+        let (ok, stdout, stderr) = run_bounded(&file, &args);
+        assert!(
+            !stdout.contains("NaN") && !stdout.contains("null"),
+            "{args:?}: {stdout}"
+        );
+        if !ok {
+            assert!(
+                stderr.starts_with("error: ") && stderr.len() > 10,
+                "{args:?}: {stderr}"
+            );
+        }
+    }
+    let (ok, _, stderr) = run_bounded(&file, &["--op", "poles"]);
+    assert!(!ok && stderr.contains("overflow"), "{stderr}");
+}

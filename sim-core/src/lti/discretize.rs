@@ -5,6 +5,9 @@ use nalgebra::DMatrix;
 use super::linalg::{balance, inverse};
 use super::{ControlError, StateSpace};
 
+/// Largest 1-norm of `[[A, B], [0, 0]] dt` (balanced) whose exponential [`c2d`] computes.
+const EXP_NORM_MAX: f64 = 1e30;
+
 /// Discretisation method of [`c2d`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Discretization {
@@ -24,8 +27,9 @@ pub enum Discretization {
 /// - [`Discretization::Tustin`]: `Ad = (I - A dt/2)^-1 (I + A dt/2)`, `Bd = dt (I - A dt/2)^-1 B`,
 ///   `Cd = C (I - A dt/2)^-1`, `Dd = D + Cd B dt/2` (scipy's convention).
 ///
-/// Errors: the system is already discrete, `dt_s` not positive and finite, or (Tustin) a
-/// pole at `s = 2/dt`.
+/// Errors: the system is already discrete, `dt_s` not positive and finite, `dt A` or `dt B`
+/// beyond the range of `f64`, a discretised system that overflows, or (Tustin) a pole at
+/// `s = 2/dt`.
 pub fn c2d(
     sys: &StateSpace,
     dt_s: f64,
@@ -43,6 +47,16 @@ pub fn c2d(
     }
     let n = sys.nstates();
     let m = sys.ninputs();
+    // A dt and B dt must be representable: dt = 1e307 with |A| ~ 10 is +inf (no result)
+    for (name, mat) in [("A", &sys.a), ("B", &sys.b)] {
+        let amax = mat.amax();
+        if !(amax * dt_s).is_finite() {
+            return Err(ControlError::Argument(format!(
+                "c2d: dt·{name} overflows: dt = {dt_s:e} s times the largest |{name}| entry \
+                 {amax:e} exceeds the range of f64 (about 1.8e308); use a smaller dt"
+            )));
+        }
+    }
     let (ad, bd, cd, dd) = match method {
         Discretization::Zoh => {
             let mut aug = DMatrix::<f64>::zeros(n + m, n + m);
@@ -50,10 +64,22 @@ pub fn c2d(
             aug.view_mut((0, n), (n, m)).copy_from(&(&sys.b * dt_s));
             let d = balance(&aug);
             let bal = DMatrix::from_fn(n + m, n + m, |i, j| aug[(i, j)] * d[j] / d[i]);
+            // nalgebra's scaling and squaring takes log2 ||M|| squarings and forms M^6..M^10
+            // first: past ~1e30 those powers overflow and the squaring count becomes unbounded
+            let norm1 = bal.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);
+            if norm1.is_nan() || norm1 > EXP_NORM_MAX {
+                return Err(ControlError::Argument(format!(
+                    "c2d: dt·A overflows the matrix exponential: the balanced [[A, B], [0, 0]] dt \
+                     has 1-norm {norm1:e} (at most {EXP_NORM_MAX:e}); use a smaller dt \
+                     (dt = {dt_s:e} s)"
+                )));
+            }
             let e = if n + m == 0 { bal } else { bal.exp() };
             let e = DMatrix::from_fn(n + m, n + m, |i, j| e[(i, j)] * d[i] / d[j]);
             if e.iter().any(|v| !v.is_finite()) {
-                return Err(ControlError::NonFinite("exp([[A, B], [0, 0]] dt)"));
+                return Err(ControlError::NonFinite(
+                    "exp([[A, B], [0, 0]] dt) (the discretised system overflows f64: dt too large for A)",
+                ));
             }
             (
                 e.view((0, 0), (n, n)).clone_owned(),
@@ -159,6 +185,49 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn huge_sample_times_are_errors_not_hangs() {
+        // the issue's hang: dt = 1e307 (and 1e308) times |A| ~ 10 overflows; 1e300 entries
+        // with dt = 1e10 likewise. Each returns at once with "dt·A overflows".
+        let sys = StateSpace::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -10.0, -0.1]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        let huge = StateSpace::new(
+            DMatrix::from_element(2, 2, -1e300),
+            DMatrix::from_element(2, 1, 1e300),
+            DMatrix::from_element(1, 2, 1.0),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        for (s, dt) in [(&sys, 1e307), (&sys, 1e308), (&huge, 1e10), (&sys, 1e35)] {
+            for method in [Discretization::Zoh, Discretization::Tustin] {
+                let start = std::time::Instant::now();
+                let r = c2d(s, dt, method);
+                assert!(start.elapsed().as_secs_f64() < 5.0);
+                if method == Discretization::Zoh {
+                    let err = r.unwrap_err().to_string();
+                    assert!(err.contains("dt·A overflows"), "{dt}: {err}");
+                } else if let Ok(d) = r {
+                    assert!(d.a.iter().chain(d.b.iter()).all(|v| v.is_finite()));
+                }
+            }
+        }
+        // a large but meaningful dt still works: every mode has decayed, Ad ~ 0
+        let d = c2d(&sys, 1e6, Discretization::Zoh).unwrap();
+        assert!(d.a.amax() < 1e-12, "{}", d.a);
+        assert!(
+            (d.b[(0, 0)] - 0.1).abs() < 1e-9,
+            "static gain 1/10: {}",
+            d.b
+        );
     }
 
     #[test]

@@ -136,6 +136,15 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                 bail!("`bode` needs --freqs-hz, e.g. --freqs-hz 1,2,5");
             }
             let b = bode(&sys, &args.freqs_hz, args.input_index, args.output_index)?;
+            if let Some(k) = (0..b.freq_hz.len())
+                .find(|&k| !(b.mag_db[k].is_finite() && b.phase_deg[k].is_finite()))
+            {
+                bail!(
+                    "bode: the response at {} Hz is not finite (a pole on the jw axis there, or \
+                     entries of A, B, C, D too large for f64)",
+                    b.freq_hz[k]
+                );
+            }
             let mut text = format!(
                 "Bode, input {} ({}) to output {} ({}):\n  freq_hz        mag_db      phase_deg\n",
                 args.input_index,
@@ -157,6 +166,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         Op::Norms => {
             let h2 = h2_norm(&sys)?;
             let (hinf, w) = hinf_norm(&sys)?;
+            if !hinf.is_finite() || h2.is_nan() {
+                bail!(
+                    "norms: the H2 norm ({h2}) or the Hinf norm ({hinf}) is not finite: the \
+                     entries of A, B, C, D are too large for f64"
+                );
+            }
             let peak_hz = w / (2.0 * std::f64::consts::PI);
             let h2v = if h2.is_finite() {
                 json!(h2)
