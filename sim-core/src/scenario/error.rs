@@ -8,13 +8,33 @@ use crate::plant::PlantError;
 use crate::sim::SimError;
 use crate::synthesis::SynthesisError;
 use crate::validate::RangeError;
+use crate::validate::json::JsonError;
+
+impl From<JsonError> for ScenarioError {
+    fn from(e: JsonError) -> Self {
+        Self::Json(e)
+    }
+}
+
+impl From<BladeError> for ScenarioError {
+    fn from(e: BladeError) -> Self {
+        Self::Blade(e)
+    }
+}
+
+impl From<PlantError> for ScenarioError {
+    fn from(e: PlantError) -> Self {
+        Self::Plant(e)
+    }
+}
 
 /// Errors of scenario parsing, validation and building.
 #[derive(Debug, Error)]
 pub enum ScenarioError {
-    /// The JSON text is not a valid scenario (syntax, unknown field, wrong type).
+    /// The JSON text is not a valid scenario (syntax, unknown field, wrong type); the message
+    /// names the JSON path of the offending value.
     #[error("invalid scenario JSON: {0}")]
-    Json(#[from] serde_json::Error),
+    Json(JsonError),
     /// A value is out of its allowed range.
     #[error(transparent)]
     Range(#[from] RangeError),
@@ -29,12 +49,13 @@ pub enum ScenarioError {
     /// The engine refused the configuration.
     #[error(transparent)]
     Sim(#[from] SimError),
-    /// The blade model refused the blade section.
+    /// The blade model refused the blade section. (Not a `#[source]`: the message already
+    /// includes it, and `{:#}` would print it twice.)
     #[error("blade: {0}")]
-    Blade(#[from] BladeError),
-    /// The plant assembly refused the scenario.
+    Blade(BladeError),
+    /// The plant assembly refused the scenario (its message included, not a `#[source]`).
     #[error("plant: {0}")]
-    Plant(#[from] PlantError),
+    Plant(PlantError),
     /// The controller could not be made (the message names the method and why).
     #[error(transparent)]
     Design(#[from] DesignError),

@@ -231,9 +231,10 @@ impl Scenario {
         Self::from_json_str(text)
     }
 
-    /// Parses and validates a scenario.
+    /// Parses and validates a scenario. A leading UTF-8 BOM is skipped; a wrong type names its
+    /// JSON path; every struct must be a JSON object (not an array read by position).
     pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = serde_json::from_str(text)?;
+        let s: Scenario = crate::validate::json::from_str(text)?;
         s.validate()?;
         Ok(s)
     }

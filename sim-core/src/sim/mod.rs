@@ -63,12 +63,19 @@ pub enum SimError {
     /// A rate or parameter is out of range.
     #[error(transparent)]
     Range(#[from] crate::validate::RangeError),
-    /// The aerodynamic load refused its parameters.
+    /// The aerodynamic load refused its parameters (its message included, not a `#[source]`,
+    /// so that `{:#}` prints it once).
     #[error("load: {0}")]
-    Aero(#[from] AeroError),
+    Aero(AeroError),
     /// Other inconsistency (message says which).
     #[error("{0}")]
     Invalid(String),
+}
+
+impl From<AeroError> for SimError {
+    fn from(e: AeroError) -> Self {
+        Self::Aero(e)
+    }
 }
 
 /// When the controller is on.

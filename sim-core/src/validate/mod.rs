@@ -3,6 +3,8 @@
 
 use thiserror::Error;
 
+pub mod json;
+
 /// A user-supplied value outside its allowed range (or not a finite number).
 #[derive(Debug, Clone, PartialEq, Error)]
 #[error("{field} = {value} is out of range: allowed {min} to {max}{unit_suffix}", unit_suffix = unit_suffix(unit))]

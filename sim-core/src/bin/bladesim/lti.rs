@@ -107,8 +107,8 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let path = args.input.display().to_string();
     let text =
         std::fs::read_to_string(&args.input).with_context(|| format!("cannot read {path}"))?;
-    let sys_json: SysJson =
-        serde_json::from_str(&text).with_context(|| format!("{path} is not a valid SYS.json"))?;
+    let sys_json: SysJson = sim_core::validate::json::from_str(&text)
+        .with_context(|| format!("{path} is not a valid SYS.json"))?;
     let sys = sys_json
         .to_state_space()
         .with_context(|| format!("{path}: invalid system"))?;
