@@ -136,3 +136,62 @@ fn bad_input_is_an_error_naming_the_field() {
     assert!(err.contains("unknown field `colour`"), "{err}");
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn contact_with_the_magnet_is_a_reported_outcome() {
+    // issue 17: at 30 m/s and 30 deg the blade sits on the magnet most of the run and
+    // `stable` was true, with contact only in the CSV's `in_contact` column
+    let out = bladesim(&[
+        "simulate",
+        "--preset",
+        "reference",
+        "--air-speed",
+        "30",
+        "--aoa-deg",
+        "30",
+        "--duration",
+        "2",
+        "--json",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let fraction = v["contact_fraction"].as_f64().unwrap();
+    assert!(fraction > 0.5 && fraction <= 1.0, "{v}");
+    let first = v["first_contact_s"].as_f64().unwrap();
+    assert!(first > 0.0 && first < 1.0, "{v}");
+    assert_eq!(v["ends_in_contact"], true, "{v}");
+    let saturated = v["saturated_fraction"].as_f64().unwrap();
+    assert!((0.0..=1.0).contains(&saturated), "{v}");
+    // `stable` is not true without a word: either the run ends off the magnet and the
+    // outcome says it touched, or it ends on it and is not stable
+    let outcome = v["outcome"].as_str().unwrap();
+    if v["ends_in_contact"] == true {
+        assert_eq!(v["stable"], false, "{v}");
+        assert!(outcome.contains("ends on the magnet"), "{outcome}");
+    } else {
+        assert!(outcome.contains("touched the magnet"), "{outcome}");
+    }
+    assert_eq!(v["diverged"], false);
+
+    // a quiet run never touches and says so
+    let out = bladesim(&[
+        "simulate",
+        "--preset",
+        "reference",
+        "--duration",
+        "2",
+        "--json",
+    ]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["contact_fraction"].as_f64(), Some(0.0), "{v}");
+    assert!(v["first_contact_s"].is_null(), "{v}");
+    assert_eq!(v["stable"], true);
+    assert_eq!(
+        v["outcome"].as_str().map(|s| s.starts_with("stable;")),
+        Some(true)
+    );
+}

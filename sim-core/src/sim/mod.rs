@@ -229,6 +229,9 @@ pub struct StepOutput {
     pub in_metrics_window: bool,
     /// Whether the blade touched the magnet during the step.
     pub in_contact: bool,
+    /// Whether the driver sat at a limit during the step: the coil's command (bias plus
+    /// control) clipped to 0 A or the driver's maximum, or the PZT voltage clipped to its range.
+    pub saturated: bool,
 }
 
 /// Modal state of one plant (deviation from the static equilibrium).
@@ -788,6 +791,7 @@ impl Simulation {
         out.energy_j = state.power.energy_j();
         out.gap_m = a.gap_m;
         out.in_contact = a.contact;
+        out.saturated = a.saturated;
 
         out.tip_m = state.controlled.points.tip_m;
         out.sensor_m = state.controlled.points.sensor_m;
@@ -875,14 +879,16 @@ impl Simulation {
                 a.contact = pull.in_contact;
                 // Coil: the current follows its command with the L/R lag (exact per step),
                 // within the driver's range.
-                p.coil_current_a =
-                    d.coil
-                        .advance_a(i, d.bias_current_a + command, self.coil_fraction);
+                let target = d.bias_current_a + command;
+                let held = d.coil.clamp_command_a(target);
+                a.saturated = held <= d.coil.min_current_a || held >= d.coil.max_current_a;
+                p.coil_current_a = d.coil.advance_a(i, target, self.coil_fraction);
                 (a, input)
             }
             ActuatorModel::Pzt(z) => {
                 let v = z.clamp_voltage_v(command);
                 a.voltage_v = v;
+                a.saturated = v <= z.min_voltage_v || v >= z.max_voltage_v;
                 a.force_n = z.moment_n_m(v);
                 (a, a.force_n)
             }
@@ -931,6 +937,7 @@ struct ActuatorStep {
     force_n: f64,
     gap_m: f64,
     contact: bool,
+    saturated: bool,
 }
 
 #[inline(always)]

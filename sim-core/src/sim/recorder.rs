@@ -38,14 +38,54 @@ pub struct Metrics {
     pub max_current_a: f64,
     /// Largest |PZT voltage|, V.
     pub max_voltage_v: f64,
-    /// False if the run diverged (it then stopped).
+    /// The run neither diverged nor ended with the blade on the magnet: `!diverged &&
+    /// !ends_in_contact`. A run resting on the magnet is not reported stable.
     pub stable: bool,
+    /// The run diverged (displacement beyond 0.5 m or not finite) and stopped there.
+    pub diverged: bool,
+    /// The last plant step was in contact with the magnet (the blade rests on it at the end).
+    pub ends_in_contact: bool,
+    /// Fraction of the plant steps in contact with the magnet (0 to 1; 0 for a PZT).
+    pub contact_fraction: f64,
+    /// End time of the first plant step in contact with the magnet, s (`None`: never touched).
+    pub first_contact_s: Option<f64>,
+    /// Fraction of the plant steps at which the driver sits at a limit (its command clipped:
+    /// coil current at 0 A or at the driver's maximum, 17 A; PZT voltage at -100 V or
+    /// +400 V), 0 to 1.
+    pub saturated_fraction: f64,
     /// Plant steps taken.
     pub steps: u64,
     /// Simulated time, s.
     pub duration_s: f64,
     /// Plant steps inside the metrics window.
     pub window_steps: u64,
+}
+
+impl Metrics {
+    /// A one-line verdict for people: whether the run diverged, ended on the magnet or touched
+    /// it, with the contact and saturation fractions.
+    pub fn outcome(&self) -> String {
+        let contact = match self.first_contact_s {
+            Some(t) => format!(
+                "in contact with the magnet {:.1} % of the steps (first at {t:.4} s)",
+                100.0 * self.contact_fraction
+            ),
+            None => "never in contact with the magnet".to_owned(),
+        };
+        let head = if self.diverged {
+            "DIVERGED (stopped)"
+        } else if self.ends_in_contact {
+            "NOT STABLE: the blade ends on the magnet"
+        } else if self.first_contact_s.is_some() {
+            "stable, but the blade touched the magnet"
+        } else {
+            "stable"
+        };
+        format!(
+            "{head}; {contact}; driver at a limit {:.1} % of the steps",
+            100.0 * self.saturated_fraction
+        )
+    }
 }
 
 /// Statistics over a sliding window of recorded samples ([`Recorder::recent`]).
@@ -87,6 +127,10 @@ pub struct Recorder {
     max_current_a: f64,
     max_voltage_v: f64,
     stable: bool,
+    contact_steps: u64,
+    saturated_steps: u64,
+    first_contact_s: Option<f64>,
+    last_in_contact: bool,
 }
 
 impl Recorder {
@@ -117,6 +161,10 @@ impl Recorder {
             max_current_a: 0.0,
             max_voltage_v: 0.0,
             stable: true,
+            contact_steps: 0,
+            saturated_steps: 0,
+            first_contact_s: None,
+            last_in_contact: false,
         }
     }
 
@@ -149,6 +197,12 @@ impl Recorder {
         self.energy_last_j = out.energy_j;
         self.max_current_a = self.max_current_a.max(out.coil_current_a);
         self.max_voltage_v = self.max_voltage_v.max(out.voltage_v.abs());
+        if out.in_contact {
+            self.contact_steps += 1;
+            self.first_contact_s.get_or_insert(out.t_s);
+        }
+        self.last_in_contact = out.in_contact;
+        self.saturated_steps += u64::from(out.saturated);
     }
 
     /// Marks the run as unstable (call when the engine's state says so).
@@ -176,6 +230,12 @@ impl Recorder {
         self.every
     }
 
+    /// A one-line verdict of the run for people: "stable", "DIVERGED ..." or "ON THE MAGNET ..."
+    /// with the contact fraction and the time of the first contact.
+    pub fn outcome(&self) -> String {
+        self.metrics().outcome()
+    }
+
     /// Metrics over everything pushed so far.
     pub fn metrics(&self) -> Metrics {
         let n = self.window as f64;
@@ -198,6 +258,13 @@ impl Recorder {
         };
         let duration_s = self.count as f64 * self.dt_s;
         let energy_j = self.energy_last_j - self.energy_base_j.unwrap_or(self.energy_last_j);
+        let fraction = |k: u64| {
+            if self.count > 0 {
+                k as f64 / self.count as f64
+            } else {
+                0.0
+            }
+        };
         Metrics {
             rms_uncontrolled_m: ru,
             rms_controlled_m: rc,
@@ -214,7 +281,12 @@ impl Recorder {
             energy_j,
             max_current_a: self.max_current_a,
             max_voltage_v: self.max_voltage_v,
-            stable: self.stable,
+            stable: self.stable && !self.last_in_contact,
+            diverged: !self.stable,
+            ends_in_contact: self.last_in_contact,
+            contact_fraction: fraction(self.contact_steps),
+            first_contact_s: self.first_contact_s,
+            saturated_fraction: fraction(self.saturated_steps),
             steps: self.count,
             duration_s,
             window_steps: self.window,

@@ -97,6 +97,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "max_current_a": m.max_current_a,
         "max_voltage_v": m.max_voltage_v,
         "stable": m.stable,
+        "diverged": m.diverged,
+        "ends_in_contact": m.ends_in_contact,
+        "contact_fraction": m.contact_fraction,
+        "first_contact_s": m.first_contact_s,
+        "saturated_fraction": m.saturated_fraction,
+        "outcome": m.outcome(),
         "steps": m.steps,
         "duration_s": m.duration_s,
         "modes": sim.config().modes.n_modes(),
@@ -109,12 +115,17 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
          tip RMS about the mean: uncontrolled {:.4e} m, controlled {:.4e} m, reduction {:.2} dB\n\
          tip mean: uncontrolled {:.4e} m, controlled {:.4e} m\n\
          peak {:.4e} m, mean power {:.4} W, energy {:.4} J, max current {:.3} A, max voltage {:.1} V\n\
+         {}\n\
          wall {:.3} s, {:.0} x real time",
         sc.name,
         sim.config().modes.n_modes(),
         m.steps,
         m.duration_s,
-        if m.stable { "" } else { ", UNSTABLE: stopped" },
+        if m.diverged {
+            ", UNSTABLE: stopped"
+        } else {
+            ""
+        },
         m.rms_uncontrolled_m,
         m.rms_controlled_m,
         m.reduction_db,
@@ -125,6 +136,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         m.energy_j,
         m.max_current_a,
         m.max_voltage_v,
+        m.outcome(),
         wall_s,
         real_time_factor
     );
