@@ -375,3 +375,21 @@ fn set_load_rejects_out_of_range_values_and_sweeps_without_nan() {
         }
     }
 }
+
+#[test]
+fn a_subnormal_angle_of_attack_runs_every_step() {
+    // issue 17: aoa 1e-320 deg gave an infinite shedding frequency, a NaN load and 0 steps
+    for aoa in [1e-320, 1e-300, 0.0] {
+        let mut sc = Scenario::preset("reference").unwrap();
+        sc.load.aoa_deg = aoa;
+        let (sim, mut state) = sc.build().unwrap();
+        let mut rec = Recorder::new(sim.plant_dt_s(), 1000.0, 1000);
+        sim.run_steps(&mut state, 2000, &mut rec);
+        let m = rec.metrics();
+        assert_eq!(m.steps, 2000, "aoa {aoa}");
+        assert!(
+            !m.diverged && m.rms_uncontrolled_m.is_finite(),
+            "aoa {aoa}: {m:?}"
+        );
+    }
+}

@@ -201,14 +201,13 @@ impl AeroParams {
         (self.fluctuation_coeff_per_deg * past).min(self.max_fluctuation_coeff)
     }
 
-    /// Shedding frequency `St v / d`, `d = b_a sin(alpha)` (Hz); 0 at zero speed or angle.
+    /// Shedding frequency `St v / d`, `d = b_a sin(alpha)` (Hz); 0 at zero speed or angle,
+    /// and 0 when `d` is so small (a subnormal angle such as 1e-320 deg) that `St v / d` is not
+    /// finite: no wake to shed from (an infinite frequency made the load NaN and the run stop).
     pub fn shedding_hz(&self) -> f64 {
         let d = self.chord_m * self.aoa_deg.to_radians().sin();
-        if d <= 0.0 {
-            0.0
-        } else {
-            self.strouhal * self.air_speed_m_s / d
-        }
+        let f = self.strouhal * self.air_speed_m_s / d;
+        if d > 0.0 && f.is_finite() { f } else { 0.0 }
     }
 
     /// Broadband buffeting corner `c v / b_a` (Hz).

@@ -28,6 +28,15 @@ pub enum PolarError {
         /// 1-based line number.
         line: usize,
     },
+    /// A negative drag coefficient: physically meaningless (the air would push the blade
+    /// upstream), so a polar file with one is refused.
+    #[error("polar line {line}: drag coefficient C_D = {drag} is negative (C_D >= 0)")]
+    NegativeDrag {
+        /// 1-based line number.
+        line: usize,
+        /// The drag coefficient on that line.
+        drag: f64,
+    },
     /// Angles must increase strictly from row to row.
     #[error(
         "polar line {line}: alpha {alpha_deg} deg does not increase (previous {previous_deg} deg)"
@@ -115,6 +124,9 @@ impl Polar {
             };
             if !(a.is_finite() && cl.is_finite() && cd.is_finite()) {
                 return Err(PolarError::NonFinite { line });
+            }
+            if cd < 0.0 {
+                return Err(PolarError::NegativeDrag { line, drag: cd });
             }
             if let Some(&prev) = p.alpha_deg.last()
                 && a <= prev
@@ -217,6 +229,21 @@ mod tests {
         assert_eq!(p.len(), 3);
         assert_eq!(p.alpha_range_deg(), (-2.0, 2.0));
         assert_eq!(p.coefficients(0.0).expect("in range"), (0.2, 0.011));
+    }
+
+    #[test]
+    fn negative_drag_is_refused() {
+        // issue 17: a polar with C_D < 0 was accepted
+        let err = Polar::parse("0 0.0 0.01\n10 1.0 -0.02\n").unwrap_err();
+        assert_eq!(
+            err,
+            PolarError::NegativeDrag {
+                line: 2,
+                drag: -0.02
+            }
+        );
+        assert!(err.to_string().contains("negative"), "{err}");
+        assert!(Polar::parse("0 0.0 0.0\n10 1.0 0.02\n").is_ok());
     }
 
     #[test]
