@@ -2,9 +2,10 @@
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
 use sim_core::actuator::{PztPatch, SensorParams};
-use sim_core::plant::{ActuatorModel, Geometry, ModalPoints};
+use sim_core::aero::Polar;
+use sim_core::plant::{ActuatorModel, Geometry, ModalPoints, PlantModel};
 use sim_core::scenario::{ActuatorSection, Scenario};
-use sim_core::sim::{Recorder, Schedule, SimConfig, Simulation};
+use sim_core::sim::{Recorder, RunTiming, Schedule, SimConfig, Simulation};
 use sim_core::synthesis::{ControllerSpec, DesignMethod};
 
 fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
@@ -35,7 +36,7 @@ fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
             air_speed_m_s: 0.0,
             ..Default::default()
         },
-        polar: sim_core::aero::Polar::default_polar(),
+        polar: Polar::default_polar(),
         plant_rate_hz: 10_000.0,
         control_rate_hz: 2_000.0,
         schedule: Schedule::Off,
@@ -138,8 +139,13 @@ fn extreme_inputs_never_panic_or_show_nan() {
                     };
                     let built = sc.build();
                     let Ok((sim, mut state)) = built else {
-                        // zero bias: no authority for the velocity feedback, refused cleanly
-                        assert!(bias == 0.0, "{:?}", built.err());
+                        // zero bias: no authority for the velocity feedback; above the
+                        // critical current: the open loop is unstable. Both refused cleanly.
+                        let err = built.err().map(|e| e.to_string()).unwrap_or_default();
+                        assert!(
+                            bias == 0.0 || err.contains("above the critical bias current"),
+                            "{err}"
+                        );
                         continue;
                     };
                     let mut rec = Recorder::new(sim.plant_dt_s(), 1000.0, 1000);
@@ -177,8 +183,22 @@ fn magnet_touching_the_blade_is_held_in_contact() {
     };
     sc.actuator = at(0.0);
     let i_crit = sc.build().unwrap().0.critical_bias_current_a().unwrap();
+    // A scenario refuses this bias (issue 17); the engine itself simulates it physically.
     sc.actuator = at(1.5 * i_crit);
-    let (sim, mut state) = sc.build().unwrap();
+    assert!(sc.build().is_err());
+    let mut spec = sc.plant_spec();
+    spec.bias_current_a = 1.5 * i_crit;
+    let model = PlantModel::new(&spec).unwrap();
+    let timing = RunTiming {
+        plant_rate_hz: sc.rates.plant_hz,
+        control_rate_hz: sc.rates.control_hz,
+        schedule: sc.schedule,
+        settle_s: sc.settle_s,
+        seed: sc.seed,
+    };
+    let config = SimConfig::new(&model, sc.load_params(), Polar::default_polar(), timing);
+    let sim = Simulation::new(config).unwrap();
+    let mut state = sim.initial_state(None);
     let mut rec = Recorder::new(sim.plant_dt_s(), 10_000.0, 20_000);
     sim.run_steps(&mut state, 10_000, &mut rec);
     let contact = rec.samples().filter(|o| o.in_contact).count();
@@ -298,7 +318,7 @@ fn the_engine_load_is_aero_load_with_the_scenario_seed() {
     // scenario's parameters and seed, bit for bit.
     let sc = Scenario::preset("reference").unwrap();
     let (sim, mut state) = sc.build().unwrap();
-    let polar = sim_core::aero::Polar::default_polar();
+    let polar = Polar::default_polar();
     let mut alone = sim_core::aero::AeroLoad::new(sc.load_params(), &polar).unwrap();
     assert_eq!(sc.load_params().seed, sc.seed);
     for _ in 0..5000 {
@@ -391,5 +411,38 @@ fn a_subnormal_angle_of_attack_runs_every_step() {
             !m.diverged && m.rms_uncontrolled_m.is_finite(),
             "aoa {aoa}: {m:?}"
         );
+    }
+}
+
+#[test]
+fn a_bias_above_the_critical_current_is_refused_naming_it() {
+    // issue 17: 17 A (critical about 4 A) ran and left the tip 65 mm from rest, no contact.
+    // The refusal names the critical current of that configuration, the plant model's.
+    for preset in ["mr-filled-h2hinf", "mr-patch-h2hinf"] {
+        let base = Scenario::preset(preset).unwrap();
+        let critical = base
+            .plant_model()
+            .unwrap()
+            .critical_bias_current_a()
+            .unwrap();
+        assert!((3.0..5.0).contains(&critical), "{preset}: {critical}");
+        for bias in [critical + 0.01, 17.0] {
+            let mut sc = base.clone();
+            if let ActuatorSection::Electromagnet { bias_current_a, .. } = &mut sc.actuator {
+                *bias_current_a = bias;
+            }
+            let err = sc.build().err().map(|e| e.to_string()).unwrap_or_default();
+            assert!(
+                err.contains("above the critical bias current")
+                    && err.contains(&format!("{critical:.3} A")),
+                "{preset} {bias}: {err}"
+            );
+        }
+        // just below the critical current: the scenario builds
+        let mut sc = base.clone();
+        if let ActuatorSection::Electromagnet { bias_current_a, .. } = &mut sc.actuator {
+            *bias_current_a = critical - 0.05;
+        }
+        assert!(sc.sim_config().is_ok(), "{preset}");
     }
 }

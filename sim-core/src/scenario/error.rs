@@ -59,6 +59,24 @@ pub enum ScenarioError {
     /// The controller could not be made (the message names the method and why).
     #[error(transparent)]
     Design(#[from] DesignError),
+    /// The bias current is above the critical current of this configuration: the magnet's
+    /// negative stiffness exceeds the blade's, so the open loop pulls the blade onto the magnet
+    /// (refused rather than simulated: the linear designs and the metrics assume a stable
+    /// equilibrium at the gap).
+    #[error(
+        "actuator.bias_current_a = {bias_a} A is above the critical bias current {critical_a:.3} A \
+         of this configuration ({config} blade, this magnet position, gap and modes): the open \
+         loop is statically unstable and the blade would rest on the magnet; use a bias below \
+         {critical_a:.3} A"
+    )]
+    BiasAboveCritical {
+        /// The requested bias current, A.
+        bias_a: f64,
+        /// The critical bias current of the configuration (`PlantModel::critical_bias_current_a`), A.
+        critical_a: f64,
+        /// The blade configuration (`mr-filled`, `mr-patch`).
+        config: String,
+    },
     /// Another inconsistency (the message names the fields).
     #[error("{0}")]
     Invalid(String),

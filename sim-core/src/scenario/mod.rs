@@ -432,10 +432,23 @@ impl Scenario {
         p
     }
 
-    /// The physical model of the scenario ([`Self::plant_spec`]).
+    /// The physical model of the scenario ([`Self::plant_spec`]). A bias current above the
+    /// configuration's critical current ([`PlantModel::critical_bias_current_a`], the one
+    /// computation every caller uses) is refused: [`ScenarioError::BiasAboveCritical`].
     pub fn plant_model(&self) -> Result<PlantModel, ScenarioError> {
         self.validate()?;
-        Ok(PlantModel::new(&self.plant_spec())?)
+        let model = PlantModel::new(&self.plant_spec())?;
+        if let (ActuatorSection::Electromagnet { bias_current_a, .. }, Some(critical_a)) =
+            (&self.actuator, model.critical_bias_current_a())
+            && *bias_current_a > critical_a
+        {
+            return Err(ScenarioError::BiasAboveCritical {
+                bias_a: *bias_current_a,
+                critical_a,
+                config: self.blade_config().to_string(),
+            });
+        }
+        Ok(model)
     }
 
     /// The aerodynamic load of this scenario for the engine: [`crate::aero::AeroParams`] (eq
