@@ -54,5 +54,5 @@ fn user_polar_file_is_used_and_bad_files_name_the_line() {
     ]);
     assert!(!ok && err.contains("line 2"), "{err}");
     let (ok, _, err) = run(&["aero", "--air-speed", "10", "--aoa-deg", "95"]);
-    assert!(!ok && err.contains("aoa_deg = 95"), "{err}");
+    assert!(!ok && err.contains("--aoa-deg = 95"), "{err}");
 }

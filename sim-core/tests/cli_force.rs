@@ -53,7 +53,10 @@ fn force_scales_with_gap_and_filled_blade_works() {
 fn bad_current_is_named() {
     let (ok, _, err) = run(&["force", "--current", "20"]);
     assert!(!ok);
-    assert!(err.contains("current = 20") && err.contains("17"), "{err}");
+    assert!(
+        err.contains("--current = 20") && err.contains("17"),
+        "{err}"
+    );
     let (ok, _, err) = run(&["force", "--actuator", "pzt", "--current", "1"]);
     assert!(!ok && err.contains("pzt"), "{err}");
 }

@@ -91,15 +91,16 @@ fn bad_values_fail_with_clear_errors() {
     let cases: [(&[&str], &str); 5] = [
         (
             &["modes", "--model", "lumped", "--elements", "1"],
-            "elements = 1",
+            "--elements = 1",
         ),
         (
             &["modes", "--tip-mass-ratio", "-0.1"],
-            "point_mass_ratio = -0.1",
+            // issue 17: was reported as `point_mass_ratio`
+            "--tip-mass-ratio = -0.1",
         ),
         (&["modes", "--blade", "wooden"], "unknown blade 'wooden'"),
         (&["modes", "--params", "table52"], "unknown parameter set"),
-        (&["modes", "--modes", "0"], "modes = 0"),
+        (&["modes", "--modes", "0"], "--modes = 0"),
     ];
     for (args, msg) in cases {
         let out = bladesim(args);

@@ -41,7 +41,7 @@ fn full_pzt_plant_and_bad_input() {
     assert_eq!(v["inputs"][0], "pzt_voltage_v");
     assert!(v["a"].as_array().expect("rows").len() >= 8);
     let (ok, _, err) = run(&["plant", "--actuator", "mr-filled", "--bias-current", "30"]);
-    assert!(!ok && err.contains("bias_current_a = 30"), "{err}");
+    assert!(!ok && err.contains("--bias-current = 30"), "{err}");
     let (ok, _, err) = run(&["plant", "--blade", "steel", "--actuator", "mr-filled"]);
     assert!(!ok && err.contains("--blade"), "{err}");
     // Text output reports the critical bias current.

@@ -120,7 +120,7 @@ fn bad_input_is_an_error_naming_the_field() {
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
-        err.contains("load.air_speed_m_s = 99") && err.contains("0 to 30 m/s"),
+        err.contains("--air-speed = 99") && err.contains("0 to 30 m/s"),
         "{err}"
     );
     let out = bladesim(&["simulate", "--preset", "nope"]);
@@ -194,4 +194,63 @@ fn contact_with_the_magnet_is_a_reported_outcome() {
         v["outcome"].as_str().map(|s| s.starts_with("stable;")),
         Some(true)
     );
+}
+
+#[test]
+fn scenario_file_errors_name_the_json_path_once_and_accept_a_bom() {
+    let dir = std::env::temp_dir().join(format!("bladesim-cli-json-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let good = String::from_utf8(
+        bladesim(&[
+            "--json",
+            "simulate",
+            "--preset",
+            "reference",
+            "--duration",
+            "0.01",
+        ])
+        .stdout,
+    )
+    .unwrap();
+    assert!(!good.is_empty());
+    // the preset's own text, as a user would save it
+    let sc = sim_core::scenario::Scenario::preset("reference").unwrap();
+    let text = sc.to_json_string();
+    let run_file = |name: &str, body: &str| {
+        let file = dir.join(name);
+        std::fs::write(&file, body).unwrap();
+        let out = bladesim(&[
+            "simulate",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--duration",
+            "0.05",
+        ]);
+        (
+            out.status.success(),
+            String::from_utf8_lossy(&out.stderr).into_owned(),
+        )
+    };
+    // a UTF-8 BOM (Windows editors) is accepted
+    let (ok, err) = run_file("bom.json", &format!("\u{feff}{text}"));
+    assert!(ok, "{err}");
+    // a wrong type names its JSON path, and the message is printed once
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut bad = v.clone();
+    bad["blade"]["zeta"] = serde_json::Value::Null;
+    let (ok, err) = run_file("null.json", &bad.to_string());
+    assert!(
+        !ok && err.contains("blade.zeta: invalid type: null"),
+        "{err}"
+    );
+    assert_eq!(err.matches("invalid type").count(), 1, "{err}");
+    // a struct given as an array (read by position before) is refused
+    let mut bad = v.clone();
+    bad["rates"] = serde_json::json!([10000, 2000, 1000]);
+    let (ok, err) = run_file("array.json", &bad.to_string());
+    assert!(
+        !ok && err.contains("rates") && err.contains("found an array"),
+        "{err}"
+    );
+    std::fs::remove_dir_all(&dir).ok();
 }

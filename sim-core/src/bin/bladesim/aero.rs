@@ -48,7 +48,16 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         air_density_kg_m3: args.air_density.unwrap_or(d.air_density_kg_m3),
         ..d
     };
-    let f = params.forces(&polar)?;
+    let f = crate::flags::named(
+        params.forces(&polar),
+        &[
+            ("air_speed_m_s", "--air-speed"),
+            ("aoa_deg", "--aoa-deg"),
+            ("load_length_m", "--load-length-m"),
+            ("chord_m", "--chord-m"),
+            ("air_density_kg_m3", "--air-density"),
+        ],
+    )?;
     let json = json!({
         "lift_n": f.lift_n,
         "drag_n": f.drag_n,

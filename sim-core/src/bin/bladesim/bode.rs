@@ -31,9 +31,9 @@ pub struct Args {
 
 /// Runs `bladesim bode`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
-    sim_core::validate::check_range("fmin_hz", args.fmin_hz, 1e-3, 1e5, "Hz")?;
-    sim_core::validate::check_range("fmax_hz", args.fmax_hz, args.fmin_hz, 1e5, "Hz")?;
-    sim_core::validate::check_range("points", args.points as f64, 2.0, 100_000.0, "")?;
+    sim_core::validate::check_range("--fmin-hz", args.fmin_hz, 1e-3, 1e5, "Hz")?;
+    sim_core::validate::check_range("--fmax-hz", args.fmax_hz, args.fmin_hz, 1e5, "Hz")?;
+    sim_core::validate::check_range("--points", args.points as f64, 2.0, 100_000.0, "")?;
     let sc = args.scenario.load()?;
     let freqs = log_frequencies_hz(args.fmin_hz, args.fmax_hz, args.points);
     let (r, source) = if args.loop_kind == "closed" {

@@ -29,14 +29,14 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let mut magnet = Electromagnet::for_kind(kind)
         .with_context(|| format!("actuator `{}` has no electromagnet", args.actuator))?;
     let current = check_range(
-        "current",
+        "--current",
         args.current,
         0.0,
         Coil::default().max_current_a,
         "A",
     )?;
     if let Some(g) = args.gap_m {
-        magnet.nominal_gap_m = check_range("gap-m", g, 1e-4, 0.05, "m")?;
+        magnet.nominal_gap_m = check_range("--gap-m", g, 1e-4, 0.05, "m")?;
         magnet.min_gap_m = magnet.min_gap_m.min(0.5 * magnet.nominal_gap_m);
     }
     magnet.validate()?;

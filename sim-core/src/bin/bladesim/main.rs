@@ -5,6 +5,7 @@
 mod aero;
 mod bode;
 mod design;
+mod flags;
 mod force;
 mod lti;
 mod modes;

@@ -57,16 +57,16 @@ pub struct Args {
 
 /// Runs `bladesim modes`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
-    check_range("modes", args.modes as f64, 1.0, 100.0, "")?;
+    check_range("--modes", args.modes as f64, 1.0, 100.0, "")?;
     check_range(
-        "elements",
+        "--elements",
         args.elements as f64,
         2.0,
         MAX_ELEMENTS as f64,
         "",
     )?;
     let spec = BladeSpec::new(args.blade, args.params).with_tip_mass_ratio(args.tip_mass_ratio);
-    spec.validate()?;
+    crate::flags::named(spec.validate(), &[("point_mass_ratio", "--tip-mass-ratio")])?;
     let model = match args.model {
         Model::Beam => beam_model_modes(&spec, args.modes),
         Model::Lumped => lumped_model(&spec, args.elements, sim_core::blade::MAX_FREQ_HZ)

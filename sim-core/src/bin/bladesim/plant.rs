@@ -73,7 +73,14 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     } else {
         Order::Full
     };
-    let plant = build_plant(&spec, order)?;
+    let plant = crate::flags::named(
+        build_plant(&spec, order),
+        &[
+            ("bias_current_a", "--bias-current"),
+            ("magnet.position_m", "--magnet-position-m"),
+            ("sensor.position_m", "--sensor-position-m"),
+        ],
+    )?;
     let json = serde_json::to_value(plant.ss.to_json())?;
     let mut text = format!(
         "plant: blade {}, actuator {}, {} order, {} states, inputs {:?}, output {:?}\n",

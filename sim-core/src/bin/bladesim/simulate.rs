@@ -66,7 +66,21 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             },
         };
     }
-    let (sim, mut state) = sc.build()?;
+    // a range error of an overridden value names the flag the user wrote
+    let flags: Vec<(&str, &str)> = [
+        (
+            args.air_speed.is_some(),
+            "load.air_speed_m_s",
+            "--air-speed",
+        ),
+        (args.aoa_deg.is_some(), "load.aoa_deg", "--aoa-deg"),
+        (args.duration.is_some(), "duration_s", "--duration"),
+    ]
+    .into_iter()
+    .filter(|(given, _, _)| *given)
+    .map(|(_, field, flag)| (field, flag))
+    .collect();
+    let (sim, mut state) = crate::flags::named(sc.build(), &flags)?;
     let steps = (sc.duration_s / sim.plant_dt_s()).round() as u64;
     let capacity = ((sc.duration_s * sc.rates.record_hz).ceil() as usize).saturating_add(2);
     let mut rec = Recorder::new(sim.plant_dt_s(), sc.rates.record_hz, capacity);
