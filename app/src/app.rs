@@ -192,6 +192,7 @@ impl BladeApp {
     /// harness's). `cpu_ms` is eframe's CPU time of the previous frame, if known.
     pub fn show(&mut self, ui: &mut egui::Ui, cpu_ms: Option<f32>) {
         let ctx = ui.ctx().clone();
+        self.shared.set_repaint_context(&ctx);
         self.apply_commands();
         let (mut step, mut rebuild) = self.shortcuts(&ctx);
 
@@ -405,6 +406,7 @@ impl BladeApp {
             engine_available: self.model.available(),
             sim_time_s: self.model.time_s(),
             tip_displacement_m: run.map_or(0.0, |r| r.last().tip_m),
+            in_contact: run.is_some_and(|r| r.last().in_contact),
             tip_rms_1s_m: recent.rms_controlled_m,
             tip_rms_1s_uncontrolled_m: recent.rms_uncontrolled_m,
             control_input: run.map_or(0.0, |r| r.input(&r.last())),

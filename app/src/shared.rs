@@ -23,6 +23,9 @@ pub struct StateSnapshot {
     pub sim_time_s: f64,
     /// Tip displacement of the controlled run [m].
     pub tip_displacement_m: f64,
+    /// Whether the blade of the controlled run touches the magnet now (its last step); the
+    /// contact fraction and the first contact of the run are in `metrics`.
+    pub in_contact: bool,
     /// RMS about the mean of the tip displacement over the last simulated second [m]
     /// (sim-core's `Recorder::recent`).
     pub tip_rms_1s_m: f64,
@@ -94,6 +97,77 @@ struct Inner {
     commands: Vec<Command>,
     /// The main run's recorder (for [`Shared::csv`]).
     recorder: Option<Arc<RwLock<sim_core::sim::Recorder>>>,
+    /// The app's context, woken when a command is queued: a paused page draws no frames, so
+    /// a queued `set()` would otherwise wait for the next mouse move.
+    repaint: Option<egui::Context>,
+}
+
+/// Longest quoted piece of user input an error message repeats (characters).
+pub const MAX_QUOTE_CHARS: usize = 100;
+/// Longest error message returned to JavaScript (characters).
+pub const MAX_ERROR_CHARS: usize = 600;
+
+/// `message` with every quoted piece (between backticks, double or single quotes) longer
+/// than [`MAX_QUOTE_CHARS`] cut to its start, and the whole cut to [`MAX_ERROR_CHARS`]: an
+/// error never echoes a 1 MB input back.
+pub fn elide_input(message: &str) -> String {
+    let chars: Vec<char> = message.chars().collect();
+    let mut out = String::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        let close = matches!(c, '`' | '"' | '\'')
+            .then(|| chars[i + 1..].iter().position(|&d| d == c))
+            .flatten();
+        match close {
+            Some(len) if len > MAX_QUOTE_CHARS => {
+                out.push(c);
+                out.extend(&chars[i + 1..i + 1 + MAX_QUOTE_CHARS]);
+                out.push_str(&format!("... ({len} characters)"));
+                out.push(c);
+                i += len + 2;
+            }
+            _ => {
+                out.push(c);
+                i += 1;
+            }
+        }
+    }
+    let n = out.chars().count();
+    if n > MAX_ERROR_CHARS {
+        let mut cut: String = out.chars().take(MAX_ERROR_CHARS).collect();
+        cut.push_str(&format!(
+            "... ({} characters left out)",
+            n - MAX_ERROR_CHARS
+        ));
+        cut
+    } else {
+        out
+    }
+}
+
+/// Checks the arguments of `bladesim.benchmark(preset, sim_seconds)` as JavaScript gave them
+/// (`None`: not a string, not a number): the preset name and the simulated seconds.
+pub fn benchmark_args(
+    preset: Option<String>,
+    sim_seconds: Option<f64>,
+) -> Result<(String, f64), String> {
+    let preset = preset.ok_or_else(|| {
+        "benchmark(preset, sim_seconds): preset must be a string such as \"reference\"".to_owned()
+    })?;
+    let sim_seconds = sim_seconds.ok_or_else(|| {
+        "benchmark(preset, sim_seconds): sim_seconds must be a number of seconds, 0.01 to 600"
+            .to_owned()
+    })?;
+    let sim_seconds = sim_core::validate::check_range("sim_seconds", sim_seconds, 0.01, 600.0, "s")
+        .map_err(|e| format!("benchmark: {e}"))?;
+    if sim_core::scenario::Scenario::preset(&preset).is_err() {
+        return Err(elide_input(&format!(
+            "benchmark: unknown preset `{preset}`; presets: {}",
+            sim_core::scenario::Scenario::preset_names().join(", ")
+        )));
+    }
+    Ok((preset, sim_seconds))
 }
 
 /// Clonable handle to the app's published state and command queue.
@@ -128,17 +202,35 @@ impl Shared {
     /// Applies a partial settings JSON object, e.g. `{"air_speed_m_s": 15, "controller":
     /// "mixed", "design": 2, "paused": false}` or `{"preset": "mr-patch-h2hinf"}`. Returns the error text for bad
     /// input (unknown field, bad enum name, out-of-range value); nothing changes then.
+    /// The change applies at the app's next frame, which is asked for at once (also when
+    /// paused). An error quotes at most [`MAX_QUOTE_CHARS`] characters of the input.
     pub fn set_json(&self, json: &str) -> Result<(), String> {
         let mut inner = self.lock();
-        let next = inner.settings.patched(json)?;
+        let next = inner.settings.patched(json).map_err(|e| elide_input(&e))?;
         inner.settings = next.clone();
         inner.commands.push(Command::SetSettings(Box::new(next)));
+        let repaint = inner.repaint.clone();
+        drop(inner);
+        if let Some(ctx) = repaint {
+            ctx.request_repaint();
+        }
         Ok(())
     }
 
-    /// Queues a command.
+    /// Queues a command (and asks the app for a frame to apply it).
     pub fn push(&self, command: Command) {
-        self.lock().commands.push(command);
+        let mut inner = self.lock();
+        inner.commands.push(command);
+        let repaint = inner.repaint.clone();
+        drop(inner);
+        if let Some(ctx) = repaint {
+            ctx.request_repaint();
+        }
+    }
+
+    /// App side: the context to wake when a command is queued.
+    pub fn set_repaint_context(&self, ctx: &egui::Context) {
+        self.lock().repaint = Some(ctx.clone());
     }
 
     /// App side: takes the queued commands.
@@ -196,5 +288,85 @@ mod tests {
         let cmds = s.take_commands();
         assert_eq!(cmds.len(), 1);
         assert!(matches!(&cmds[0], Command::SetSettings(x) if x.air_speed_m_s == 15.0));
+    }
+
+    #[test]
+    fn set_json_asks_the_paused_app_for_a_frame() {
+        // issue 17: after set({"paused": true}) a set() waited for the next mouse move
+        let s = Shared::default();
+        let ctx = egui::Context::default();
+        let asked = Arc::new(std::sync::atomic::AtomicUsize::new(0));
+        let counter = asked.clone();
+        ctx.set_request_repaint_callback(move |_| {
+            counter.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+        });
+        s.set_repaint_context(&ctx);
+        // each set() while paused asks for one frame; a frame in between (the app applying
+        // the patch) consumes the request
+        for patch in [r#"{"paused": true}"#, r#"{"air_speed_m_s": 12}"#] {
+            // frames until egui itself asks for none (its first frames do)
+            for _ in 0..10 {
+                let mut out = ctx.run_ui(egui::RawInput::default(), |_| {});
+                out.textures_delta.clear();
+                if !ctx.has_requested_repaint() {
+                    break;
+                }
+            }
+            assert!(!ctx.has_requested_repaint());
+            let before = asked.load(std::sync::atomic::Ordering::SeqCst);
+            s.set_json(patch).unwrap();
+            assert!(
+                asked.load(std::sync::atomic::Ordering::SeqCst) > before,
+                "{patch}"
+            );
+        }
+        // a rejected patch queues nothing
+        let n = asked.load(std::sync::atomic::Ordering::SeqCst);
+        assert!(s.set_json("[]").is_err());
+        assert_eq!(asked.load(std::sync::atomic::Ordering::SeqCst), n);
+    }
+
+    #[test]
+    fn errors_quote_at_most_100_characters_of_the_input() {
+        let s = Shared::default();
+        let long = "x".repeat(1_000_000);
+        for patch in [
+            format!(r#"{{"preset": "{long}"}}"#),
+            format!(r#"{{"{long}": 1}}"#),
+            format!(r#"{{"blade": "{long}"}}"#),
+            format!(r#"{{"air_speed_m_s": "{long}"}}"#),
+        ] {
+            let err = s.set_json(&patch).unwrap_err();
+            assert!(err.len() <= MAX_ERROR_CHARS + 100, "{} chars", err.len());
+            assert!(!err.contains(&"x".repeat(MAX_QUOTE_CHARS + 1)), "{err}");
+        }
+        // short messages are unchanged
+        assert_eq!(
+            elide_input("unknown setting 'speed'"),
+            "unknown setting 'speed'"
+        );
+    }
+
+    #[test]
+    fn benchmark_arguments_are_checked() {
+        // issue 17: benchmark({}, 1) trapped the wasm module
+        assert!(
+            benchmark_args(None, Some(1.0))
+                .unwrap_err()
+                .contains("preset must be a string")
+        );
+        assert!(
+            benchmark_args(Some("reference".into()), None)
+                .unwrap_err()
+                .contains("number")
+        );
+        assert!(benchmark_args(Some("reference".into()), Some(f64::NAN)).is_err());
+        assert!(benchmark_args(Some("reference".into()), Some(1e9)).is_err());
+        let err = benchmark_args(Some("y".repeat(5000)), Some(1.0)).unwrap_err();
+        assert!(err.contains("unknown preset") && err.len() < 1000, "{err}");
+        assert_eq!(
+            benchmark_args(Some("reference".into()), Some(2.0)),
+            Ok(("reference".to_owned(), 2.0))
+        );
     }
 }

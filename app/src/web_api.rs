@@ -70,28 +70,41 @@ pub fn wgpu_backends() -> eframe::wgpu::Backends {
 }
 
 /// `bladesim.set` argument as JSON text: a string as it is, anything else through
-/// `JSON.stringify`.
+/// `JSON.stringify`. Any JavaScript value gives text or an error, never a throw: `undefined`,
+/// functions and symbols stringify to `undefined`, BigInts and cyclic objects throw.
 fn json_arg(arg: &JsValue) -> Result<String, String> {
+    const EXPECTED: &str =
+        "expected a settings object like {\"air_speed_m_s\": 12} or its JSON text";
     if let Some(s) = arg.as_string() {
         return Ok(s);
     }
-    js_sys::JSON::stringify(arg)
-        .map(String::from)
-        .map_err(|_| "bladesim.set: the argument is not JSON".to_owned())
+    if arg.is_undefined() || arg.is_function() || arg.is_symbol() || arg.is_bigint() {
+        let kind = arg.js_typeof().as_string().unwrap_or_default();
+        return Err(format!("bladesim.set: got {kind}; {EXPECTED}"));
+    }
+    match js_sys::JSON::stringify(arg) {
+        Ok(text) => JsValue::from(text)
+            .as_string()
+            .ok_or_else(|| format!("bladesim.set: the argument has no JSON form; {EXPECTED}")),
+        Err(_) => Err(format!(
+            "bladesim.set: the argument cannot be written as JSON (a BigInt or a cycle); {EXPECTED}"
+        )),
+    }
 }
 
 /// `bladesim.benchmark(preset, sim_seconds)`: the real-time factor of a `sim_core` scenario.
-fn benchmark(preset: &str, sim_seconds: f64) -> String {
-    match run_benchmark(preset, sim_seconds) {
+/// Arguments of any JavaScript type are checked ([`crate::shared::benchmark_args`]).
+fn benchmark(preset: &JsValue, sim_seconds: &JsValue) -> String {
+    match crate::shared::benchmark_args(preset.as_string(), sim_seconds.as_f64())
+        .and_then(|(p, s)| run_benchmark(&p, s))
+    {
         Ok(v) => v.to_string(),
-        Err(e) => serde_json::json!({ "error": e }).to_string(),
+        Err(e) => serde_json::json!({ "error": crate::shared::elide_input(&e) }).to_string(),
     }
 }
 
 fn run_benchmark(preset: &str, sim_seconds: f64) -> Result<serde_json::Value, String> {
     use sim_core::scenario::Scenario;
-    let sim_seconds = sim_core::validate::check_range("sim_seconds", sim_seconds, 0.01, 600.0, "s")
-        .map_err(|e| e.to_string())?;
     let scenario = Scenario::preset(preset).map_err(|e| e.to_string())?;
     let (sim, mut state) = scenario.build().map_err(|e| e.to_string())?;
     let dt_s = sim.plant_dt_s();
@@ -140,9 +153,10 @@ fn install_js_api() -> Result<(), JsValue> {
     });
     put("shareUrl", &share.into_js_value())?;
 
-    let bench = Closure::<dyn Fn(String, f64) -> String>::new(|preset: String, s: f64| {
-        benchmark(&preset, s)
-    });
+    let bench =
+        Closure::<dyn Fn(JsValue, JsValue) -> String>::new(|preset: JsValue, s: JsValue| {
+            benchmark(&preset, &s)
+        });
     put("benchmark", &bench.into_js_value())?;
 
     let debug_panic = Closure::<dyn Fn()>::new(|| {

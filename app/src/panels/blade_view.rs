@@ -423,6 +423,10 @@ impl Panel for BladeView {
                     "engine not available: blade at rest",
                 );
             }
+            // contact is an outcome the user must see, not only a CSV column
+            if sample.in_contact {
+                ui.colored_label(ui.visuals().error_fg_color, "ON THE MAGNET (in contact)");
+            }
         });
         let width = ui.available_width().max(200.0);
         let height = (width * 0.45).clamp(160.0, 360.0);
