@@ -52,6 +52,9 @@ pub struct BladeApp {
     show_controls_help: bool,
     renderer: String,
     sound_on: bool,
+    /// The stored settings text (with bad fields) and the settings read from it: saved back
+    /// unchanged until the user changes something, so a bad field is not lost to the defaults.
+    kept_storage: Option<(String, Settings)>,
 }
 
 impl std::fmt::Debug for BladeApp {
@@ -67,23 +70,37 @@ impl BladeApp {
     /// Creates the app from eframe's creation context: settings from the URL fragment (web),
     /// else from storage, else defaults. Publishes to [`crate::shared::global`].
     pub fn new(cc: &eframe::CreationContext<'_>) -> Self {
-        let stored: Option<Settings> = cc
-            .storage
-            .and_then(|s| s.get_string(APP_KEY))
-            .and_then(|json| Settings::from_json(&json).ok());
-        let mut error = None;
+        // Stored settings field by field: bad fields fall back to their defaults with a
+        // warning, and the stored text is kept until the user changes something.
+        let stored_raw = cc.storage.and_then(|s| s.get_string(APP_KEY));
+        let (stored, mut warnings) = match &stored_raw {
+            Some(json) => {
+                let (s, w) = Settings::from_json_fieldwise(json);
+                (Some(s), w)
+            }
+            None => (None, Vec::new()),
+        };
+        let mut from_storage = true;
         let settings =
             match crate::platform::initial_fragment().map(|f| Settings::from_fragment(&f)) {
-                Some(Ok(s)) => s,
+                Some(Ok(s)) => {
+                    from_storage = false;
+                    warnings.clear();
+                    s
+                }
                 Some(Err(e)) => {
-                    error = Some(e);
+                    warnings.insert(0, e);
                     stored.unwrap_or_default()
                 }
                 None => stored.unwrap_or_default(),
             };
+        let error = (!warnings.is_empty()).then(|| warnings.join("; "));
         let gpu = crate::panels::blade_gpu::init(cc.wgpu_render_state.as_ref());
         crate::panels::blade_gpu::set_available(&cc.egui_ctx, gpu);
         let mut app = Self::with_settings(settings, crate::shared::global().clone());
+        if from_storage && error.is_some() {
+            app.kept_storage = stored_raw.map(|raw| (raw, app.settings.clone()));
+        }
         app.settings_error = error;
         if let Some(rs) = cc.wgpu_render_state.as_ref() {
             app.renderer = match rs.adapter.get_info().backend {
@@ -120,6 +137,7 @@ impl BladeApp {
             show_controls_help: false,
             renderer: "none".to_owned(),
             sound_on: false,
+            kept_storage: None,
         }
     }
 
@@ -397,6 +415,24 @@ impl BladeApp {
             });
     }
 
+    /// What [`eframe::App::save`] stores: the settings as JSON, or the stored text read at
+    /// start (bad fields included) while the settings are still the ones read from it.
+    pub fn storage_text(&mut self) -> String {
+        match &self.kept_storage {
+            Some((raw, loaded)) if *loaded == self.settings => raw.clone(),
+            _ => {
+                self.kept_storage = None;
+                self.settings.to_json()
+            }
+        }
+    }
+
+    /// Keeps `raw` (the stored settings text) as what is saved until the settings change from
+    /// the ones now in use (see [`Self::storage_text`]).
+    pub fn keep_storage(&mut self, raw: String) {
+        self.kept_storage = Some((raw, self.settings.clone()));
+    }
+
     /// The state as published to the JS API.
     pub fn snapshot(&self) -> StateSnapshot {
         let run = self.model.runs.first();
@@ -470,7 +506,7 @@ impl eframe::App for BladeApp {
     fn save(&mut self, storage: &mut dyn eframe::Storage) {
         // JSON, not eframe::set_value's RON: the web build has no RON (eframe's `persistence`
         // feature is off on wasm32 for size, see app/Cargo.toml).
-        storage.set_string(APP_KEY, self.settings.to_json());
+        storage.set_string(APP_KEY, self.storage_text());
     }
 
     fn auto_save_interval(&self) -> std::time::Duration {

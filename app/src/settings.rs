@@ -463,6 +463,60 @@ impl Settings {
         Ok(s)
     }
 
+    /// Reads stored settings field by field: each field that reads and validates is kept,
+    /// each bad or unknown field falls back to its default and gets a warning naming it (a
+    /// stored bias of 99 A, or a value a later version rejects, no longer drops them all).
+    /// Text that is not a JSON object gives the defaults and one warning.
+    pub fn from_json_fieldwise(json: &str) -> (Self, Vec<String>) {
+        let json = json.strip_prefix('\u{feff}').unwrap_or(json);
+        let stored = match serde_json::from_str::<serde_json::Value>(json) {
+            Ok(serde_json::Value::Object(obj)) => obj,
+            Ok(_) => {
+                return (
+                    Self::default(),
+                    vec!["stored settings: not a JSON object; defaults used".to_owned()],
+                );
+            }
+            Err(e) => {
+                return (
+                    Self::default(),
+                    vec![format!("stored settings: not JSON ({e}); defaults used")],
+                );
+            }
+        };
+        let mut stored = stored;
+        normalize_old_ids(&mut stored);
+        let mut good = match serde_json::to_value(Self::default()) {
+            Ok(serde_json::Value::Object(obj)) => obj,
+            _ => return (Self::default(), Vec::new()),
+        };
+        let mut warnings = Vec::new();
+        for (key, value) in stored {
+            if !good.contains_key(&key) {
+                warnings.push(crate::shared::elide_input(&format!(
+                    "stored setting '{key}' is unknown; ignored"
+                )));
+                continue;
+            }
+            let mut candidate = good.clone();
+            candidate.insert(key.clone(), value.clone());
+            let checked = sim_core::validate::json::from_value::<Self>(&serde_json::Value::Object(
+                candidate.clone(),
+            ))
+            .map_err(|e| e.to_string())
+            .and_then(|s| s.validate().map(|()| s));
+            match checked {
+                Ok(_) => good = candidate,
+                Err(e) => warnings.push(crate::shared::elide_input(&format!(
+                    "stored setting '{key}' = {value} is invalid ({e}); its default {} is used",
+                    good.get(&key).map_or_else(String::new, ToString::to_string)
+                ))),
+            }
+        }
+        let settings = serde_json::from_value(serde_json::Value::Object(good)).unwrap_or_default();
+        (settings, warnings)
+    }
+
     /// Applies a partial JSON object on top of `self` (only the given fields change);
     /// unknown fields and bad values are errors, and `self` is unchanged on error.
     pub fn patched(&self, json: &str) -> Result<Self, String> {
@@ -632,6 +686,41 @@ mod tests {
         let partial = Settings::from_fragment("v=1&aoa_deg=19").unwrap();
         assert_eq!(partial.aoa_deg, 19.0);
         assert_eq!(partial.blade, Settings::default().blade);
+    }
+
+    #[test]
+    fn stored_settings_are_read_field_by_field_with_warnings() {
+        // issue 17: one bad field dropped every stored setting without a word
+        let stored = r#"{"air_speed_m_s": 15, "bias_current_a": 99, "aoa_deg": 19,
+                         "blade": "steel", "colour": 1, "seed": 7}"#;
+        assert!(Settings::from_json(stored).is_err());
+        let (s, warnings) = Settings::from_json_fieldwise(stored);
+        assert_eq!((s.air_speed_m_s, s.aoa_deg, s.seed), (15.0, 19.0, 7));
+        let d = Settings::default();
+        assert_eq!((s.bias_current_a, s.blade), (d.bias_current_a, d.blade));
+        assert_eq!(warnings.len(), 3, "{warnings:?}");
+        for (w, field) in warnings.iter().zip(["bias_current_a", "blade", "colour"]) {
+            assert!(w.contains(&format!("'{field}'")), "{w}");
+        }
+        assert!(
+            warnings[0].contains("99") && warnings[0].contains("default 2"),
+            "{}",
+            warnings[0]
+        );
+        // good stored settings read back whole and silently; junk gives defaults and a warning
+        let good = Settings {
+            air_speed_m_s: 12.0,
+            preset: Preset::MrFilled,
+            ..Settings::default()
+        };
+        assert_eq!(
+            Settings::from_json_fieldwise(&good.to_json()),
+            (good, Vec::new())
+        );
+        let (s, w) = Settings::from_json_fieldwise("[1, 2]");
+        assert_eq!((s, w.len()), (Settings::default(), 1));
+        let (s, w) = Settings::from_json_fieldwise("\u{feff}{\"seed\": 3}");
+        assert_eq!((s.seed, w.len()), (3, 0));
     }
 
     #[test]

@@ -380,3 +380,46 @@ fn save_png_writes_the_plot_as_a_png_file() {
     assert!(colours.len() > 10, "only {} colours", colours.len());
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn stored_settings_with_a_bad_field_are_kept_until_the_user_changes_something() {
+    // issue 17: one bad stored field dropped them all and the auto-save wrote the defaults
+    let raw = r#"{"air_speed_m_s": 15, "bias_current_a": 99}"#;
+    let (s, warnings) = Settings::from_json_fieldwise(raw);
+    assert_eq!(s.air_speed_m_s, 15.0);
+    assert!(
+        warnings.len() == 1 && warnings[0].contains("bias_current_a"),
+        "{warnings:?}"
+    );
+    let mut app = BladeApp::with_settings(s, Shared::default());
+    app.keep_storage(raw.to_owned());
+    assert_eq!(app.storage_text(), raw);
+    assert_eq!(app.storage_text(), raw, "kept over several auto-saves");
+    app.settings.air_speed_m_s = 12.0;
+    let saved = app.storage_text();
+    assert!(saved.contains("\"air_speed_m_s\":12"), "{saved}");
+    app.settings.air_speed_m_s = 15.0;
+    assert_ne!(
+        app.storage_text(),
+        raw,
+        "once changed, the app's own settings are saved"
+    );
+}
+
+#[test]
+fn set_while_paused_applies_at_the_next_frame_and_state_reports_contact() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared.set_json(r#"{"paused": true}"#).unwrap();
+    h.run_steps(1);
+    assert!(h.state().settings.paused);
+    shared.set_json(r#"{"air_speed_m_s": 14}"#).unwrap();
+    h.run_steps(1);
+    let snap = shared.snapshot();
+    assert!(snap.paused && snap.air_speed_m_s == 14.0, "{snap:?}");
+    // `in_contact` and the contact metrics are part of state()
+    let v: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
+    assert_eq!(v["in_contact"], false);
+    assert!(v["metrics"]["contact_fraction"].is_number(), "{v}");
+    assert!(v["metrics"].get("first_contact_s").is_some(), "{v}");
+}
