@@ -254,6 +254,38 @@ await test("bad input to set returns an error and the app keeps running", async 
   return `e.g. ${await set(page, { air_speed_m_s: 99 })}`;
 });
 
+await test("the JS API answers whatever it is given and whatever the page is doing", async () => {
+  // issue 17: set(undefined) threw, benchmark({}, 1) trapped the module, a 1 MB input came
+  // back whole, and a paused page applied set() only when the mouse moved over the canvas
+  const odd = await page.evaluate(() =>
+    [undefined, null, 5, () => 1, Symbol("s"), 10n, [1]].map((v) => {
+      try {
+        return window.bladesim.set(v);
+      } catch (e) {
+        return `THREW ${e}`;
+      }
+    }),
+  );
+  for (const r of odd) {
+    assert(typeof r === "string" && r.length > 0 && !r.startsWith("THREW"), `set(odd value) -> ${r}`);
+  }
+  const bench = await page.evaluate(() => JSON.parse(window.bladesim.benchmark({}, 1)));
+  assert(typeof bench.error === "string", `benchmark({}, 1) -> ${JSON.stringify(bench)}`);
+  const long = await set(page, { preset: "x".repeat(1 << 20) });
+  assert(long.length > 0 && long.length < 1000, `error for a 1 MB preset is ${long.length} characters`);
+  assert((await set(page, { paused: true })) === "", "pause");
+  await page.waitForTimeout(500);
+  const before = await state(page);
+  assert((await set(page, { air_speed_m_s: 13 })) === "", "set while paused");
+  const s = await until(async () => {
+    const st = await state(page);
+    return st.air_speed_m_s === 13 ? st : null;
+  }, "a set() while paused to apply without a mouse move", 3000);
+  assert(s.paused && s.frames > before.frames, `paused ${s.paused}, frames ${before.frames} -> ${s.frames}`);
+  assert((await set(page, { paused: false })) === "", "resume");
+  return `set(undefined) -> ${odd[0]}`;
+});
+
 await test("a reload keeps the settings", async () => {
   await rmsAfter({ controller: controllerOn, air_speed_m_s: 12.5 }, 0.1);
   await page.waitForTimeout(2500); // the URL follows at once; localStorage is saved every 2 s
