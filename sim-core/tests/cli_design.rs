@@ -115,7 +115,7 @@ fn bode_rejects_bad_range() {
         "10",
     ]);
     assert!(!ok);
-    assert!(err.contains("fmax_hz"), "{err}");
+    assert!(err.contains("--fmax-hz = 10"), "{err}");
 }
 
 #[test]
