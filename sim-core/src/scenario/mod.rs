@@ -232,9 +232,10 @@ impl Scenario {
         Self::from_json_str(text)
     }
 
-    /// Parses and validates a scenario.
+    /// Parses and validates a scenario. A leading UTF-8 BOM is skipped; a wrong type names its
+    /// JSON path; every struct must be a JSON object (not an array read by position).
     pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
-        let s: Scenario = serde_json::from_str(text)?;
+        let s: Scenario = crate::validate::json::from_str(text)?;
         s.validate()?;
         Ok(s)
     }
@@ -432,10 +433,23 @@ impl Scenario {
         p
     }
 
-    /// The physical model of the scenario ([`Self::plant_spec`]).
+    /// The physical model of the scenario ([`Self::plant_spec`]). A bias current above the
+    /// configuration's critical current ([`PlantModel::critical_bias_current_a`], the one
+    /// computation every caller uses) is refused: [`ScenarioError::BiasAboveCritical`].
     pub fn plant_model(&self) -> Result<PlantModel, ScenarioError> {
         self.validate()?;
-        Ok(PlantModel::new(&self.plant_spec())?)
+        let model = PlantModel::new(&self.plant_spec())?;
+        if let (ActuatorSection::Electromagnet { bias_current_a, .. }, Some(critical_a)) =
+            (&self.actuator, model.critical_bias_current_a())
+            && *bias_current_a > critical_a
+        {
+            return Err(ScenarioError::BiasAboveCritical {
+                bias_a: *bias_current_a,
+                critical_a,
+                config: self.blade_config().to_string(),
+            });
+        }
+        Ok(model)
     }
 
     /// The aerodynamic load of this scenario for the engine: [`crate::aero::AeroParams`] (eq
