@@ -50,8 +50,7 @@ fn the_default_weights_cover_delta_m_over_the_design_band() {
         assert!(
             c.design_band.holds,
             "{name}: |Delta_m| / |W1| = {:.3} at {:.1} Hz",
-            c.design_band.worst_ratio,
-            c.design_band.worst_at_hz
+            c.design_band.worst_ratio, c.design_band.worst_at_hz
         );
     }
 }

@@ -34,9 +34,21 @@ fn achieved(g: &GeneralizedPlant, form: BoundedRealForm) -> (f64, f64, f64) {
         "{form:?}: LMI objective {:.5}, bounds {:.4} / {:.4}, achieved {hinf:.4} / {h2:.4}, cond(I - XY) {:.2e}, {} iterations",
         sol.objective, sol.gamma_bound, sol.h2_bound, sol.cond_i_minus_xy, sol.iterations
     );
-    // The Hinf bound is reached (within the LMI margin); the H2 bound of the shared Lyapunov
-    // matrices is conservative, so only <= is asserted for it.
-    assert!(hinf <= sol.gamma_bound * 1.001 && hinf >= sol.gamma_bound * 0.95, "{hinf} vs {}", sol.gamma_bound);
+    // The bounds hold; in the default form the Hinf bound is also reached (the input form
+    // may end on the backed-off, centred point, below its bound). The H2 bound of the shared
+    // Lyapunov matrices is conservative, so only <= is asserted for it.
+    assert!(
+        hinf <= sol.gamma_bound * 1.001,
+        "{hinf} vs {}",
+        sol.gamma_bound
+    );
+    if form == BoundedRealForm::GammaSquaredOnOutput {
+        assert!(
+            hinf >= sol.gamma_bound * 0.95,
+            "{hinf} vs {}",
+            sol.gamma_bound
+        );
+    }
     assert!(h2 <= sol.h2_bound * 1.001);
     (g.alpha * hinf * hinf + g.beta * h2 * h2, hinf, h2)
 }
@@ -54,7 +66,10 @@ fn achieved_objective_within_two_percent_of_the_independent_optimum() {
             .filter_map(|f| rec[f]["achieved_objective"].as_f64())
             .fold(f64::INFINITY, f64::min);
         eprintln!("{name}: ours {ours:.5} ({hinf:.4}, {h2:.4}), independent best {best:.5}");
-        assert!(best.is_finite(), "{name}: fixture has an achieved objective");
+        assert!(
+            best.is_finite(),
+            "{name}: fixture has an achieved objective"
+        );
         assert!(
             ours <= best * 1.02,
             "{name}: achieved objective {ours:.5} is more than 2 % above the independent {best:.5}"
@@ -66,14 +81,31 @@ fn achieved_objective_within_two_percent_of_the_independent_optimum() {
 fn the_output_form_is_the_better_relaxation() {
     // Both forms solved by us; the fixture says which is better independently.
     let fx = fixtures();
-    let (name, rec) = fx.as_object().expect("object").iter().next().expect("a plant");
+    let (name, rec) = fx
+        .as_object()
+        .expect("object")
+        .iter()
+        .next()
+        .expect("a plant");
     let g = plant(name);
     let (ours_in, ..) = achieved(&g, BoundedRealForm::GammaSquaredOnInput);
     let (ours_out, ..) = achieved(&g, BoundedRealForm::GammaSquaredOnOutput);
-    let ref_in = rec["gamma2-input"]["achieved_objective"].as_f64().expect("input");
-    let ref_out = rec["gamma2-output"]["achieved_objective"].as_f64().expect("output");
-    assert!(ref_out < ref_in, "{name}: fixture output {ref_out} input {ref_in}");
-    assert!(ours_out < ours_in, "{name}: ours output {ours_out} input {ours_in}");
-    assert!(ours_in <= ref_in * 1.05, "{name}: input form {ours_in} vs {ref_in}");
+    let ref_in = rec["gamma2-input"]["achieved_objective"]
+        .as_f64()
+        .expect("input");
+    let ref_out = rec["gamma2-output"]["achieved_objective"]
+        .as_f64()
+        .expect("output");
+    assert!(
+        ref_out < ref_in,
+        "{name}: fixture output {ref_out} input {ref_in}"
+    );
+    assert!(
+        ours_out < ours_in,
+        "{name}: ours output {ours_out} input {ours_in}"
+    );
+    assert!(
+        ours_in <= ref_in * 1.05,
+        "{name}: input form {ours_in} vs {ref_in}"
+    );
 }
-

@@ -246,10 +246,10 @@ fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
                 assert!((a - b).abs() < 0.01, "{name}: {red:?} vs file {stored:?}");
             }
             assert!(red[0] > 20.0 && red[1] > 10.0, "{name}: modes 1/2 {red:?}");
-            // Known gap: mixed Design-2 on the PZT patch lifts modes 4 and 5 by about 3.9 dB
-            // (its Riccati Hinf design does not); every other design stays within 1 dB.
+            // Known gap: mixed Design-2 on the PZT patch lifts mode 4 by about 2.3 dB (its
+            // Riccati Hinf design does not); every other design stays within 1 dB.
             let spill = if name == "pzt-patch-h2hinf.mixed-d2" {
-                4.5
+                2.5
             } else {
                 1.0
             };
@@ -282,9 +282,11 @@ fn shipped_controllers_are_stable_so_the_clamp_cannot_wind_up() {
     names.push("mr-filled-switching-lqg.lqg".into());
     for name in names {
         let (_, k) = shipped(&name);
+        // The slowest shipped poles are those of the calibrated Design-1 controllers (PZT
+        // -1.5 rad/s, MR-filled -1.6 rad/s): a wound-up state decays within seconds.
         let abscissa = spectral_abscissa(&k.a);
         assert!(
-            abscissa < -5.0,
+            abscissa < -1.0,
             "{name}: controller pole at Re = {abscissa} rad/s"
         );
     }

@@ -71,7 +71,11 @@ impl PlantModel {
         let (nr_full, pf) = (full.n_modes(), &self.points);
         let stiffness = |p: &super::ModalPoints, n: usize| {
             DMatrix::from_fn(n, n, |i, j| {
-                let d = if i == j { p.omega_rad_s[i].powi(2) } else { 0.0 };
+                let d = if i == j {
+                    p.omega_rad_s[i].powi(2)
+                } else {
+                    0.0
+                };
                 d - k_w * p.phi_gap[i] * p.phi_gap[j]
             })
         };
@@ -79,7 +83,11 @@ impl PlantModel {
             omega: omega.clone(),
             stiffness: stiffness(&pts, nm),
             damping: DMatrix::from_fn(nm, nm, |i, j| {
-                if i == j { 2.0 * pts.zeta[i] * omega[i] } else { 0.0 }
+                if i == j {
+                    2.0 * pts.zeta[i] * omega[i]
+                } else {
+                    0.0
+                }
             }),
             b_u: b_u.clone(),
             b_load: pts.phi_load.clone(),
@@ -98,7 +106,11 @@ impl PlantModel {
                 _ => b_u.clone(),
             };
             let d_full = DMatrix::from_fn(nr_full, nr_full, |i, j| {
-                if i == j { 2.0 * pf.zeta[i] * pf.omega_rad_s[i] } else { 0.0 }
+                if i == j {
+                    2.0 * pf.zeta[i] * pf.omega_rad_s[i]
+                } else {
+                    0.0
+                }
             });
             modal.coupled_reduction(&stiffness(pf, nr_full), &d_full, &b_full, pf, nm)
         } else {
@@ -237,7 +249,11 @@ impl Modal {
         Self {
             omega: kept.iter().map(|&k| eig.eigenvalues[k].sqrt()).collect(),
             stiffness: DMatrix::from_fn(n, n, |i, j| {
-                if i == j { eig.eigenvalues[kept[i]] } else { 0.0 }
+                if i == j {
+                    eig.eigenvalues[kept[i]]
+                } else {
+                    0.0
+                }
             }),
             damping: v.transpose() * d_full * &v,
             b_u: project(b_full),

@@ -25,10 +25,9 @@ use super::{DesignError, Scenario};
 use crate::lti::{Controller, LimitedController, LtiController, StateSpace};
 use crate::plant::{DesignPlant, PlantModel, PlantSpec, SQUARE_LAW_DESIGN_CURRENT_A};
 use crate::synthesis::{
-    ControllerSpec, DesignMethod, GeneralizedPlant, LoopResponse, LqgSpec, SwitchingLqg,
-    DeltaMCheck, SynthesisError, WeightFrequencies, WeightSpec, check_loop, delta_m_cover,
-    design_controller, loop_response,
-    resolved_weights, weight_ss,
+    ControllerSpec, DeltaMCheck, DesignMethod, GeneralizedPlant, LoopResponse, LqgSpec,
+    SwitchingLqg, SynthesisError, WeightFrequencies, WeightSpec, check_loop, delta_m_cover,
+    design_controller, loop_response, resolved_weights, weight_ss,
 };
 
 /// Where a design came from.

@@ -249,6 +249,7 @@ pub fn lqg_design(
     }
     let pm = care_g(&a, &(&b * b.transpose() / w.r), &q)?.x;
     let k_a = b.transpose() * &pm / w.r;
+    // Kalman filter (5.17) to (5.19): process noise through Gamma = B_u (docs/model.md §6).
     let s = care_g(
         &a.transpose(),
         &(c.transpose() * &c / w.measurement_noise),

@@ -20,12 +20,12 @@ pub mod spec;
 pub mod weights;
 
 pub use analysis::{
-    DeltaMCheck, DeltaMCover, LoopResponse, close_loop, delta_m_cover, gain_reduction, log_frequencies_hz,
-    loop_response, static_gain,
+    DeltaMCheck, DeltaMCover, LoopResponse, close_loop, delta_m_cover, gain_reduction,
+    log_frequencies_hz, loop_response, static_gain,
 };
 pub use design::{
-    Design, LoopCheck, check_loop, design_controller, generalized_for,
-    riccati_form, velocity_feedback,
+    Design, LoopCheck, check_loop, design_controller, generalized_for, riccati_form,
+    velocity_feedback,
 };
 pub use genplant::{
     GeneralizedPlant, GeneralizedPlantJson, achieved_h2_norm, build_generalized, weight_ss,
@@ -33,7 +33,8 @@ pub use genplant::{
 pub use lqg::{DEFAULT_LQG, SwitchingLqg};
 pub use spec::{ControllerSpec, DesignMethod, LqgSpec, WeightFilter, WeightSpec};
 pub use weights::{
-    WeightFrequencies, WeightSet, default_weights, low_pass_weight, modal_weight, resolved_weights, weight_frequencies,
+    WeightFrequencies, WeightSet, default_weights, low_pass_weight, modal_weight, resolved_weights,
+    weight_frequencies,
 };
 
 use thiserror::Error;

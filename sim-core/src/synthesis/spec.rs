@@ -159,9 +159,6 @@ fn default_modes() -> usize {
 fn default_backoff() -> f64 {
     0.05
 }
-fn is_thesis_set(s: &super::weights::WeightSet) -> bool {
-    *s == super::weights::WeightSet::Thesis
-}
 fn yes() -> bool {
     true
 }
@@ -194,9 +191,10 @@ pub struct ControllerSpec {
     /// modes.
     #[serde(default)]
     pub weights: Option<WeightSpec>,
-    /// The family of default weights when `weights` is `None`; default the thesis's forms.
-    #[serde(default, skip_serializing_if = "is_thesis_set")]
-    pub weight_set: super::weights::WeightSet,
+    /// The family of default weights when `weights` is `None`; `None` = the method's own
+    /// ([`super::weights::WeightSet::default_for`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub weight_set: Option<super::weights::WeightSet>,
     /// LQG weights; `None` = defaults.
     #[serde(default)]
     pub lqg: Option<LqgSpec>,
@@ -359,7 +357,7 @@ impl ControllerSpec {
             reduced_modes: 2,
             backoff: 0.05,
             weights: None,
-            weight_set: super::weights::WeightSet::Thesis,
+            weight_set: None,
             lqg: None,
             positive_current: true,
             shipped: None,

@@ -49,7 +49,8 @@ pub fn resolved_weights(
     let f = weight_frequencies(plant)?;
     let w = spec.weights.unwrap_or_else(|| {
         default_weights(
-            spec.weight_set,
+            spec.weight_set
+                .unwrap_or(WeightSet::default_for(spec.method)),
             spec.design,
             f.first_rad_s,
             f.last_rad_s,
@@ -77,8 +78,8 @@ pub fn modal_weight(gain: f64, w_last: f64, w_next: f64) -> WeightFilter {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum WeightSet {
-    /// The forms of (4.6), (4.12), (4.14): Design-1 and Design-3 with the first-order
-    /// `W_e = k sigma / (s + omega_e)`, Design-2 with the second-order one ([`thesis_weights`]).
+    /// The form of (4.6): Design-1 with the first-order `W_e = k sigma / (s + omega_e)`;
+    /// Designs 2 and 3 as in the second-order set ([`thesis_weights`] says why).
     #[default]
     Thesis,
     /// The weights of the project's first round, kept for comparison: Design-1 with a
@@ -95,6 +96,17 @@ impl WeightSet {
         match self {
             Self::Thesis => "thesis",
             Self::SecondOrderWe => "second-order-we",
+        }
+    }
+
+    /// The set a method uses when its spec names none: the thesis's forms for the mixed
+    /// H2/Hinf design; the second-order set for the Riccati Hinf design, which is not a thesis
+    /// controller and with the first-order `W_e` put its loop gain into mode 1 (MR patch
+    /// modes 1 / 2 40.2 / 2.4 dB) and gave an unstable discrete loop on the PZT patch.
+    pub fn default_for(method: super::DesignMethod) -> Self {
+        match method {
+            super::DesignMethod::Hinf => Self::SecondOrderWe,
+            _ => Self::Thesis,
         }
     }
 
@@ -119,14 +131,13 @@ pub fn default_weights(
     }
 }
 
-/// Gain of the Design-1 performance weight `W_e = k_e sigma / (s + omega_e)` (4.6), its DC
-/// gain with `sigma = omega_e`. Assumed 0.5, the level at which the independent LMI solve of
-/// docs/model.md section 6 gave about 35 / 9 dB on all three blades; presets calibrate it
-/// per blade to Tables 5.1, 5.3 and 5.5.
-pub const DEFAULT_WE_GAIN: f64 = 0.5;
-/// Corner of the first-order `W_e` relative to the first controlled mode (assumed: 2, so
-/// W_e weights mode 1 fully and mode 2 at about `2 w_1 / w_2`).
-pub const DEFAULT_WE_CORNER_OVER_W1: f64 = 2.0;
+/// DC gain of the first-order performance weight `W_e = k_e sigma / (s + omega_e)` (4.6) of
+/// Design-1 (`sigma = omega_e`): 0.27, the MR patch's calibration to Table 5.1 rounded
+/// (docs/model.md §6; the thesis gives no number). The presets carry their own calibration.
+pub const DEFAULT_WE_GAIN: f64 = 0.27;
+/// Corner of the first-order `W_e` relative to the first controlled mode: 1.8, the MR patch's
+/// calibration rounded.
+pub const DEFAULT_WE_CORNER_OVER_W1: f64 = 1.8;
 
 /// The first-order weight `gain sigma / (s + omega)` of (4.6), (4.12), (4.14) with
 /// `sigma = omega` (so `gain` is its DC gain).
@@ -148,17 +159,16 @@ pub fn low_pass_weight(gain: f64, omega_rad_s: f64) -> WeightFilter {
 ///   on y: the thesis's low-pass form gave unstable controllers, so they keep the
 ///   second-order performance shape of [`second_order_we_weights`] (a departure, docs/model.md
 ///   section 6).
-/// - Design-3 (4.14): W2 on u the modal shape (gain 0.5), We first order as in Design-1;
-///   W1 on y_p the modal Delta_m shape rolled off at 3 `w_next` (the thesis's low-pass W1
-///   let the PZT design lift modes 4 to 6; a departure, docs/model.md section 6).
+/// - Design-3 (4.14): the weights of [`second_order_we_weights`], a departure on two counts
+///   (docs/model.md section 6): We stays second order because with the first-order We of
+///   (4.14) the mixed controller was not stable on its own (a pole at +2.7 rad/s on the
+///   MR-filled blade, -0.4 rad/s on the MR patch; the command clamp has no anti-windup), and
+///   W1 on y_p is the modal Delta_m shape rolled off at 3 `w_next` (the thesis's low-pass W1
+///   let the PZT design lift modes 4 to 6).
 pub fn thesis_weights(design: u8, w_first: f64, w_last: f64, w_next: f64) -> WeightSpec {
     let we = low_pass_weight(DEFAULT_WE_GAIN, DEFAULT_WE_CORNER_OVER_W1 * w_first);
     match design {
-        2 => second_order_we_weights(2, w_first, w_last, w_next),
-        3 => WeightSpec {
-            we,
-            ..second_order_we_weights(3, w_first, w_last, w_next)
-        },
+        2 | 3 => second_order_we_weights(design, w_first, w_last, w_next),
         _ => WeightSpec {
             we,
             ..second_order_we_weights(1, w_first, w_last, w_next)

@@ -80,7 +80,9 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     // The switching LQG is nonlinear: its reduction is measured on the running loop.
     let measured = if d.method == DesignMethod::Lqg {
         let modes: Vec<f64> = d.mode_freqs_hz.iter().copied().take(2).collect();
-        Some(sim_core::scenario::measure::measured_reduction(&sc, &modes)?)
+        Some(sim_core::scenario::measure::measured_reduction(
+            &sc, &modes,
+        )?)
     } else {
         None
     };
