@@ -86,8 +86,11 @@ pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, Str
         },
     };
     sc.seed = settings.seed;
-    let sc = crate::control::with_settings_controller(&sc, settings);
-    sc.validate().map_err(|e| e.to_string())?;
+    // The controller first: moving the sensor then drops a shipped design made for another
+    // position (one rule with the CLI's --sensor-position-m).
+    let sc = crate::control::with_settings_controller(&sc, settings)
+        .with_sensor_position_m(settings.sensor_position_m)
+        .map_err(|e| e.to_string())?;
     Ok(sc)
 }
 

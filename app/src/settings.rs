@@ -250,6 +250,9 @@ pub struct Settings {
     pub added_mass_pct: f64,
     /// Electromagnet bias current i0 [A], 0 to 17 (driver range, section 3).
     pub bias_current_a: f64,
+    /// Position of the displacement sensor along the blade [m], 0.1 to 0.8 (the thesis gives
+    /// none; presets 0.7 m, near the node of mode 3). Moving it designs the controller anew.
+    pub sensor_position_m: f64,
     /// Control schedule.
     pub schedule: Schedule,
     /// Period of the repeated schedule [s] (on for half, off for half), 0.5 to 30.
@@ -289,6 +292,7 @@ impl Default for Settings {
             aoa_deg: 17.2,
             added_mass_pct: 0.0,
             bias_current_a: 2.0,
+            sensor_position_m: 0.7,
             schedule: Schedule::Continuous,
             repeat_period_s: 10.0,
             sim_speed: 1.0,
@@ -306,11 +310,12 @@ impl Default for Settings {
 }
 
 /// Allowed ranges of the numeric settings: (field, min, max, unit).
-pub const RANGES: [(&str, f64, f64, &str); 7] = [
+pub const RANGES: [(&str, f64, f64, &str); 8] = [
     ("air_speed_m_s", 0.0, 20.0, "m/s"),
     ("aoa_deg", 0.0, 30.0, "deg"),
     ("added_mass_pct", 0.0, 30.0, "%"),
     ("bias_current_a", 0.0, 17.0, "A"),
+    ("sensor_position_m", 0.1, 0.8, "m"),
     ("repeat_period_s", 0.5, 30.0, "s"),
     ("sim_speed", 0.01, 10.0, ""),
     ("exaggeration", 1.0, 500.0, ""),
@@ -324,6 +329,7 @@ impl Settings {
             self.aoa_deg,
             self.added_mass_pct,
             self.bias_current_a,
+            self.sensor_position_m,
             self.repeat_period_s,
             self.sim_speed,
             self.exaggeration,
@@ -390,6 +396,7 @@ impl Settings {
         if let ActuatorSection::Electromagnet { bias_current_a, .. } = &sc.actuator {
             self.bias_current_a = clamp("bias_current_a", *bias_current_a);
         }
+        self.sensor_position_m = clamp("sensor_position_m", sc.sensor.position_m);
         self.controller = sc.controller.method;
         self.design = sc.controller.design.clamp(1, 3);
         self.air_speed_m_s = clamp("air_speed_m_s", sc.load.air_speed_m_s);

@@ -59,6 +59,47 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
         assert!(num(t[0], "ours") > 3.0 && num(t[1], "ours") > 0.0, "{t:?}");
         assert!(!t[0]["note"].as_str().unwrap().contains("UNSTABLE"));
     }
+    // The switching LQG's rows are the measurement of the nonlinear loop, with their spread,
+    // and not the linear prediction (which the note gives).
+    let lqg = rows_of(rows, "5.6.6");
+    for r in &lqg[..2] {
+        let note = r["note"].as_str().unwrap();
+        assert!(
+            note.starts_with("measured on the running switching loop"),
+            "{r}"
+        );
+        assert!(note.contains("seeds [1, 2, 3]"), "{r}");
+    }
+    let d = v["designs"].as_array().unwrap();
+    let lqg_design = d.iter().find(|x| x["method"] == "lqg").unwrap();
+    let m = &lqg_design["measured"];
+    for k in 0..2 {
+        let (lo, hi) = (
+            m["range_db"][k][0].as_f64().unwrap(),
+            m["range_db"][k][1].as_f64().unwrap(),
+        );
+        assert!(
+            lo <= num(lqg[k], "ours") && num(lqg[k], "ours") <= hi,
+            "{m}"
+        );
+        // The measurement is not the linear LQG's number.
+        let linear = lqg_design["gain_reduction_db"][k].as_f64().unwrap();
+        assert!((linear - num(lqg[k], "ours")).abs() > 0.1, "{m}");
+    }
+    // The Design-1 rows at the two other sensor positions, for each blade.
+    let s = rows_of(rows, "5.1-5.5 sensor");
+    assert_eq!(s.len(), 3 * 2 * 2, "{s:?}");
+    for x in ["0.6", "0.8"] {
+        assert_eq!(
+            s.iter()
+                .filter(|r| r["quantity"]
+                    .as_str()
+                    .unwrap()
+                    .contains(&format!("sensor at {x} m")))
+                .count(),
+            6
+        );
+    }
     // Table 5.4: the thesis's 6.31 W / 2.26 W; ours from the simulator, MR above PZT.
     let p = rows_of(rows, "5.4");
     assert_eq!(p.len(), 2);
@@ -66,7 +107,6 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
     assert_eq!(num(p[1], "thesis"), 2.26);
     assert!(num(p[0], "ours") > num(p[1], "ours") && num(p[1], "ours") > 0.0);
     // The four designs are listed, stable, with one reduction per full-order mode.
-    let d = v["designs"].as_array().unwrap();
     assert_eq!(d.len(), 4);
     for x in d {
         assert_eq!(x["closed_loop_stable"], true, "{x}");

@@ -104,6 +104,7 @@ impl Panel for BodePanel {
                 || s.design != cx.settings.design
                 || s.added_mass_pct != cx.settings.added_mass_pct
                 || s.bias_current_a != cx.settings.bias_current_a
+                || s.sensor_position_m != cx.settings.sensor_position_m
         });
         if stale {
             let data = bode_data(cx.settings, cx.model);

@@ -11,8 +11,8 @@
 //! Layer: the top of the crate (above `sim`, `synthesis` and `plant`).
 
 pub mod design;
-pub mod measure;
 mod error;
+pub mod measure;
 pub mod presets;
 mod run;
 pub mod shipped;
@@ -236,6 +236,19 @@ impl Scenario {
     /// JSON path; every struct must be a JSON object (not an array read by position).
     pub fn from_json_str(text: &str) -> Result<Self, ScenarioError> {
         let s: Scenario = crate::validate::json::from_str(text)?;
+        s.validate()?;
+        Ok(s)
+    }
+
+    /// The scenario with its sensor at `position_m`, validated (a rejected position leaves
+    /// `self` as it was). A shipped design was made for the preset's sensor, so moving the
+    /// sensor drops it and the controller is designed for the new position.
+    pub fn with_sensor_position_m(&self, position_m: f64) -> Result<Self, ScenarioError> {
+        let mut s = self.clone();
+        if position_m != s.sensor.position_m {
+            s.controller.shipped = None;
+        }
+        s.sensor.position_m = position_m;
         s.validate()?;
         Ok(s)
     }

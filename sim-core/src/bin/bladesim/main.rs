@@ -49,12 +49,9 @@ impl ScenarioArgs {
             _ => anyhow::bail!("give exactly one of --preset NAME or --scenario FILE"),
         };
         if let Some(x) = self.sensor_position_m {
-            // A shipped design was made for the preset's sensor: design for this one.
-            if x != sc.sensor.position_m {
-                sc.controller.shipped = None;
-            }
-            sc.sensor.position_m = x;
-            sc.validate().with_context(|| format!("--sensor-position-m {x}"))?;
+            sc = sc
+                .with_sensor_position_m(x)
+                .with_context(|| format!("--sensor-position-m {x}"))?;
         }
         Ok(sc)
     }

@@ -7,7 +7,11 @@
 //!   the preset's plant, else synthesised; `--live` always synthesises; the four run in
 //!   parallel threads), and its closed-loop gain reduction at modes 1 and 2 on the full-order
 //!   plant is compared; the smallest reduction at modes 3 and up (the thesis: no spillover) is
-//!   listed too.
+//!   listed too. The switching LQG's rows are measured on the running nonlinear loop
+//!   (`sim_core::scenario::measure`, seeds and spread in the note), its linear prediction in
+//!   the note.
+//! - How the Design-1 rows move with the sensor position (0.6 and 0.8 m besides the presets'
+//!   0.7 m; the thesis gives none): designed now for each position.
 //! - Table 5.4: mean power of repeated-control runs of the simulator with the presets'
 //!   controllers.
 //!
@@ -21,8 +25,10 @@ use sim_core::actuator::{Electromagnet, table_3_1_comparison};
 use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
 use sim_core::scenario::Scenario;
 use sim_core::scenario::design::{DesignSource, design};
+use sim_core::scenario::measure::{MeasuredReduction, measured_reduction};
 use sim_core::scenario::presets::THESIS_REDUCTIONS;
 use sim_core::sim::{Recorder, Schedule};
+use sim_core::synthesis::DesignMethod;
 
 use crate::Report;
 
@@ -37,6 +43,11 @@ pub struct Args {
     #[arg(long)]
     pub live: bool,
 }
+
+/// The other sensor positions the Design-1 tables are shown at, m (presets: 0.7 m).
+const SENSOR_POSITIONS_M: [f64; 2] = [0.6, 0.8];
+/// The table label of those rows.
+const SENSOR_TABLE: &str = "5.1-5.5 sensor";
 
 /// One compared quantity.
 #[derive(Debug, Clone, Serialize)]
@@ -105,19 +116,36 @@ struct DesignResult {
     achieved_h2: Option<f64>,
     /// Time to design (live) or to check and evaluate (shipped), ms.
     solve_ms: f64,
+    /// The switching LQG's reduction at modes 1 and 2 measured on the running nonlinear loop
+    /// (`scenario::measure`), with its seeds and spread; `None` for the linear designs.
+    measured: Option<MeasuredReduction>,
 }
 
-/// The preset's controller as a run gets it (with `live`: synthesised now).
-fn design_of(preset: &'static str, live: bool) -> Result<DesignResult, String> {
+/// The preset's controller as a run gets it (with `live`: synthesised now), with the sensor
+/// moved to `sensor_m` if given (then designed for that position).
+fn design_of(
+    preset: &'static str,
+    live: bool,
+    sensor_m: Option<f64>,
+) -> Result<DesignResult, String> {
     let t0 = Instant::now();
     let mut sc = Scenario::preset(preset).map_err(|e| e.to_string())?;
     if live {
         sc.controller.shipped = None;
     }
+    if let Some(x) = sensor_m {
+        sc = sc.with_sensor_position_m(x).map_err(|e| e.to_string())?;
+    }
     let d = design(&sc)
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("preset `{preset}` has no controller"))?;
     let live_design = d.source == DesignSource::Live;
+    let measured = if d.method == DesignMethod::Lqg {
+        let modes: Vec<f64> = d.mode_freqs_hz.iter().copied().take(2).collect();
+        Some(measured_reduction(&sc, &modes).map_err(|e| e.to_string())?)
+    } else {
+        None
+    };
     Ok(DesignResult {
         preset,
         method: d.method.id().to_owned(),
@@ -140,6 +168,7 @@ fn design_of(preset: &'static str, live: bool) -> Result<DesignResult, String> {
         } else {
             t0.elapsed().as_secs_f64() * 1e3
         },
+        measured,
     })
 }
 
@@ -227,7 +256,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let designs: Vec<Result<DesignResult, String>> = std::thread::scope(|scope| {
         let handles: Vec<_> = THESIS_REDUCTIONS
             .iter()
-            .map(|t| scope.spawn(move || design_of(t.preset, args.live)))
+            .map(|t| scope.spawn(move || design_of(t.preset, args.live, None)))
             .collect();
         handles
             .into_iter()
@@ -261,12 +290,31 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                     }
                 );
                 for (k, thesis) in [m1, m2].into_iter().enumerate() {
+                    let linear = d.gain_reduction_db.get(k).copied();
+                    // The switching LQG is nonlinear: its row is the measurement of the
+                    // running loop, the linear prediction in the note.
+                    let (ours, note) = match &d.measured {
+                        Some(m) => (
+                            m.reduction_db.get(k).copied(),
+                            format!(
+                                "measured on the running switching loop: H1 of tip over load, \
+                                 controlled vs uncontrolled twin, {} s per seed, seeds {:?}, \
+                                 range {:.2} to {:.2} dB; the linear LQG predicts {:.2} dB; {note}",
+                                m.seconds,
+                                m.seeds,
+                                m.range_db.get(k).map_or(f64::NAN, |r| r[0]),
+                                m.range_db.get(k).map_or(f64::NAN, |r| r[1]),
+                                linear.unwrap_or(f64::NAN),
+                            ),
+                        ),
+                        None => (linear, note.clone()),
+                    };
                     rows.push(row(
                         table,
                         format!("{what}: gain reduction mode {}", k + 1),
                         "dB",
                         thesis,
-                        d.gain_reduction_db.get(k).copied(),
+                        ours,
                         &note,
                     ));
                 }
@@ -296,6 +344,69 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                         &format!("not available: the {preset} design failed: {e}"),
                     ));
                 }
+            }
+        }
+    }
+
+    // How Tables 5.1, 5.3, 5.5 move with the sensor (the thesis gives no position; presets
+    // 0.7 m): Design-1 made now for each other position, in parallel.
+    let mixed: Vec<_> = THESIS_REDUCTIONS
+        .iter()
+        .filter(|t| t.method == DesignMethod::Mixed)
+        .collect();
+    let moved: Vec<Vec<Result<DesignResult, String>>> = std::thread::scope(|scope| {
+        let handles: Vec<Vec<_>> = mixed
+            .iter()
+            .map(|t| {
+                SENSOR_POSITIONS_M
+                    .iter()
+                    .map(|&x| scope.spawn(move || design_of(t.preset, true, Some(x))))
+                    .collect()
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|hs| {
+                hs.into_iter()
+                    .map(|h| {
+                        h.join()
+                            .unwrap_or_else(|_| Err("the design panicked".to_owned()))
+                    })
+                    .collect()
+            })
+            .collect()
+    });
+    for (t, per_position) in mixed.iter().zip(&moved) {
+        for (&x, d) in SENSOR_POSITIONS_M.iter().zip(per_position) {
+            for (k, thesis) in t.reduction_db.into_iter().enumerate() {
+                let (ours, note) = match d {
+                    Ok(d) => (
+                        d.gain_reduction_db.get(k).copied(),
+                        format!(
+                            "Design-1 with the preset's weights designed now for a sensor at \
+                             {x} m (the thesis gives no position; the preset's 0.7 m is in the \
+                             rows above); smallest reduction at modes 3 and up {:.2} dB",
+                            d.gain_reduction_db
+                                .iter()
+                                .skip(2)
+                                .fold(f64::INFINITY, |a, &b| a.min(b))
+                        ),
+                    ),
+                    Err(e) => (None, format!("not available: the design failed: {e}")),
+                };
+                rows.push(row(
+                    SENSOR_TABLE,
+                    format!(
+                        "{} ({}), sensor at {x} m: gain reduction mode {}",
+                        t.what,
+                        t.table,
+                        k + 1
+                    ),
+                    "dB",
+                    thesis,
+                    ours,
+                    &note,
+                ));
             }
         }
     }
