@@ -453,6 +453,7 @@ impl BladeApp {
             design: self.settings.design,
             controller_source: controller_source(&self.model),
             air_speed_m_s: self.settings.air_speed_m_s,
+            sensor_position_m: self.settings.sensor_position_m,
             seed: self.settings.seed,
             paused: self.settings.paused,
             frame_time_ms: self.stats.frame_time_ms,

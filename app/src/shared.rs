@@ -50,6 +50,8 @@ pub struct StateSnapshot {
     pub controller_source: String,
     /// Air speed [m/s].
     pub air_speed_m_s: f64,
+    /// Sensor position along the blade [m].
+    pub sensor_position_m: f64,
     /// Disturbance seed (a new seed restarts the runs).
     pub seed: u64,
     /// Paused.

@@ -220,6 +220,26 @@ await test("mixed H2/Hinf Designs 1 to 3 run their shipped designs on every actu
   return `${seen.length} shipped: ${seen.join(", ")}`;
 });
 
+await test("Riccati Hinf is designed live in the page, also for a moved sensor", async () => {
+  // Riccati Hinf needs no LMI solver: the page designs it (milliseconds), like the CLI. Moving
+  // the sensor designs it again for the new position (Scenario::with_sensor_position_m).
+  const out = [];
+  for (const sensor_position_m of [0.7, 0.6]) {
+    const err = await set(page, { blade: "mr-filled", controller: "hinf", design: 1, sensor_position_m });
+    assert(err === "", `set hinf at ${sensor_position_m} m -> ${err}`);
+    const s = await until(async () => {
+      const t = await state(page);
+      return t.controller === "hinf" && t.sensor_position_m === sensor_position_m && t.controller_source !== "pending" && t;
+    }, `hinf at ${sensor_position_m} m to be installed`);
+    assert(s.controller_source === "live", `hinf at ${sensor_position_m} m: ${s.controller_source} (${s.error})`);
+    const r = await waitSim(page, 2.5);
+    assert(r.tip_rms_1s_m < 0.8 * r.tip_rms_1s_uncontrolled_m, `hinf at ${sensor_position_m} m: ${r.tip_rms_1s_m} vs twin ${r.tip_rms_1s_uncontrolled_m}`);
+    out.push(`${sensor_position_m} m: ${(r.tip_rms_1s_m * 1e6).toFixed(1)} um vs ${(r.tip_rms_1s_uncontrolled_m * 1e6).toFixed(1)} um`);
+  }
+  await set(page, { blade: "mr-patch", controller: "off", design: 1, sensor_position_m: 0.7 });
+  return out.join("; ");
+});
+
 await test("air speed 15 m/s raises the tip RMS", async () => {
   const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
   const high = await rmsAfter({ air_speed_m_s: 15 });
