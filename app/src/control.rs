@@ -204,6 +204,21 @@ mod tests {
             panic!("a live LMI runs on a worker thread");
         };
         assert!(Arc::ptr_eq(&x, &y), "one worker per design");
+        // Wait for the worker: a test process that exits while the LMI runs tears down the
+        // BLAS and thread pools under it (a SIGSEGV after every test had passed, seen in CI).
+        let t0 = std::time::Instant::now();
+        while x.get().is_none() {
+            assert!(
+                t0.elapsed().as_secs() < 300,
+                "the worker's LMI never finished"
+            );
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        let done = x.get().expect("filled");
+        assert!(
+            matches!(done, Ok(Some(d)) if d.source == DesignSource::Live),
+            "{done:?}"
+        );
     }
 
     #[test]
