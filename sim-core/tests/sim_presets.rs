@@ -99,3 +99,25 @@ fn ids_are_kebab_case_and_old_snake_case_ids_still_read() {
         sim_core::synthesis::DesignMethod::VelocityFeedback
     );
 }
+
+#[test]
+fn moving_the_sensor_designs_for_the_new_position_and_refuses_a_place_off_the_blade() {
+    let sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    assert_eq!(sc.sensor.position_m, 0.7);
+    // The same place (a slider's 0.70): the shipped design, made for 0.7 m, stays.
+    let same = sc.with_sensor_position_m(0.7000000000000001).unwrap();
+    assert_eq!(same.controller.shipped, sc.controller.shipped);
+    assert!(same.controller.shipped.is_some());
+    // Another place: the shipped design is dropped, the controller designed for it.
+    let moved = sc.with_sensor_position_m(0.6).unwrap();
+    assert_eq!(
+        (moved.sensor.position_m, moved.controller.shipped.as_deref()),
+        (0.6, None)
+    );
+    // Off the blade: an error naming the field and its range.
+    let err = sc.with_sensor_position_m(0.95).unwrap_err().to_string();
+    assert!(
+        err.contains("sensor.position_m") && err.contains("0.95"),
+        "{err}"
+    );
+}

@@ -123,11 +123,15 @@ impl Panel for ControlsPanel {
         if matches!(s.blade, BladeConfig::MrFilled | BladeConfig::MrPatch) {
             ui.add(egui::Slider::new(&mut s.bias_current_a, 0.0..=17.0).text(labels::BIAS));
         }
-        ui.add(egui::Slider::new(&mut s.sensor_position_m, 0.1..=0.8).text(labels::SENSOR))
-            .on_hover_text(
-                "Where the displacement sensor sits (the thesis gives none; 0.7 m is near the \
+        ui.add(
+            egui::Slider::new(&mut s.sensor_position_m, 0.1..=0.8)
+                .step_by(0.01)
+                .text(labels::SENSOR),
+        )
+        .on_hover_text(
+            "Where the displacement sensor sits (the thesis gives none; 0.7 m is near the \
                  node of mode 3). The controller is designed again for the new position.",
-            );
+        );
 
         ui.separator();
         ui.strong("Schedule");

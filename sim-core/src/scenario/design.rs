@@ -154,9 +154,7 @@ impl ControllerDesign {
         .map(|w| delta_m_cover(&self.plant, &w))
         .transpose()
     }
-}
 
-impl ControllerDesign {
     /// This design (made on another plant) checked and evaluated on `model`'s plant: the
     /// checks of [`check_loop`] and the per-mode reduction there; the run-time controller is
     /// unchanged.
@@ -346,7 +344,7 @@ fn shipped_on(
     Ok((d, k, kd, check))
 }
 
-/// The coil-current limit of the command (A): the driver's maximum (0 to 17 A, section 3.3),
+/// The coil-current limit of the command (A): the driver's maximum (0 to 17 A, section 5.2),
 /// `None` for a PZT. No tighter clamp: pulling the blade onto the magnet is contact, which the
 /// engine models and reports (the first round's 0.75 x critical current was an assumption).
 fn coil_current_limit_a(model: &PlantModel) -> Option<f64> {

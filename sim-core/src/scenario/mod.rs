@@ -245,7 +245,8 @@ impl Scenario {
     /// sensor drops it and the controller is designed for the new position.
     pub fn with_sensor_position_m(&self, position_m: f64) -> Result<Self, ScenarioError> {
         let mut s = self.clone();
-        if position_m != s.sensor.position_m {
+        // A micrometre is the same place (a slider's 0.70 may be 0.7000000000000001).
+        if (position_m - s.sensor.position_m).abs() > 1e-6 {
             s.controller.shipped = None;
         }
         s.sensor.position_m = position_m;

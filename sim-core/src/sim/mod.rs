@@ -830,8 +830,8 @@ impl Simulation {
     /// the force at the pole (N, + towards the magnet) at coil current `input` (A), pole
     /// displacement `w_m` and velocity `v_m_s` (both from the equilibrium), i.e. the pull minus
     /// its equilibrium value minus the contact force; for the PZT the moment (N m) at driver
-    /// voltage `input` (V) minus the offset voltage's static moment. What [`Self::step`] applies; public so that tests can linearise the engine
-    /// by finite differences.
+    /// voltage `input` (V) minus the offset voltage's static moment. What [`Self::step`]
+    /// applies; public so that tests can linearise the engine by finite differences.
     pub fn actuator_input(&self, input: f64, w_m: f64, v_m_s: f64) -> f64 {
         match &self.config.actuator {
             ActuatorModel::Magnet(d) => self.magnet_step(d, input, w_m, || v_m_s).1,
