@@ -252,6 +252,34 @@ fn bode_closed_loop_is_below_open_loop_at_mode_1() {
 }
 
 #[test]
+fn bode_delta_m_view_reports_whether_4_8_holds() {
+    let mut h = harness([1280.0, 720.0]);
+    assert!(
+        h.state_mut()
+            .set_panel_open("Bode (frequency response)", true)
+    );
+    // The MR patch's calibrated Design-1 (shipped): (4.8) holds over the design band only.
+    h.get_by_label(&app::settings::design_label(1)).click();
+    h.run_steps(2);
+    let cover = app::panels::bode::bode_data(&h.state().settings, &h.state().model)
+        .unwrap()
+        .cover
+        .expect("a weighted design has a (4.8) check");
+    assert!(
+        cover.design_band.holds && !cover.full_band.holds,
+        "{cover:?}"
+    );
+    // The checkbox may sit below the visible part of the panel: click it by its accessibility
+    // action.
+    h.get_by_label(app::panels::bode::labels::SHOW_UNCERTAINTY)
+        .click_accesskit();
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("design band (").is_some());
+    assert!(h.query_by_label_contains("(4.8) holds").is_some());
+    assert!(h.query_by_label_contains("(4.8) does not hold").is_some());
+}
+
+#[test]
 fn a_failed_design_is_an_error_not_a_silent_no_control() {
     let mut h = harness([1280.0, 720.0]);
     h.state_mut().settings.lqg_weights = Some(sim_core::synthesis::LqgSpec {

@@ -3,7 +3,7 @@
 use egui_plot::{GridMark, Legend, Line, Plot, PlotPoints, VLine};
 
 use sim_core::scenario::design::open_loop_response;
-use sim_core::synthesis::{LoopResponse, log_frequencies_hz};
+use sim_core::synthesis::{DeltaMCheck, DeltaMCover, LoopResponse, log_frequencies_hz};
 
 use super::{Panel, PanelContext};
 use crate::model::{ControllerState, Model};
@@ -20,6 +20,8 @@ pub struct BodeData {
     pub response: LoopResponse,
     /// What the closed loop is made with.
     pub controller_source: String,
+    /// (4.8) for the design's robust-stability weight (`None`: no weighted design).
+    pub cover: Option<DeltaMCheck>,
 }
 
 /// Bode panel. Recomputes when the blade, the plant settings or the controller change.
@@ -47,6 +49,7 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
                     crate::control::title(d),
                     crate::control::source(d)
                 ),
+                cover: d.delta_m_cover().ok().flatten(),
             });
         }
         ControllerState::None => "no controller: open loop only",
@@ -57,7 +60,27 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
         response: open_loop_response(&run.scenario, settings.design, &freqs)
             .map_err(|e| e.to_string())?,
         controller_source: why.to_owned(),
+        cover: None,
     })
+}
+
+/// One line of (4.8) over a band: the worst ratio `|Delta_m| / |W1|` and where.
+fn cover_line(what: &str, c: &DeltaMCover) -> String {
+    if !(c.worst_ratio.is_finite() && c.worst_at_hz.is_finite()) {
+        return format!("{what}: not available");
+    }
+    format!(
+        "{what} ({:.1} to {:.0} Hz): worst |Delta_m| / |W1| = {:.3} at {:.0} Hz, {}",
+        c.band_hz[0],
+        c.band_hz[1],
+        c.worst_ratio,
+        c.worst_at_hz,
+        if c.holds {
+            "(4.8) holds"
+        } else {
+            "(4.8) does not hold"
+        }
+    )
 }
 
 /// Labels of the panel's controls.
@@ -113,8 +136,8 @@ impl Panel for BodePanel {
         let Some((_, _, result)) = &self.cache else {
             return;
         };
-        let (data, controller_source) = match result {
-            Ok(d) => (&d.response, &d.controller_source),
+        let (data, controller_source, cover) = match result {
+            Ok(d) => (&d.response, &d.controller_source, &d.cover),
             Err(e) => {
                 ui.colored_label(ui.visuals().warn_fg_color, format!("Not available: {e}"));
                 return;
@@ -134,6 +157,12 @@ impl Panel for BodePanel {
             "Disturbance force at the tip to the measured displacement (sensor), full-order \
              plant.",
         );
+        if self.show_uncertainty
+            && let Some(c) = cover
+        {
+            ui.small(cover_line("design band", &c.design_band));
+            ui.small(cover_line("full band", &c.full_band));
+        }
         let h = (ui.available_width() / 4.0).clamp(100.0, 200.0);
         let link = egui::Id::unique("bode_link");
         let modes = data.modes_hz.clone();
