@@ -4,9 +4,11 @@
 
 use serde::Serialize;
 
+use super::design::ControllerDesign;
 use super::{Scenario, ScenarioError};
 use crate::sim::spectrum::transfer_h1;
 use crate::sim::{Recorder, Schedule};
+use crate::synthesis::{DesignMethod, MODE_WINDOW_FRACTION};
 
 /// Simulated time per seed, s: 240 s gives 14 segments of 16.4 s (0.06 Hz bins) at 1 kHz.
 pub const MEASURE_SECONDS: f64 = 240.0;
@@ -27,6 +29,20 @@ pub struct MeasuredReduction {
     pub seeds: Vec<u64>,
     /// Simulated time per seed, s.
     pub seconds: f64,
+}
+
+/// The measured reduction at modes 1 and 2 of a design whose loop is nonlinear (the switching
+/// LQG: positive-current switching, square law), `None` for the linear designs, whose
+/// reduction the linear loop gives. What `bladesim design` and `reproduce` report.
+pub fn measured_reduction_of(
+    sc: &Scenario,
+    d: &ControllerDesign,
+) -> Result<Option<MeasuredReduction>, ScenarioError> {
+    if d.method != DesignMethod::Lqg {
+        return Ok(None);
+    }
+    let modes: Vec<f64> = d.mode_freqs_hz.iter().copied().take(2).collect();
+    measured_reduction(sc, &modes).map(Some)
 }
 
 /// Measures the reduction of `sc`'s controller at `modes_hz` (control on from 1 s; the first
@@ -66,7 +82,10 @@ pub fn measured_reduction(
                         h.freq_hz
                             .iter()
                             .zip(&h.density)
-                            .filter(|(x, _)| **x >= 0.85 * f && **x <= 1.15 * f)
+                            .filter(|(x, _)| {
+                                **x >= (1.0 - MODE_WINDOW_FRACTION) * f
+                                    && **x <= (1.0 + MODE_WINDOW_FRACTION) * f
+                            })
                             .map(|(_, d)| *d)
                             .fold(0.0_f64, f64::max)
                     };

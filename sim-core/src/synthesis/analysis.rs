@@ -45,6 +45,12 @@ fn closed_d_to_y(g: &FrequencyEvaluator, k: &FrequencyEvaluator, w: f64) -> Comp
     gd / (Complex::new(1.0, 0.0) - gu * k.response_siso(w, 0, 0))
 }
 
+/// Half-width of the window about each natural frequency in which a mode's peak is taken, as
+/// a fraction of the frequency: +-15 % (assumed: wide enough for the shift a controller gives a
+/// mode, narrow enough to leave its neighbours out). Also the measured reductions'
+/// (`scenario::measure`).
+pub const MODE_WINDOW_FRACTION: f64 = 0.15;
+
 /// Per-mode gain reduction (dB, positive = less) of the `d -> y` peak near each open-loop
 /// resonance of the full-order plant `full` with the controller `k`: the peak over +-15 % of
 /// the natural frequency (201 points), open over closed loop. Returns (frequencies in Hz,
@@ -60,7 +66,8 @@ pub fn gain_reduction(
     for w in natural_frequencies_rad_s(&full.a)? {
         let (mut ol_peak, mut cl_peak) = (0.0_f64, 0.0_f64);
         for j in 0..=200 {
-            let wj = w * (0.85 + 0.3 * j as f64 / 200.0);
+            let wj =
+                w * (1.0 - MODE_WINDOW_FRACTION + 2.0 * MODE_WINDOW_FRACTION * j as f64 / 200.0);
             ol_peak = ol_peak.max(g.response_siso(wj, 1, 0).norm());
             cl_peak = cl_peak.max(closed_d_to_y(&g, &kk, wj).norm());
         }

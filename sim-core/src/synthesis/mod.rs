@@ -20,8 +20,8 @@ pub mod spec;
 pub mod weights;
 
 pub use analysis::{
-    DeltaMCheck, DeltaMCover, LoopResponse, close_loop, delta_m_cover, gain_reduction,
-    log_frequencies_hz, loop_response, static_gain,
+    DeltaMCheck, DeltaMCover, LoopResponse, MODE_WINDOW_FRACTION, close_loop, delta_m_cover,
+    gain_reduction, log_frequencies_hz, loop_response, static_gain,
 };
 pub use design::{
     Design, LoopCheck, check_loop, design_controller, generalized_for, riccati_form,

@@ -78,14 +78,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     });
     let cover = d.delta_m_cover()?;
     // The switching LQG is nonlinear: its reduction is measured on the running loop.
-    let measured = if d.method == DesignMethod::Lqg {
-        let modes: Vec<f64> = d.mode_freqs_hz.iter().copied().take(2).collect();
-        Some(sim_core::scenario::measure::measured_reduction(
-            &sc, &modes,
-        )?)
-    } else {
-        None
-    };
+    let measured = sim_core::scenario::measure::measured_reduction_of(&sc, &d)?;
     let json = json!({
         "preset": sc.name,
         "method": d.method.id(),

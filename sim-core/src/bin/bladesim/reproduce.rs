@@ -25,7 +25,7 @@ use sim_core::actuator::{Electromagnet, table_3_1_comparison};
 use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
 use sim_core::scenario::Scenario;
 use sim_core::scenario::design::{DesignSource, design};
-use sim_core::scenario::measure::{MeasuredReduction, measured_reduction};
+use sim_core::scenario::measure::{MeasuredReduction, measured_reduction_of};
 use sim_core::scenario::presets::THESIS_REDUCTIONS;
 use sim_core::sim::{Recorder, Schedule};
 use sim_core::synthesis::DesignMethod;
@@ -140,12 +140,7 @@ fn design_of(
         .map_err(|e| e.to_string())?
         .ok_or_else(|| format!("preset `{preset}` has no controller"))?;
     let live_design = d.source == DesignSource::Live;
-    let measured = if d.method == DesignMethod::Lqg {
-        let modes: Vec<f64> = d.mode_freqs_hz.iter().copied().take(2).collect();
-        Some(measured_reduction(&sc, &modes).map_err(|e| e.to_string())?)
-    } else {
-        None
-    };
+    let measured = measured_reduction_of(&sc, &d).map_err(|e| e.to_string())?;
     Ok(DesignResult {
         preset,
         method: d.method.id().to_owned(),
@@ -170,6 +165,34 @@ fn design_of(
         },
         measured,
     })
+}
+
+/// Each `(preset, live, sensor)` design of [`design_of`], one thread each.
+fn designs_in_parallel(
+    jobs: &[(&'static str, bool, Option<f64>)],
+) -> Vec<Result<DesignResult, String>> {
+    std::thread::scope(|scope| {
+        let handles: Vec<_> = jobs
+            .iter()
+            .map(|&(preset, live, sensor)| scope.spawn(move || design_of(preset, live, sensor)))
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join()
+                    .unwrap_or_else(|_| Err("the design panicked".to_owned()))
+            })
+            .collect()
+    })
+}
+
+/// Spillover: the most negative reduction (a gain increase) at modes 3 and up, dB (infinite
+/// without such modes).
+fn smallest_above_mode_2(reduction_db: &[f64]) -> f64 {
+    reduction_db
+        .iter()
+        .skip(2)
+        .fold(f64::INFINITY, |a, &b| a.min(b))
 }
 
 /// Mean power of a repeated-control run of `preset` with its own controller section.
@@ -253,19 +276,11 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     // Tables 5.1, 5.3, 5.5 and the switching-LQG reductions (closed-loop gain reduction), each
     // design made once, the four in parallel.
     let t_designs = Instant::now();
-    let designs: Vec<Result<DesignResult, String>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = THESIS_REDUCTIONS
-            .iter()
-            .map(|t| scope.spawn(move || design_of(t.preset, args.live, None)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("the design panicked".to_owned()))
-            })
-            .collect()
-    });
+    let jobs: Vec<_> = THESIS_REDUCTIONS
+        .iter()
+        .map(|t| (t.preset, args.live, None))
+        .collect();
+    let designs = designs_in_parallel(&jobs);
     let designs_s = t_designs.elapsed().as_secs_f64();
     for (t, d) in THESIS_REDUCTIONS.iter().zip(&designs) {
         let (table, what, preset) = (t.table, t.what, t.preset);
@@ -318,12 +333,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                         &note,
                     ));
                 }
-                // Spillover: the most negative reduction (a gain increase) at modes 3 and up.
-                let spill = d
-                    .gain_reduction_db
-                    .iter()
-                    .skip(2)
-                    .fold(f64::INFINITY, |a, &b| a.min(b));
+                let spill = smallest_above_mode_2(&d.gain_reduction_db);
                 rows.push(row(
                     table,
                     format!("{what}: smallest gain reduction at modes 3 and up"),
@@ -354,29 +364,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         .iter()
         .filter(|t| t.method == DesignMethod::Mixed)
         .collect();
-    let moved: Vec<Vec<Result<DesignResult, String>>> = std::thread::scope(|scope| {
-        let handles: Vec<Vec<_>> = mixed
-            .iter()
-            .map(|t| {
-                SENSOR_POSITIONS_M
-                    .iter()
-                    .map(|&x| scope.spawn(move || design_of(t.preset, true, Some(x))))
-                    .collect()
-            })
-            .collect();
-        handles
-            .into_iter()
-            .map(|hs| {
-                hs.into_iter()
-                    .map(|h| {
-                        h.join()
-                            .unwrap_or_else(|_| Err("the design panicked".to_owned()))
-                    })
-                    .collect()
-            })
-            .collect()
-    });
-    for (t, per_position) in mixed.iter().zip(&moved) {
+    let jobs: Vec<_> = mixed
+        .iter()
+        .flat_map(|t| SENSOR_POSITIONS_M.map(|x| (t.preset, true, Some(x))))
+        .collect();
+    let moved = designs_in_parallel(&jobs);
+    for (t, per_position) in mixed.iter().zip(moved.chunks(SENSOR_POSITIONS_M.len())) {
         for (&x, d) in SENSOR_POSITIONS_M.iter().zip(per_position) {
             for (k, thesis) in t.reduction_db.into_iter().enumerate() {
                 let (ours, note) = match d {
@@ -386,10 +379,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                             "Design-1 with the preset's weights designed now for a sensor at \
                              {x} m (the thesis gives no position; the preset's 0.7 m is in the \
                              rows above); smallest reduction at modes 3 and up {:.2} dB",
-                            d.gain_reduction_db
-                                .iter()
-                                .skip(2)
-                                .fold(f64::INFINITY, |a, &b| a.min(b))
+                            smallest_above_mode_2(&d.gain_reduction_db)
                         ),
                     ),
                     Err(e) => (None, format!("not available: the design failed: {e}")),
