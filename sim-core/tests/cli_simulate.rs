@@ -3,6 +3,8 @@
 
 use std::process::Command;
 
+mod common;
+
 fn bladesim(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_bladesim"))
         .args(args)
@@ -12,7 +14,7 @@ fn bladesim(args: &[&str]) -> std::process::Output {
 
 #[test]
 fn simulate_preset_prints_the_metrics_as_json() {
-    let out = bladesim(&[
+    let v = common::json(&[
         "simulate",
         "--preset",
         "reference",
@@ -20,12 +22,7 @@ fn simulate_preset_prints_the_metrics_as_json() {
         "3",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+
     for key in [
         "rms_uncontrolled_m",
         "rms_controlled_m",
@@ -141,7 +138,7 @@ fn bad_input_is_an_error_naming_the_field() {
 fn contact_with_the_magnet_is_a_reported_outcome() {
     // issue 17: at 30 m/s and 30 deg the blade sits on the magnet most of the run and
     // `stable` was true, with contact only in the CSV's `in_contact` column
-    let out = bladesim(&[
+    let v = common::json(&[
         "simulate",
         "--preset",
         "reference",
@@ -153,12 +150,7 @@ fn contact_with_the_magnet_is_a_reported_outcome() {
         "2",
         "--json",
     ]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+
     let fraction = v["contact_fraction"].as_f64().unwrap();
     assert!(fraction > 0.5 && fraction <= 1.0, "{v}");
     let first = v["first_contact_s"].as_f64().unwrap();
