@@ -71,20 +71,22 @@ pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, Str
     if let ActuatorSection::Electromagnet { bias_current_a, .. } = &mut sc.actuator {
         *bias_current_a = settings.bias_current_a;
     }
-    let start_s = match sc.schedule {
-        sim_core::sim::Schedule::Continuous { start_s }
-        | sim_core::sim::Schedule::Repeated { start_s, .. } => start_s,
-        sim_core::sim::Schedule::Off => 0.0,
-    };
-    sc.schedule = match (settings.schedule, sc.schedule) {
-        (Schedule::Continuous, s @ sim_core::sim::Schedule::Continuous { .. }) => s,
-        (Schedule::Continuous, _) => sim_core::sim::Schedule::Continuous { start_s },
-        (Schedule::Repeated, _) => sim_core::sim::Schedule::Repeated {
-            start_s,
-            on_s: settings.repeat_period_s / 2.0,
-            off_s: settings.repeat_period_s / 2.0,
+    let sc = match (settings.schedule, sc.schedule) {
+        (Schedule::Continuous, sim_core::sim::Schedule::Continuous { .. }) => sc,
+        (Schedule::Continuous, sim_core::sim::Schedule::Repeated { start_s, .. }) => Scenario {
+            schedule: sim_core::sim::Schedule::Continuous { start_s },
+            ..sc
         },
+        (Schedule::Continuous, sim_core::sim::Schedule::Off) => Scenario {
+            schedule: sim_core::sim::Schedule::Continuous { start_s: 0.0 },
+            ..sc
+        },
+        (Schedule::Repeated, _) => sc.with_repeated_control(
+            settings.repeat_period_s / 2.0,
+            settings.repeat_period_s / 2.0,
+        ),
     };
+    let mut sc = sc;
     sc.seed = settings.seed;
     // The controller first: moving the sensor then drops a shipped design made for another
     // position (one rule with the CLI's --sensor-position-m).

@@ -149,6 +149,18 @@ pub enum Preset {
     /// Switching LQG with added mass (6 %).
     #[serde(rename = "mr-filled-switching-lqg-added-mass")]
     SwitchingLqgAddedMass,
+    /// MR patch, repeated control (Fig. 5.9; 2 s on, 2 s off, assumed).
+    #[serde(rename = "mr-patch-h2hinf-repeated")]
+    MrPatchRepeated,
+    /// PZT patch, repeated control (Fig. 5.18).
+    #[serde(rename = "pzt-patch-h2hinf-repeated")]
+    PztPatchRepeated,
+    /// MR-filled blade, repeated control (Fig. 5.26).
+    #[serde(rename = "mr-filled-h2hinf-repeated")]
+    MrFilledRepeated,
+    /// Switching LQG, repeated control (Fig. 5.36).
+    #[serde(rename = "mr-filled-switching-lqg-repeated")]
+    SwitchingLqgRepeated,
     /// Repeated control for the power comparison, MR patch vs PZT patch (section 5.4,
     /// Table 5.4); app only (compare mode), built on `mr-patch-h2hinf`.
     #[serde(rename = "power-comparison", alias = "power_comparison")]
@@ -157,7 +169,7 @@ pub enum Preset {
 
 impl Preset {
     /// All presets, in UI order.
-    pub const ALL: [Self; 15] = [
+    pub const ALL: [Self; 19] = [
         Self::Custom,
         Self::MrPatch,
         Self::MrPatchAoa19,
@@ -172,6 +184,10 @@ impl Preset {
         Self::SwitchingLqg15,
         Self::SwitchingLqgAoa19,
         Self::SwitchingLqgAddedMass,
+        Self::MrPatchRepeated,
+        Self::PztPatchRepeated,
+        Self::MrFilledRepeated,
+        Self::SwitchingLqgRepeated,
         Self::PowerComparison,
     ];
 
@@ -209,6 +225,10 @@ impl Preset {
             Self::SwitchingLqg15 => "5.6 Switching LQG, 15 m/s",
             Self::SwitchingLqgAoa19 => "5.6 Switching LQG, 19 deg",
             Self::SwitchingLqgAddedMass => "5.6 Switching LQG, added mass",
+            Self::MrPatchRepeated => "5.2 MR patch, repeated control",
+            Self::PztPatchRepeated => "5.3 PZT patch, repeated control",
+            Self::MrFilledRepeated => "5.5 MR-filled, repeated control",
+            Self::SwitchingLqgRepeated => "5.6 Switching LQG, repeated control",
             Self::PowerComparison => "5.4 Power MR vs PZT",
         }
     }

@@ -218,6 +218,149 @@ impl PowerMeter {
     }
 }
 
+/// One reading of a Table 5.4 entry: what the thesis's number would mean under that reading,
+/// our value under it, and the RMS current or voltage the thesis's number needs.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PowerReading {
+    /// What is averaged or summed, in words.
+    pub reading: String,
+    /// Ours under the reading, in `unit`.
+    pub ours: f64,
+    /// `W` (mean power) or `J` (energy over the run).
+    pub unit: &'static str,
+    /// The thesis's number (Table 5.4).
+    pub thesis: f64,
+    /// The RMS of the signal the reading squares (current in A, voltage in V) that the
+    /// thesis's number needs.
+    pub needs_rms: f64,
+    /// The same RMS in our run.
+    pub ours_rms: f64,
+    /// The largest RMS the driver can hold for that signal (A or V).
+    pub driver_max_rms: f64,
+    /// Whether `ours` is within 10 % of the thesis.
+    pub reproduces: bool,
+}
+
+impl PowerReading {
+    /// The reading whose law gives `per_ms` (W or J) per unit mean square of the signal, for a
+    /// signal of mean square `ms` and a driver holding at most `driver_max_rms`.
+    fn new(
+        what: String,
+        unit: &'static str,
+        ms: f64,
+        per_ms: f64,
+        thesis: f64,
+        driver_max_rms: f64,
+    ) -> Self {
+        let how = if unit == "W" {
+            "mean W"
+        } else {
+            "J over the run"
+        };
+        Self {
+            reading: format!("{how} of {what}"),
+            ours: ms * per_ms,
+            unit,
+            thesis,
+            needs_rms: (thesis / per_ms).sqrt(),
+            ours_rms: ms.sqrt(),
+            driver_max_rms,
+            reproduces: (ms * per_ms - thesis).abs() <= 0.1 * thesis,
+        }
+    }
+
+    /// Whether the driver can hold the RMS the thesis's number needs.
+    pub fn reachable(&self) -> bool {
+        self.needs_rms <= self.driver_max_rms
+    }
+}
+
+fn mean_square(v: impl Iterator<Item = f64>) -> f64 {
+    let (s, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x * x, n + 1));
+    if n > 0 { s / n as f64 } else { 0.0 }
+}
+
+/// The readings of the MR patch's Table 5.4 entry (5.9) from the coil current sampled evenly
+/// over a run of `run_s`: mean W or J over the run, of the total current `i0 + ic` or of
+/// the control part `ic` alone; the driver holds at most `max_current_a` (17 A, section 5.2).
+pub fn mr_power_readings(
+    current_a: &[f64],
+    bias_a: f64,
+    resistance_ohm: f64,
+    run_s: f64,
+    max_current_a: f64,
+    thesis_w: f64,
+) -> Vec<PowerReading> {
+    let total = mean_square(current_a.iter().map(|i| i.max(0.0)));
+    let control = mean_square(current_a.iter().map(|i| i.max(0.0) - bias_a));
+    let mut out = Vec::new();
+    for (what, ms, max_rms) in [
+        ("I = i0 + ic (the bias included)", total, max_current_a),
+        (
+            "ic alone (the bias left out)",
+            control,
+            max_current_a - bias_a,
+        ),
+    ] {
+        for (unit, scale) in [("W", 1.0), ("J", run_s)] {
+            out.push(PowerReading::new(
+                format!("I^2 R (5.9), {what}"),
+                unit,
+                ms,
+                resistance_ohm * scale,
+                thesis_w,
+                max_rms,
+            ));
+        }
+    }
+    out
+}
+
+/// The readings of the PZT patch's Table 5.4 entry (5.10) `pi w C V^2` from the voltage
+/// sampled evenly over a run of `run_s`: `w` as `f` (Hz, the thesis's words) or `2 pi f`;
+/// mean W or J over the run; `V` about the driver's offset or absolute. The driver spans
+/// `[min_v, max_v]`: an AC RMS of at most `min(max_v - offset, offset - min_v)` (a square
+/// wave), an absolute RMS of at most `max(|min_v|, |max_v|)`.
+#[allow(clippy::too_many_arguments)]
+pub fn pzt_power_readings(
+    voltage_v: &[f64],
+    offset_v: f64,
+    capacitance_f: f64,
+    freq_hz: f64,
+    run_s: f64,
+    [min_v, max_v]: [f64; 2],
+    thesis_w: f64,
+) -> Vec<PowerReading> {
+    let ac = mean_square(voltage_v.iter().map(|v| v - offset_v));
+    let abs = mean_square(voltage_v.iter().copied());
+    let mut out = Vec::new();
+    for (what, ms, max_rms) in [
+        (
+            "V about the offset",
+            ac,
+            (max_v - offset_v).min(offset_v - min_v),
+        ),
+        ("V absolute", abs, max_v.abs().max(min_v.abs())),
+    ] {
+        for (omega_label, omega) in [
+            ("w = f", freq_hz),
+            ("w = 2 pi f", std::f64::consts::TAU * freq_hz),
+        ] {
+            for (unit, scale) in [("W", 1.0), ("J", run_s)] {
+                out.push(PowerReading::new(
+                    format!("pi w C V^2 (5.10), {omega_label}, {what}"),
+                    unit,
+                    ms,
+                    pzt_thesis_power_w(omega, capacitance_f, 1.0) * scale,
+                    thesis_w,
+                    max_rms,
+                ));
+            }
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -272,5 +415,31 @@ mod tests {
             "{}",
             m.average_recirculated_w()
         );
+    }
+
+    #[test]
+    fn readings_invert_the_laws() {
+        // A constant 3 A in 0.7 ohm: 6.3 W, 189 J over 30 s; the control part 1 A about a 2 A
+        // bias: 0.7 W.
+        let r = mr_power_readings(&[3.0; 100], 2.0, 0.7, 30.0, 17.0, 6.31);
+        assert_eq!(r.len(), 4);
+        assert!((r[0].ours - 6.3).abs() < 1e-12 && r[0].reproduces);
+        assert!((r[0].needs_rms - (6.31_f64 / 0.7).sqrt()).abs() < 1e-12);
+        assert!((r[1].ours - 189.0).abs() < 1e-9 && !r[1].reproduces);
+        assert!((r[2].ours - 0.7).abs() < 1e-12 && (r[2].ours_rms - 1.0).abs() < 1e-12);
+        assert!(r.iter().all(PowerReading::reachable));
+        // 150 V offset, +-100 V square wave about it, f = 10 Hz, 90 nF: AC mean square 1e4.
+        let v: Vec<f64> = (0..100)
+            .map(|k| if k % 2 == 0 { 250.0 } else { 50.0 })
+            .collect();
+        let p = pzt_power_readings(&v, 150.0, 90e-9, 10.0, 30.0, [-100.0, 400.0], 2.26);
+        assert_eq!(p.len(), 8);
+        let w = std::f64::consts::PI * 10.0 * 90e-9 * 1e4;
+        assert!((p[0].ours - w).abs() < 1e-15);
+        assert!((p[2].ours - w * std::f64::consts::TAU).abs() < 1e-12);
+        assert_eq!(p[0].driver_max_rms, 250.0);
+        assert_eq!(p[4].driver_max_rms, 400.0);
+        // 2.26 W at f = 10 Hz needs sqrt(2.26 / (pi 10 90e-9)) = 894 V: beyond the driver.
+        assert!((p[0].needs_rms - 894.1).abs() < 0.1 && !p[0].reachable());
     }
 }

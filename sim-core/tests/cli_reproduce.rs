@@ -68,7 +68,7 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
             note.starts_with("measured on the running switching loop"),
             "{r}"
         );
-        assert!(note.contains("seeds [1, 2, 3]"), "{r}");
+        assert!(note.contains("seeds [1, 2, 3, 4, 5]"), "{r}");
     }
     let d = v["designs"].as_array().unwrap();
     let lqg_design = d.iter().find(|x| x["method"] == "lqg").unwrap();
@@ -80,6 +80,14 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
         );
         assert!(
             lo <= num(lqg[k], "ours") && num(lqg[k], "ours") <= hi,
+            "{m}"
+        );
+        let (c_lo, c_hi) = (
+            m["ci95_db"][k][0].as_f64().unwrap(),
+            m["ci95_db"][k][1].as_f64().unwrap(),
+        );
+        assert!(
+            c_lo < num(lqg[k], "ours") && num(lqg[k], "ours") < c_hi,
             "{m}"
         );
         // The measurement is not the linear LQG's number.
@@ -106,6 +114,31 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
     assert_eq!(num(p[0], "thesis"), 6.31);
     assert_eq!(num(p[1], "thesis"), 2.26);
     assert!(num(p[0], "ours") > num(p[1], "ours") && num(p[1], "ours") > 0.0);
+    // Every reading of Table 5.4: 4 for the MR patch (W or J, bias in or out), 8 for the PZT
+    // (W or J, f or 2 pi f, about the offset or absolute); the needed RMS inverts the law.
+    let readings = &v["table_5_4_readings"];
+    let mr = readings["MR patch"].as_array().unwrap();
+    let pzt = readings["PZT patch"].as_array().unwrap();
+    assert_eq!((mr.len(), pzt.len()), (4, 8));
+    // 6.31 W in 0.7 ohm is 3.0 A RMS; ours is the 2 A bias (power run 4 s).
+    assert!((num(&mr[0], "needs_rms") - (6.31_f64 / 0.7).sqrt()).abs() < 1e-9);
+    assert!((num(&mr[0], "ours_rms") - 2.0).abs() < 0.05, "{}", mr[0]);
+    // 2.26 W at f = mode 1 (9.8 Hz) and 90 nF needs about 900 V RMS: beyond the driver.
+    let need = num(&pzt[0], "needs_rms");
+    assert!(
+        need > 800.0 && need > num(&pzt[0], "driver_max_rms"),
+        "{}",
+        pzt[0]
+    );
+    // The load's consequences: both angles of the three blades, the gap used below 30 %.
+    let load = v["load"].as_array().unwrap();
+    assert_eq!(load.len(), 6);
+    for l in load {
+        assert_eq!(l["seeds"].as_array().unwrap().len(), 5);
+        if let Some(g) = l["min_gap_m"].as_f64() {
+            assert!(g > 0.7e-3 && g < 0.99e-3, "{l}");
+        }
+    }
     // The four designs are listed, stable, with one reduction per full-order mode.
     assert_eq!(d.len(), 4);
     for x in d {
@@ -123,6 +156,11 @@ fn markdown_table_has_a_header_and_the_power_rows() {
     assert!(ok, "{err}");
     assert!(text.starts_with("| Table | Quantity | Thesis | Ours | Difference | Note |"));
     assert!(text.contains("| 5.4 | MR patch total power | 6.31 W |"));
+    assert!(text.contains("Table 5.4 read every way the thesis allows"));
+    assert!(text.contains(
+        "| PZT patch | mean W of pi w C V^2 (5.10), w = f, V about the offset | 2.26 W |"
+    ));
+    assert!(text.contains("| mr-filled-h2hinf | 19 deg |"));
     assert!(text.contains("| 5.5 | MR filled, mixed H2/Hinf: gain reduction mode 1 | 15.83 dB |"));
     assert!(!text.contains("not available"));
 }

@@ -20,6 +20,8 @@ fn simulate_preset_prints_the_metrics_as_json() {
         "reference",
         "--duration",
         "3",
+        "--settle-s",
+        "0.5",
         "--json",
     ]);
 
@@ -50,6 +52,78 @@ fn simulate_preset_prints_the_metrics_as_json() {
 }
 
 #[test]
+fn seeds_give_the_mean_and_its_95_percent_interval() {
+    let v = common::json(&[
+        "simulate",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--duration",
+        "20",
+        "--seed",
+        "7",
+        "--seeds",
+        "3",
+        "--json",
+    ]);
+    assert_eq!(v["seeds"], serde_json::json!([7, 8, 9]));
+    let per: Vec<f64> = v["reduction_db_per_seed"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect();
+    // the first seed is the single run the other fields report
+    assert_eq!(per[0], v["reduction_db"].as_f64().unwrap());
+    let mean = per.iter().sum::<f64>() / 3.0;
+    assert!((v["reduction_db_mean"].as_f64().unwrap() - mean).abs() < 1e-12);
+    let ci = v["reduction_db_ci95"].as_array().unwrap();
+    let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+    // t(0.975, 2) = 4.303: the half width is 4.303 s / sqrt(3)
+    let s = (per.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / 2.0).sqrt();
+    assert!(
+        ((hi - lo) / 2.0 - 4.302_653 * s / 3f64.sqrt()).abs() < 1e-5,
+        "{lo} {hi} {s}"
+    );
+    let (ok, _, err) = common::run(&["simulate", "--preset", "reference", "--seeds", "0"]);
+    assert!(
+        !ok && err.contains("--seeds = 0 is out of range (1 to 1000)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_duration_without_a_metrics_window_names_the_fields() {
+    let v = common::json(&[
+        "simulate",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--duration",
+        "5",
+        "--json",
+    ]);
+    let w = v["warning"].as_str().unwrap();
+    assert!(
+        w.contains("duration_s = 5 s leaves no metrics window") && w.contains("settle_s = 8 s"),
+        "{w}"
+    );
+    assert_eq!(v["reduction_db"], 0.0);
+    let v = common::json(&[
+        "simulate",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--duration",
+        "5",
+        "--settle-s",
+        "0.5",
+        "--json",
+    ]);
+    assert!(
+        v["warning"].is_null() && v["reduction_db"].as_f64().unwrap() > 3.0,
+        "{v}"
+    );
+}
+
+#[test]
 fn schedule_off_gives_no_reduction_and_seed_changes_the_result() {
     let run = |extra: &[&str]| {
         let mut args = vec![
@@ -58,6 +132,8 @@ fn schedule_off_gives_no_reduction_and_seed_changes_the_result() {
             "mr-patch-h2hinf",
             "--duration",
             "2",
+            "--settle-s",
+            "0.5",
             "--json",
         ];
         args.extend_from_slice(extra);

@@ -1,16 +1,177 @@
 //! Every shipped preset: builds, stays stable, and its controller reduces the vibration.
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
-use sim_core::scenario::Scenario;
-use sim_core::sim::{Metrics, Recorder};
+use sim_core::lti::eigenvalues;
+use sim_core::scenario::design::design_plant;
+use sim_core::scenario::seeds::{consecutive_seeds, run_seeds};
+use sim_core::scenario::{Recording, Scenario};
+use sim_core::sim::{Metrics, Schedule};
 
 fn metrics(name: &str) -> Metrics {
     let sc = Scenario::preset(name).unwrap();
-    let (sim, mut state) = sc.build().unwrap();
-    let n = (sc.duration_s / sim.plant_dt_s()).round() as u64;
-    let mut rec = Recorder::new(sim.plant_dt_s(), 100.0, 1000);
-    sim.run_steps(&mut state, n, &mut rec);
-    rec.metrics()
+    sc.run(Recording::MetricsOnly).unwrap().recorder.metrics()
+}
+
+#[test]
+fn continuous_presets_measure_after_three_open_loop_mode_1_time_constants() {
+    // docs/model.md §7: the metrics window opens once the uncontrolled blade's mode 1 (the
+    // slowest, about 1 % damping) has had three time constants 1 / (zeta w) to settle, and the
+    // presets run 60 s.
+    for name in Scenario::preset_names() {
+        let sc = Scenario::preset(name).unwrap();
+        assert!(sc.duration_s >= 60.0, "{name}: {} s", sc.duration_s);
+        let Schedule::Continuous { start_s } = sc.schedule else {
+            continue;
+        };
+        let plant = design_plant(&sc).unwrap();
+        // mode 1: the complex pole pair of lowest frequency (the coil's real pole excluded)
+        let tau_s = eigenvalues(&plant.full.a)
+            .unwrap()
+            .into_iter()
+            .filter(|l| l.im > 1.0)
+            .min_by(|a, b| a.norm().total_cmp(&b.norm()))
+            .map(|l| -1.0 / l.re)
+            .unwrap();
+        assert!(
+            tau_s > 1.0 && tau_s < 3.0,
+            "{name}: mode-1 time constant {tau_s} s"
+        );
+        assert!(
+            start_s + sc.settle_s >= 3.0 * tau_s,
+            "{name}: window from {} s, 3 tau = {} s",
+            start_s + sc.settle_s,
+            3.0 * tau_s
+        );
+    }
+}
+
+#[test]
+fn repeated_presets_switch_the_control_on_and_off() {
+    // 2 s on, 2 s off from 8 s (assumed): off, the coil sits at its bias (no control command).
+    for name in [
+        "mr-patch-h2hinf-repeated",
+        "mr-filled-switching-lqg-repeated",
+    ] {
+        let mut sc = Scenario::preset(name).unwrap();
+        sc.duration_s = 20.0;
+        let run = sc.run(Recording::Full).unwrap();
+        let bias_a = match sc.actuator {
+            sim_core::scenario::ActuatorSection::Electromagnet { bias_current_a, .. } => {
+                bias_current_a
+            }
+            _ => unreachable!("{name} has a magnet"),
+        };
+        let (mut on, mut off) = (0, 0);
+        for o in run.recorder.samples() {
+            let phase = (o.t_s - 8.0).rem_euclid(4.0);
+            if o.t_s < 8.0 || (phase > 2.01 && phase < 3.99) {
+                assert!(!o.control_on, "{name}: on at {} s", o.t_s);
+                // the coil's lag has decayed 10 ms after a switch-off
+                if o.t_s < 8.0 || phase > 2.02 {
+                    assert!(
+                        (o.coil_current_a - bias_a).abs() < 1e-6,
+                        "{name}: {} A at {} s",
+                        o.coil_current_a,
+                        o.t_s
+                    );
+                }
+                off += 1;
+            } else if phase > 0.01 && phase < 1.99 {
+                assert!(o.control_on, "{name}: off at {} s", o.t_s);
+                on += 1;
+            }
+        }
+        assert!(on > 5000 && off > 10_000, "{name}: {on} on, {off} off");
+        assert!(run.recorder.metrics().reduction_db > 3.0, "{name}");
+    }
+}
+
+#[test]
+fn seed_statistics_are_the_runs_of_each_seed() {
+    let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    sc.duration_s = 20.0;
+    let r = run_seeds(&sc, &consecutive_seeds(3, 4)).unwrap();
+    assert_eq!(r.seeds, vec![3, 4, 5, 6]);
+    for (seed, m) in r.seeds.iter().zip(&r.runs) {
+        let one = Scenario {
+            seed: *seed,
+            ..sc.clone()
+        };
+        assert_eq!(
+            one.run(Recording::MetricsOnly).unwrap().recorder.metrics(),
+            *m
+        );
+    }
+    let mean = r.runs.iter().map(|m| m.reduction_db).sum::<f64>() / 4.0;
+    assert!((r.reduction_db.mean - mean).abs() < 1e-12);
+    let [lo, hi] = r.reduction_db.ci95.unwrap();
+    assert!(lo < mean && mean < hi && hi - lo > 0.01, "{lo} {hi}");
+    // the seeds differ: a random load
+    assert!(r.reduction_db.max - r.reduction_db.min > 0.01);
+    assert!(r.all_stable);
+}
+
+#[test]
+fn the_smallest_gap_is_the_closest_approach_to_the_magnet() {
+    let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    sc.duration_s = 10.0;
+    sc.load.aoa_deg = 19.0;
+    sc.schedule = Schedule::Off;
+    let run = sc.run(Recording::Full).unwrap();
+    let m = run.recorder.metrics();
+    let sampled = run
+        .recorder
+        .samples()
+        .map(|o| o.gap_m)
+        .fold(f64::INFINITY, f64::min);
+    let w0 = run.sim.nominal_gap_m().unwrap();
+    // every plant step counts, the samples are a tenth of them
+    assert!(
+        m.min_gap_m <= sampled && m.min_gap_m > sampled - 2e-6,
+        "{} vs {sampled}",
+        m.min_gap_m
+    );
+    assert!(
+        m.min_gap_m < w0 - 1e-5 && m.min_gap_m > 0.5 * w0,
+        "{} of {w0}",
+        m.min_gap_m
+    );
+}
+
+#[test]
+fn a_run_without_a_metrics_window_says_why() {
+    let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    assert_eq!(sc.metrics_window_warning(), None);
+    sc.duration_s = 6.0;
+    let w = sc.metrics_window_warning().unwrap();
+    assert!(
+        w.contains("duration_s = 6 s") && w.contains("settle_s = 8 s"),
+        "{w}"
+    );
+    assert_eq!(
+        sc.run(Recording::MetricsOnly)
+            .unwrap()
+            .recorder
+            .metrics()
+            .window_steps,
+        0
+    );
+    let rep = Scenario::preset("mr-patch-h2hinf-repeated").unwrap();
+    assert_eq!(rep.metrics_window_warning(), None);
+    let rep = Scenario {
+        settle_s: 2.0,
+        ..rep
+    };
+    let w = rep.metrics_window_warning().unwrap();
+    assert!(
+        w.contains("settle_s = 2 s") && w.contains("schedule.on_s = 2 s"),
+        "{w}"
+    );
+    // the shared repeated schedule keeps a window whatever the preset's settle time
+    let r = Scenario::preset("mr-patch-h2hinf")
+        .unwrap()
+        .with_repeated_control(1.0, 1.0);
+    assert!(r.metrics_window_warning().is_none() && r.settle_s <= 0.25);
 }
 
 #[test]

@@ -5,15 +5,16 @@
 use serde::Serialize;
 
 use super::design::ControllerDesign;
-use super::{Scenario, ScenarioError};
+use super::seeds::{interval_95, map_parallel};
+use super::{Recording, Scenario, ScenarioError};
+use crate::sim::Schedule;
 use crate::sim::spectrum::transfer_h1;
-use crate::sim::{Recorder, Schedule};
 use crate::synthesis::{DesignMethod, MODE_WINDOW_FRACTION};
 
 /// Simulated time per seed, s: 240 s gives 14 segments of 16.4 s (0.06 Hz bins) at 1 kHz.
 pub const MEASURE_SECONDS: f64 = 240.0;
-/// Seeds of a measurement (1 to 3).
-pub const MEASURE_SEEDS: [u64; 3] = [1, 2, 3];
+/// Seeds of a measurement (1 to 5: the statistics of docs/model.md §7 take at least five).
+pub const MEASURE_SEEDS: [u64; 5] = [1, 2, 3, 4, 5];
 
 /// A measured reduction with its spread over seeds.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -21,6 +22,8 @@ pub struct MeasuredReduction {
     /// Mean over seeds of each mode's reduction, dB (peak of `|H_twin|` over peak of
     /// `|H_controlled|` within +-15 % of the mode).
     pub reduction_db: Vec<f64>,
+    /// 95 % confidence interval of the mean over the seeds, per mode, dB.
+    pub ci95_db: Vec<[f64; 2]>,
     /// Smallest and largest value over the seeds, per mode, dB.
     pub range_db: Vec<[f64; 2]>,
     /// The modes measured, Hz.
@@ -51,21 +54,13 @@ pub fn measured_reduction(
     sc: &Scenario,
     modes_hz: &[f64],
 ) -> Result<MeasuredReduction, ScenarioError> {
-    let mut per_seed: Vec<Vec<f64>> = Vec::new();
-    for &seed in &MEASURE_SEEDS {
+    let one = |seed: u64| -> Result<Vec<f64>, ScenarioError> {
         let mut s = sc.clone();
         s.seed = seed;
         s.duration_s = MEASURE_SECONDS;
         s.schedule = Schedule::Continuous { start_s: 1.0 };
-        let (sim, mut state) = s.build()?;
         let rate = s.rates.record_hz;
-        let steps = (MEASURE_SECONDS / sim.plant_dt_s()).round() as u64;
-        let mut rec = Recorder::new(
-            sim.plant_dt_s(),
-            rate,
-            (MEASURE_SECONDS * rate) as usize + 2,
-        );
-        sim.run_steps(&mut state, steps, &mut rec);
+        let rec = s.run(Recording::Full)?.recorder;
         let kept = || rec.samples().filter(|o| o.t_s >= 5.0);
         let load: Vec<f64> = kept().map(|o| o.load_force_n).collect();
         let tip: Vec<f64> = kept().map(|o| o.tip_m).collect();
@@ -74,43 +69,43 @@ pub fn measured_reduction(
             transfer_h1(&load, &tip, rate, 16_384),
             transfer_h1(&load, &twin, rate, 16_384),
         );
-        per_seed.push(
-            modes_hz
-                .iter()
-                .map(|&f| {
-                    let peak = |h: &crate::sim::spectrum::Psd| {
-                        h.freq_hz
-                            .iter()
-                            .zip(&h.density)
-                            .filter(|(x, _)| {
-                                **x >= (1.0 - MODE_WINDOW_FRACTION) * f
-                                    && **x <= (1.0 + MODE_WINDOW_FRACTION) * f
-                            })
-                            .map(|(_, d)| *d)
-                            .fold(0.0_f64, f64::max)
-                    };
-                    // density is |H|^2
-                    10.0 * (peak(&hu) / peak(&hc).max(f64::MIN_POSITIVE)).log10()
-                })
-                .collect(),
-        );
+        Ok(modes_hz
+            .iter()
+            .map(|&f| {
+                let peak = |h: &crate::sim::spectrum::Psd| {
+                    h.freq_hz
+                        .iter()
+                        .zip(&h.density)
+                        .filter(|(x, _)| {
+                            **x >= (1.0 - MODE_WINDOW_FRACTION) * f
+                                && **x <= (1.0 + MODE_WINDOW_FRACTION) * f
+                        })
+                        .map(|(_, d)| *d)
+                        .fold(0.0_f64, f64::max)
+                };
+                // density is |H|^2
+                10.0 * (peak(&hu) / peak(&hc).max(f64::MIN_POSITIVE)).log10()
+            })
+            .collect())
+    };
+    let per_seed = map_parallel(&MEASURE_SEEDS, one)?;
+    let mut stats = Vec::with_capacity(modes_hz.len());
+    for k in 0..modes_hz.len() {
+        let v: Vec<f64> = per_seed.iter().map(|r| r[k]).collect();
+        stats.push(interval_95(&v).ok_or_else(|| {
+            ScenarioError::Invalid(format!(
+                "the measured reduction at mode {} is not finite",
+                k + 1
+            ))
+        })?);
     }
-    let n = per_seed.len() as f64;
-    let reduction_db = (0..modes_hz.len())
-        .map(|k| per_seed.iter().map(|r| r[k]).sum::<f64>() / n)
-        .collect();
-    let range_db = (0..modes_hz.len())
-        .map(|k| {
-            let v = per_seed.iter().map(|r| r[k]);
-            [
-                v.clone().fold(f64::INFINITY, f64::min),
-                v.fold(f64::NEG_INFINITY, f64::max),
-            ]
-        })
-        .collect();
     Ok(MeasuredReduction {
-        reduction_db,
-        range_db,
+        reduction_db: stats.iter().map(|i| i.mean).collect(),
+        ci95_db: stats
+            .iter()
+            .map(|i| i.ci95.unwrap_or([i.mean, i.mean]))
+            .collect(),
+        range_db: stats.iter().map(|i| [i.min, i.max]).collect(),
         modes_hz: modes_hz.to_vec(),
         seeds: MEASURE_SEEDS.to_vec(),
         seconds: MEASURE_SECONDS,

@@ -15,6 +15,7 @@ mod error;
 pub mod measure;
 pub mod presets;
 mod run;
+pub mod seeds;
 pub mod shipped;
 
 use serde::{Deserialize, Serialize};
@@ -29,6 +30,7 @@ use crate::validate::check_range;
 
 pub use error::{DesignError, ScenarioError};
 pub use presets::{base_preset, preset_names};
+pub use run::{Recording, Run};
 
 /// What fills the blade (the scenario's `blade.configuration`; section 2, section 5.5). With
 /// the actuator section it gives the blade configuration ([`Scenario::blade_config`]).
@@ -217,6 +219,12 @@ fn default_settle_s() -> f64 {
     0.5
 }
 
+/// Time after each switch-on of repeated control left out of its metrics, s: about four
+/// closed-loop mode-1 time constants of the weakest design (the switching LQG, about 0.1 s);
+/// the continuous presets wait 8 s instead, three open-loop mode-1 time constants (docs/model.md
+/// §7).
+pub const REPEATED_SETTLE_S: f64 = 0.5;
+
 impl Scenario {
     /// Names of the shipped presets.
     pub fn preset_names() -> &'static [&'static str] {
@@ -240,6 +248,25 @@ impl Scenario {
         Ok(s)
     }
 
+    /// The scenario with repeated control, `on_s` on and `off_s` off from its current start
+    /// (1 s if it had no control), each on-phase's first [`REPEATED_SETTLE_S`] left out of the
+    /// metrics (or its own settle time, or a quarter of `on_s`, if shorter). The one rule of the CLI's `--schedule
+    /// repeated`, `reproduce`'s Table 5.4 runs and the page's repeated schedule.
+    pub fn with_repeated_control(&self, on_s: f64, off_s: f64) -> Self {
+        let start_s = match self.schedule {
+            Schedule::Continuous { start_s } | Schedule::Repeated { start_s, .. } => start_s,
+            Schedule::Off => 1.0,
+        };
+        let mut sc = self.clone();
+        sc.schedule = Schedule::Repeated {
+            start_s,
+            on_s,
+            off_s,
+        };
+        sc.settle_s = sc.settle_s.min(REPEATED_SETTLE_S).min(0.25 * on_s);
+        sc
+    }
+
     /// The scenario with its sensor at `position_m`, validated (a rejected position leaves
     /// `self` as it was). A shipped design was made for the preset's sensor, so moving the
     /// sensor drops it and the controller is designed for the new position.
@@ -257,6 +284,34 @@ impl Scenario {
     /// Pretty JSON of the scenario.
     pub fn to_json_string(&self) -> String {
         serde_json::to_string_pretty(self).unwrap_or_default()
+    }
+
+    /// Why no step of the run would count for the controlled metrics, if so: control must stay
+    /// on for longer than `settle_s` within the run. A run without a window is allowed (a
+    /// short run for its time series); its reductions are zero and callers say why.
+    pub fn metrics_window_warning(&self) -> Option<String> {
+        let (start_s, on_s) = match self.schedule {
+            Schedule::Off => return None,
+            Schedule::Continuous { start_s } => (start_s, f64::INFINITY),
+            Schedule::Repeated { start_s, on_s, .. } => (start_s, on_s),
+        };
+        if self.settle_s >= on_s {
+            Some(format!(
+                "settle_s = {} s is not shorter than schedule.on_s = {on_s} s: no step of an \
+                 on-phase counts for the metrics",
+                self.settle_s
+            ))
+        } else if start_s + self.settle_s >= self.duration_s {
+            Some(format!(
+                "duration_s = {} s leaves no metrics window: control starts at {start_s} s and \
+                 settles for settle_s = {} s; give a duration above {} s or a shorter settle_s",
+                self.duration_s,
+                self.settle_s,
+                start_s + self.settle_s
+            ))
+        } else {
+            None
+        }
     }
 
     /// Checks every value against its allowed range.

@@ -34,6 +34,10 @@ presets!(
     "mr-filled-switching-lqg-15ms",
     "mr-filled-switching-lqg-aoa19",
     "mr-filled-switching-lqg-added-mass",
+    "mr-patch-h2hinf-repeated",
+    "pzt-patch-h2hinf-repeated",
+    "mr-filled-h2hinf-repeated",
+    "mr-filled-switching-lqg-repeated",
 );
 
 /// Names of the shipped presets.
@@ -42,7 +46,8 @@ pub fn preset_names() -> &'static [&'static str] {
 }
 
 /// The nominal thesis design of each actuated blade: the preset every other preset and the
-/// app's runs of that blade start from (`-aoa19`, `-added-mass`, `-15ms` are its variants).
+/// app's runs of that blade start from (`-aoa19`, `-added-mass`, `-15ms`, `-repeated` are its
+/// variants).
 pub fn base_preset(blade: BladeConfig) -> &'static str {
     match blade {
         BladeConfig::Hollow | BladeConfig::MrPatch => "mr-patch-h2hinf",

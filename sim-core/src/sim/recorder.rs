@@ -38,6 +38,10 @@ pub struct Metrics {
     pub max_current_a: f64,
     /// Largest |PZT voltage|, V.
     pub max_voltage_v: f64,
+    /// Smallest gap between blade and magnet over the run, m (the nominal gap for a PZT): how
+    /// much of the gap the vibration used (docs/model.md §3, the load's target).
+    #[serde(default)]
+    pub min_gap_m: f64,
     /// The run neither diverged nor ended with the blade on the magnet: `!diverged &&
     /// !ends_in_contact`. A run resting on the magnet is not reported stable.
     pub stable: bool,
@@ -126,6 +130,7 @@ pub struct Recorder {
     energy_last_j: f64,
     max_current_a: f64,
     max_voltage_v: f64,
+    min_gap_m: f64,
     stable: bool,
     contact_steps: u64,
     saturated_steps: u64,
@@ -160,6 +165,7 @@ impl Recorder {
             energy_last_j: 0.0,
             max_current_a: 0.0,
             max_voltage_v: 0.0,
+            min_gap_m: f64::INFINITY,
             stable: true,
             contact_steps: 0,
             saturated_steps: 0,
@@ -197,6 +203,7 @@ impl Recorder {
         self.energy_last_j = out.energy_j;
         self.max_current_a = self.max_current_a.max(out.coil_current_a);
         self.max_voltage_v = self.max_voltage_v.max(out.voltage_v.abs());
+        self.min_gap_m = self.min_gap_m.min(out.gap_m);
         if out.in_contact {
             self.contact_steps += 1;
             self.first_contact_s.get_or_insert(out.t_s);
@@ -281,6 +288,11 @@ impl Recorder {
             energy_j,
             max_current_a: self.max_current_a,
             max_voltage_v: self.max_voltage_v,
+            min_gap_m: if self.min_gap_m.is_finite() {
+                self.min_gap_m
+            } else {
+                0.0
+            },
             stable: self.stable && !self.last_in_contact,
             diverged: !self.stable,
             ends_in_contact: self.last_in_contact,

@@ -12,8 +12,11 @@
 //!   the note.
 //! - How the Design-1 rows move with the sensor position (0.6 and 0.8 m besides the presets'
 //!   0.7 m; the thesis gives none): designed now for each position.
-//! - Table 5.4: mean power of repeated-control runs of the simulator with the presets'
-//!   controllers.
+//! - Table 5.4: mean power of repeated-control runs of the `-repeated` presets, and the
+//!   thesis's numbers read every way its text allows (`sim_core::power`'s readings) with the
+//!   current or voltage each needs against the driver.
+//! - The load's consequences (docs/model.md §3): uncontrolled tip RMS and the smallest gap,
+//!   5 seeds of 60 s at 17.2 and 19 deg.
 //!
 //! A row whose value cannot be computed (a design that fails) says "not available" and why.
 
@@ -23,11 +26,14 @@ use serde::Serialize;
 use serde_json::json;
 use sim_core::actuator::{Electromagnet, table_3_1_comparison};
 use sim_core::blade::{self, BladeConfig, BladeSpec, ParamSet};
-use sim_core::scenario::Scenario;
+use sim_core::plant::ActuatorModel;
+use sim_core::power::{self, PowerReading};
 use sim_core::scenario::design::{DesignSource, design};
 use sim_core::scenario::measure::{MeasuredReduction, measured_reduction_of};
 use sim_core::scenario::presets::THESIS_REDUCTIONS;
-use sim_core::sim::{Recorder, Schedule};
+use sim_core::scenario::seeds::{DEFAULT_SEEDS, consecutive_seeds, run_seeds};
+use sim_core::scenario::{Recording, Scenario};
+use sim_core::sim::Schedule;
 use sim_core::synthesis::DesignMethod;
 
 use crate::Report;
@@ -195,24 +201,60 @@ fn smallest_above_mode_2(reduction_db: &[f64]) -> f64 {
         .fold(f64::INFINITY, |a, &b| a.min(b))
 }
 
-/// Mean power of a repeated-control run of `preset` with its own controller section.
-fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
-    let mut sc = Scenario::preset(preset)?;
+/// A repeated-control run of Table 5.4.
+struct PowerRun {
+    /// Mean power as the engine's meter records it (docs/model.md §8), W.
+    mean_w: f64,
+    /// Every reading of the thesis's number (`power::mr_power_readings`,
+    /// `power::pzt_power_readings`).
+    readings: Vec<PowerReading>,
+    /// Which controller ran.
+    controller: String,
+}
+
+/// The repeated-control preset of `preset` (`-repeated`: 2 s on, 2 s off, assumed) run for
+/// `seconds` from its first switch-on with its own controller section, and Table 5.4's
+/// readings of it.
+fn power_run(preset: &str, seconds: f64, thesis_w: f64) -> anyhow::Result<PowerRun> {
+    let mut sc = Scenario::preset(&format!("{preset}-repeated"))?;
     sc.duration_s = seconds;
-    // The thesis does not give its on/off cycle: assumed 2 s on, 2 s off from 1 s.
-    sc.schedule = Schedule::Repeated {
-        start_s: 1.0,
-        on_s: 2.0,
-        off_s: 2.0,
-    };
-    let (sim, mut state) = sc.build()?;
-    let steps = (seconds / sim.plant_dt_s()).round() as u64;
-    let mut rec = Recorder::new(sim.plant_dt_s(), 10.0, 16);
-    sim.run_steps(&mut state, steps, &mut rec);
-    let m = rec.metrics();
+    // The thesis's run is 30 s of repeated control: the cycle from 0 s, not the preset's 8 s
+    // of uncontrolled start.
+    if let Schedule::Repeated { start_s, .. } = &mut sc.schedule {
+        *start_s = 0.0;
+    }
+    let run = sc.run(Recording::Full)?;
+    let m = run.recorder.metrics();
     if !m.stable {
         anyhow::bail!("the {preset} power run diverged");
     }
+    let samples = || run.recorder.samples();
+    let readings = match &run.sim.config().actuator {
+        ActuatorModel::Magnet(d) => {
+            let i: Vec<f64> = samples().map(|o| o.coil_current_a).collect();
+            power::mr_power_readings(
+                &i,
+                d.bias_current_a,
+                d.coil.resistance_ohm,
+                seconds,
+                d.coil.max_current_a,
+                thesis_w,
+            )
+        }
+        ActuatorModel::Pzt(z) => {
+            let v: Vec<f64> = samples().map(|o| o.voltage_v).collect();
+            power::pzt_power_readings(
+                &v,
+                z.offset_voltage_v,
+                z.capacitance_f,
+                run.sim.pzt_power_freq_hz(),
+                seconds,
+                [z.min_voltage_v, z.max_voltage_v],
+                thesis_w,
+            )
+        }
+        ActuatorModel::None => Vec::new(),
+    };
     let spec = &sc.controller;
     let controller = match &spec.shipped {
         Some(name) => format!(
@@ -222,7 +264,97 @@ fn power_run(preset: &str, seconds: f64) -> anyhow::Result<(f64, String)> {
         ),
         None => format!("{} design {} on the plant", spec.method.id(), spec.design),
     };
-    Ok((m.mean_power_w, controller))
+    Ok(PowerRun {
+        mean_w: m.mean_power_w,
+        readings,
+        controller,
+    })
+}
+
+/// Table 5.4 under every reading the thesis allows: ours, what the thesis's number needs, and
+/// whether the driver can give it.
+fn readings_text(readings: &[(&str, Vec<PowerReading>)], secs: f64) -> String {
+    let mut t = format!(
+        "\nTable 5.4 read every way the thesis allows ({secs} s repeated runs): ours, and the RMS \
+         the thesis's number needs against the driver's limit\n\n\
+         | Actuator | Reading | Thesis | Ours | Needs RMS | Ours RMS | Driver max RMS | Verdict |\n\
+         |---|---|---|---|---|---|---|---|\n"
+    );
+    for (label, rs) in readings {
+        let unit = if label.starts_with("MR") { "A" } else { "V" };
+        for r in rs {
+            let verdict = match (r.reproduces, r.reachable()) {
+                (true, _) => "reproduces (within 10 %)",
+                (false, true) => "does not reproduce; reachable",
+                (false, false) => "cannot: beyond the driver",
+            };
+            t.push_str(&format!(
+                "| {label} | {} | {} {u} | {:.4} {u} | {:.3} {unit} | {:.3} {unit} | {:.1} {unit} | {verdict} |\n",
+                r.reading,
+                r.thesis,
+                r.ours,
+                r.needs_rms,
+                r.ours_rms,
+                r.driver_max_rms,
+                u = r.unit,
+            ));
+        }
+    }
+    t
+}
+
+/// The load's consequences (docs/model.md §3): each actuated blade uncontrolled (the magnet
+/// at its bias) at the thesis's two angles, over [`DEFAULT_SEEDS`] seeds of its preset's
+/// 60 s run: tip RMS with its 95 % interval and the smallest gap to the magnet.
+fn load_consequences() -> anyhow::Result<(String, serde_json::Value)> {
+    let mut t = format!(
+        "\nThe stalled-flow load (docs/model.md §3): uncontrolled blades, 10 m/s, {DEFAULT_SEEDS} \
+         seeds of 60 s (metrics after 9 s)\n\n\
+         | Blade | AoA | Tip RMS (mm, 95 % interval) | Smallest gap (mm, of 1 mm) | Gap used |\n\
+         |---|---|---|---|---|\n"
+    );
+    let mut rows = Vec::new();
+    for preset in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
+        for aoa_deg in [17.2, 19.0] {
+            let mut sc = Scenario::preset(preset)?;
+            sc.load.aoa_deg = aoa_deg;
+            sc.schedule = Schedule::Off;
+            let r = run_seeds(&sc, &consecutive_seeds(sc.seed, DEFAULT_SEEDS))?;
+            let min_gap_m = r
+                .runs
+                .iter()
+                .map(|m| m.min_gap_m)
+                .fold(f64::INFINITY, f64::min);
+            let ci = r.rms_uncontrolled_m.ci95.unwrap_or([f64::NAN; 2]);
+            let nominal_gap_m = sc.build()?.0.nominal_gap_m();
+            let magnet = nominal_gap_m.is_some();
+            let w0 = nominal_gap_m.unwrap_or(1.0);
+            t.push_str(&format!(
+                "| {preset} | {aoa_deg} deg | {:.3} ({:.3} to {:.3}) | {} | {} |\n",
+                r.rms_uncontrolled_m.mean * 1e3,
+                ci[0] * 1e3,
+                ci[1] * 1e3,
+                if magnet {
+                    format!("{:.3}", min_gap_m * 1e3)
+                } else {
+                    "no magnet".into()
+                },
+                if magnet {
+                    format!("{:.0} %", 100.0 * (1.0 - min_gap_m / w0))
+                } else {
+                    "-".into()
+                },
+            ));
+            rows.push(json!({
+                "preset": preset,
+                "aoa_deg": aoa_deg,
+                "seeds": r.seeds,
+                "rms_uncontrolled_m": r.rms_uncontrolled_m,
+                "min_gap_m": magnet.then_some(min_gap_m),
+            }));
+        }
+    }
+    Ok((t, json!(rows)))
 }
 
 /// Runs `bladesim reproduce`.
@@ -401,27 +533,38 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         }
     }
 
-    // Table 5.4: mean power over a repeated-control run.
-    let (p_mr, c_mr) = power_run("mr-patch-h2hinf", args.power_run_s)?;
-    let (p_pzt, c_pzt) = power_run("pzt-patch-h2hinf", args.power_run_s)?;
+    // Table 5.4: mean power over a repeated-control run, and every reading of it.
     let secs = args.power_run_s;
-    rows.push(row(
-        "5.4",
-        "MR patch total power".into(),
-        "W",
-        6.31,
-        Some(p_mr),
-        &format!("mean I^2 R over a {secs} s repeated run (2 s on/2 s off, assumed); {c_mr}"),
-    ));
-    rows.push(row(
-        "5.4",
-        "PZT patch total power".into(),
-        "W",
-        2.26,
-        Some(p_pzt),
-        &format!("mean pi f C V^2 (5.10, f = mode 1) over a {secs} s repeated run; {c_pzt}"),
-    ));
-
+    let mut readings = Vec::new();
+    for (preset, label, thesis, law) in [
+        (
+            "mr-patch-h2hinf",
+            "MR patch",
+            6.31,
+            "mean I^2 R (5.9), I = i0 + ic",
+        ),
+        (
+            "pzt-patch-h2hinf",
+            "PZT patch",
+            2.26,
+            "mean pi f C V^2 (5.10, f = mode 1, V about the 150 V offset)",
+        ),
+    ] {
+        let run = power_run(preset, secs, thesis)?;
+        rows.push(row(
+            "5.4",
+            format!("{label} total power"),
+            "W",
+            thesis,
+            Some(run.mean_w),
+            &format!(
+                "{law} over a {secs} s repeated run ({preset}-repeated: 2 s on/2 s off, assumed, \
+                 from 0 s); {}",
+                run.controller
+            ),
+        ));
+        readings.push((label, run.readings));
+    }
     let mut text = String::from(
         "| Table | Quantity | Thesis | Ours | Difference | Note |\n|---|---|---|---|---|---|\n",
     );
@@ -439,6 +582,9 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             r.table, r.quantity, r.thesis, r.unit, ours, diff, r.note
         ));
     }
+    text.push_str(&readings_text(&readings, secs));
+    let (load_text, load_json) = load_consequences()?;
+    text.push_str(&load_text);
     let designs_json: Vec<serde_json::Value> = designs
         .iter()
         .zip(THESIS_REDUCTIONS)
@@ -455,6 +601,16 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             "evaluated (shipped where they stabilise the plant, else made now)"
         }
     ));
-    let v = json!({ "rows": rows, "designs": designs_json, "designs_wall_s": designs_s });
+    let readings_json: serde_json::Map<String, serde_json::Value> = readings
+        .iter()
+        .map(|(label, r)| ((*label).to_owned(), json!(r)))
+        .collect();
+    let v = json!({
+        "rows": rows,
+        "designs": designs_json,
+        "designs_wall_s": designs_s,
+        "table_5_4_readings": readings_json,
+        "load": load_json,
+    });
     Ok(Report { json: v, text })
 }

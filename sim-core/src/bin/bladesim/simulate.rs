@@ -5,7 +5,9 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use serde_json::json;
-use sim_core::sim::{Recorder, Schedule};
+use sim_core::scenario::seeds::{MAX_SEEDS, SeedRuns, consecutive_seeds, run_seeds};
+use sim_core::scenario::{Recording, Run, Scenario};
+use sim_core::sim::Schedule;
 
 use crate::{Report, ScenarioArgs};
 
@@ -31,6 +33,13 @@ pub struct Args {
     /// Override the seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Run N seeds (the scenario's seed and the N - 1 after it) and report each metric's mean
+    /// with its 95 % interval (`reduction_db_mean`, `reduction_db_ci95`); 1 to 1000.
+    #[arg(long, value_name = "N")]
+    pub seeds: Option<usize>,
+    /// Override the time after each switch-on left out of the metrics, s.
+    #[arg(long)]
+    pub settle_s: Option<f64>,
     /// Write the recorded time series as CSV (header row) to this file.
     #[arg(long)]
     pub csv: Option<PathBuf>,
@@ -51,19 +60,28 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     if let Some(s) = args.seed {
         sc.seed = s;
     }
+    if let Some(v) = args.settle_s {
+        sc.settle_s = v;
+    }
     if let Some(kind) = &args.schedule {
-        let start_s = match sc.schedule {
-            Schedule::Continuous { start_s } | Schedule::Repeated { start_s, .. } => start_s,
-            Schedule::Off => 1.0,
-        };
-        sc.schedule = match kind.as_str() {
-            "off" => Schedule::Off,
-            "continuous" => Schedule::Continuous { start_s },
-            _ => Schedule::Repeated {
-                start_s,
-                on_s: 2.0,
-                off_s: 2.0,
+        sc = match kind.as_str() {
+            "off" => Scenario {
+                schedule: Schedule::Off,
+                ..sc
             },
+            "continuous" => {
+                let start_s = match sc.schedule {
+                    Schedule::Continuous { start_s } | Schedule::Repeated { start_s, .. } => {
+                        start_s
+                    }
+                    Schedule::Off => 1.0,
+                };
+                Scenario {
+                    schedule: Schedule::Continuous { start_s },
+                    ..sc
+                }
+            }
+            _ => sc.with_repeated_control(2.0, 2.0),
         };
     }
     // a range error of an overridden value names the flag the user wrote
@@ -75,17 +93,14 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         ),
         (args.aoa_deg.is_some(), "load.aoa_deg", "--aoa-deg"),
         (args.duration.is_some(), "duration_s", "--duration"),
+        (args.settle_s.is_some(), "settle_s", "--settle-s"),
     ]
     .into_iter()
     .filter(|(given, _, _)| *given)
     .map(|(_, field, flag)| (field, flag))
     .collect();
-    let (sim, mut state) = crate::flags::named(sc.build(), &flags)?;
-    let steps = (sc.duration_s / sim.plant_dt_s()).round() as u64;
-    let capacity = ((sc.duration_s * sc.rates.record_hz).ceil() as usize).saturating_add(2);
-    let mut rec = Recorder::new(sim.plant_dt_s(), sc.rates.record_hz, capacity);
     let t0 = Instant::now();
-    sim.run_steps(&mut state, steps, &mut rec);
+    let Run { sim, recorder: rec } = crate::flags::named(sc.run(Recording::Full), &flags)?;
     let wall_s = t0.elapsed().as_secs_f64();
     let m = rec.metrics();
     if let Some(path) = &args.csv {
@@ -97,7 +112,14 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     } else {
         f64::INFINITY
     };
-    let v = json!({
+    let seed_runs = match args.seeds {
+        None => None,
+        Some(n) if (1..=MAX_SEEDS).contains(&n) => {
+            Some(run_seeds(&sc, &consecutive_seeds(sc.seed, n))?)
+        }
+        Some(n) => anyhow::bail!("--seeds = {n} is out of range (1 to {MAX_SEEDS})"),
+    };
+    let mut v = json!({
         "scenario": sc.name,
         "rms_uncontrolled_m": m.rms_uncontrolled_m,
         "rms_controlled_m": m.rms_controlled_m,
@@ -124,7 +146,23 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "wall_s": wall_s,
         "real_time_factor": if real_time_factor.is_finite() { real_time_factor } else { 0.0 },
     });
-    let text = format!(
+    let warning = sc.metrics_window_warning();
+    v["warning"] = json!(warning);
+    if let Some(r) = &seed_runs {
+        v["seeds"] = json!(r.seeds);
+        v["reduction_db_mean"] = json!(r.reduction_db.mean);
+        v["reduction_db_ci95"] = json!(r.reduction_db.ci95);
+        v["reduction_db_per_seed"] =
+            json!(r.runs.iter().map(|m| m.reduction_db).collect::<Vec<_>>());
+        v["seed_statistics"] = json!({
+            "reduction_db": r.reduction_db,
+            "rms_uncontrolled_m": r.rms_uncontrolled_m,
+            "rms_controlled_m": r.rms_controlled_m,
+            "mean_power_w": r.mean_power_w,
+            "all_stable": r.all_stable,
+        });
+    }
+    let mut text = format!(
         "scenario {}: {} modes, {} steps ({:.3} s simulated{})\n\
          tip RMS about the mean: uncontrolled {:.4e} m, controlled {:.4e} m, reduction {:.2} dB\n\
          tip mean: uncontrolled {:.4e} m, controlled {:.4e} m\n\
@@ -154,5 +192,41 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         wall_s,
         real_time_factor
     );
+    if let Some(w) = &warning {
+        text.push_str(&format!("\nwarning: {w}"));
+    }
+    if let Some(r) = &seed_runs {
+        text.push('\n');
+        text.push_str(&seeds_text(r));
+    }
     Ok(Report { json: v, text })
+}
+
+/// The multi-seed lines of the text report.
+fn seeds_text(r: &SeedRuns) -> String {
+    let ci = |i: &sim_core::scenario::seeds::Interval, scale: f64| match i.ci95 {
+        Some([lo, hi]) => format!(
+            "{:.4} (95 % interval {:.4} to {:.4})",
+            i.mean * scale,
+            lo * scale,
+            hi * scale
+        ),
+        None => format!("{:.4} (one seed: no interval)", i.mean * scale),
+    };
+    format!(
+        "over {} seeds ({} to {}): reduction {} dB\n\
+         tip RMS uncontrolled {} mm, controlled {} mm; mean power {} W; {}",
+        r.seeds.len(),
+        r.seeds.first().copied().unwrap_or_default(),
+        r.seeds.last().copied().unwrap_or_default(),
+        ci(&r.reduction_db, 1.0),
+        ci(&r.rms_uncontrolled_m, 1e3),
+        ci(&r.rms_controlled_m, 1e3),
+        ci(&r.mean_power_w, 1.0),
+        if r.all_stable {
+            "every seed stable"
+        } else {
+            "NOT every seed stable"
+        }
+    )
 }
