@@ -446,9 +446,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
                             format!(
                                 "measured on the running switching loop: H1 of tip over load, \
                                  controlled vs uncontrolled twin, {} s per seed, seeds {:?}, \
-                                 range {:.2} to {:.2} dB; the linear LQG predicts {:.2} dB; {note}",
+                                 95 % interval {:.2} to {:.2} dB, range {:.2} to {:.2} dB; the \
+                                 linear LQG predicts {:.2} dB; {note}",
                                 m.seconds,
                                 m.seeds,
+                                m.ci95_db.get(k).map_or(f64::NAN, |r| r[0]),
+                                m.ci95_db.get(k).map_or(f64::NAN, |r| r[1]),
                                 m.range_db.get(k).map_or(f64::NAN, |r| r[0]),
                                 m.range_db.get(k).map_or(f64::NAN, |r| r[1]),
                                 linear.unwrap_or(f64::NAN),
