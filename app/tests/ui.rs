@@ -451,3 +451,32 @@ fn set_while_paused_applies_at_the_next_frame_and_state_reports_contact() {
     assert!(v["metrics"]["contact_fraction"].is_number(), "{v}");
     assert!(v["metrics"].get("first_contact_s").is_some(), "{v}");
 }
+
+#[test]
+fn the_figures_panel_makes_a_thesis_figure_from_sim_core() {
+    use app::panels::figures::labels as f;
+    let mut h = harness([1280.0, 900.0]);
+    for n in h.state().panel_names() {
+        h.state_mut().set_panel_open(n, n == "Thesis figures");
+    }
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("making figure").is_none());
+    h.get_by_label(f::MAKE).click();
+    h.run_steps(1);
+    h.run_steps(3);
+    // The default figure, 5.7 (MR patch spectra): its thesis caption and our numbers shown,
+    // the figure the same as sim-core's.
+    assert!(
+        h.query_by_label_contains("Figure 5.7: Experimental frequency responses")
+            .is_some()
+    );
+    assert!(
+        h.query_by_label_contains("Ours: mr-patch-h2hinf: H1 of tip over load")
+            .is_some()
+    );
+    let made = sim_core::figures::figure("5.7").unwrap();
+    assert!(
+        h.query_by_label_contains(&format!("Ours: {}", made.ours))
+            .is_some()
+    );
+}

@@ -20,6 +20,8 @@
 //! - [`sim`]: fixed-step simulation engine stepping the plant model.
 //! - [`scenario`]: serde scenarios, the presets shipped in `assets/`, and the design service
 //!   that turns a scenario into its checked controller.
+//! - [`figures`]: the thesis's figures that the model can produce, as data (the CLI draws
+//!   them, the app plots them).
 //!
 //! This crate knows nothing of any UI and builds for `wasm32-unknown-unknown`.
 //! All quantities are SI; names carry units (`gap_m`, `coil_current_a`).
@@ -28,6 +30,7 @@
 pub mod actuator;
 pub mod aero;
 pub mod blade;
+pub mod figures;
 pub mod lti;
 pub mod plant;
 pub mod power;

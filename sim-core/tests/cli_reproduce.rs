@@ -152,8 +152,39 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
 
 #[test]
 fn markdown_table_has_a_header_and_the_power_rows() {
-    let (ok, text, err) = common::run(&["reproduce", "--power-run-s", "2"]);
+    let dir = std::env::temp_dir().join(format!("bladesim-figures-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let (ok, text, err) = common::run(&[
+        "reproduce",
+        "--power-run-s",
+        "2",
+        "--figures",
+        dir.to_str().unwrap(),
+    ]);
     assert!(ok, "{err}");
+    // --figures: a PNG and a CSV per figure and the index, which lists every figure made and
+    // the ones that cannot be made.
+    let index = std::fs::read_to_string(dir.join("index.md")).unwrap();
+    for id in sim_core::figures::ids() {
+        assert!(index.contains(&format!("| {id} | ")), "index lacks {id}");
+        let stem = format!("fig-{}", id.replace('.', "-"));
+        let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
+        assert!(
+            png.starts_with(b"\x89PNG") && png.len() > 10_000,
+            "{stem}.png"
+        );
+        let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
+        assert!(
+            csv.starts_with("panel,series,x,y\n") && csv.lines().count() >= 5,
+            "{stem}.csv"
+        );
+    }
+    assert!(index.contains("## Figures the model cannot make"));
+    assert!(text.contains(&format!(
+        "Figures: {n} of {n} written",
+        n = sim_core::figures::ids().len()
+    )));
+    let _ = std::fs::remove_dir_all(&dir);
     assert!(text.starts_with("| Table | Quantity | Thesis | Ours | Difference | Note |"));
     assert!(text.contains("| 5.4 | MR patch total power | 6.31 W |"));
     assert!(text.contains("Table 5.4 read every way the thesis allows"));

@@ -5,7 +5,7 @@
 use std::path::Path;
 
 /// Bottom to top.
-const ORDER: [&str; 10] = [
+const ORDER: [&str; 11] = [
     "validate",
     "lti",
     "blade",
@@ -16,6 +16,7 @@ const ORDER: [&str; 10] = [
     "synthesis",
     "sim",
     "scenario",
+    "figures",
 ];
 /// Models on one floor: none imports another.
 const PEERS: [&str; 4] = ["blade", "actuator", "aero", "power"];

@@ -10,6 +10,7 @@ pub mod bode;
 pub mod compare;
 pub mod controls;
 pub mod design;
+pub mod figures;
 pub mod force;
 pub mod power;
 pub mod share;
@@ -50,6 +51,7 @@ pub fn all_panels() -> Vec<Box<dyn Panel>> {
         Box::new(force::ForcePanel),
         Box::new(compare::ComparePanel),
         Box::new(design::DesignPanel::default()),
+        Box::new(figures::FiguresPanel::default()),
         Box::new(share::SharePanel),
     ]
 }

@@ -5,6 +5,7 @@
 mod aero;
 mod bode;
 mod design;
+mod figures;
 mod flags;
 mod force;
 mod lti;

@@ -48,6 +48,10 @@ pub struct Args {
     /// shipped designs on their plants.
     #[arg(long)]
     pub live: bool,
+    /// Also write the thesis's figures that the model makes into DIR: a PNG and a CSV each
+    /// and `index.md` (ours next to what the thesis shows; the figures not made and why).
+    #[arg(long, value_name = "DIR")]
+    pub figures: Option<std::path::PathBuf>,
 }
 
 /// The other sensor positions the Design-1 tables are shown at, m (presets: 0.7 m).
@@ -604,6 +608,22 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             "evaluated (shipped where they stabilise the plant, else made now)"
         }
     ));
+    let figures_json = match &args.figures {
+        Some(dir) => {
+            let t0 = Instant::now();
+            let figs = sim_core::figures::all_figures();
+            let written = crate::figures::write_all(dir, &figs)?;
+            text.push_str(&format!(
+                "\nFigures: {} of {} written to {} in {:.1} s (index.md lists them)\n",
+                written.len(),
+                figs.len(),
+                dir.display(),
+                t0.elapsed().as_secs_f64()
+            ));
+            json!(written)
+        }
+        None => serde_json::Value::Null,
+    };
     let readings_json: serde_json::Map<String, serde_json::Value> = readings
         .iter()
         .map(|(label, r)| ((*label).to_owned(), json!(r)))
@@ -614,6 +634,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "designs_wall_s": designs_s,
         "table_5_4_readings": readings_json,
         "load": load_json,
+        "figures": figures_json,
     });
     Ok(Report { json: v, text })
 }
