@@ -454,6 +454,12 @@ impl BladeApp {
             controller_source: controller_source(&self.model),
             air_speed_m_s: self.settings.air_speed_m_s,
             sensor_position_m: self.settings.sensor_position_m,
+            blade_model: match self.settings.blade_model {
+                sim_core::scenario::StructuralModel::Beam => "beam".to_owned(),
+                sim_core::scenario::StructuralModel::Lumped => {
+                    format!("lumped-{}", self.settings.lumped_elements)
+                }
+            },
             seed: self.settings.seed,
             paused: self.settings.paused,
             frame_time_ms: self.stats.frame_time_ms,

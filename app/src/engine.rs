@@ -65,6 +65,10 @@ pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, Str
     sc.load.air_speed_m_s = settings.air_speed_m_s;
     sc.load.aoa_deg = settings.aoa_deg;
     sc.blade.added_mass_fraction = settings.added_mass_pct / 100.0;
+    // The structural model (a shipped design made on the beam runs when it passes the design
+    // service's checks on this plant, else the controller is designed on it).
+    sc.blade.model = settings.blade_model;
+    sc.blade.elements = settings.lumped_elements;
     if blade == BladeConfig::Hollow {
         sc.actuator = ActuatorSection::None;
     }

@@ -273,6 +273,11 @@ pub struct Settings {
     /// Position of the displacement sensor along the blade [m], 0.1 to 0.8 (the thesis gives
     /// none; presets 0.7 m, near the node of mode 3). Moving it designs the controller anew.
     pub sensor_position_m: f64,
+    /// Structural model the engine steps and the controller is designed on: the equivalent
+    /// beam (section 2.1) or the lumped model (section 2.2).
+    pub blade_model: sim_core::scenario::StructuralModel,
+    /// Rigid elements of the lumped model, 2 to 50 (the thesis's 7; the PZT patch needs 14).
+    pub lumped_elements: usize,
     /// Control schedule.
     pub schedule: Schedule,
     /// Period of the repeated schedule [s] (on for half, off for half), 0.5 to 30.
@@ -313,6 +318,8 @@ impl Default for Settings {
             added_mass_pct: 0.0,
             bias_current_a: 2.0,
             sensor_position_m: 0.7,
+            blade_model: sim_core::scenario::StructuralModel::Beam,
+            lumped_elements: 7,
             schedule: Schedule::Continuous,
             repeat_period_s: 10.0,
             sim_speed: 1.0,
@@ -330,7 +337,7 @@ impl Default for Settings {
 }
 
 /// Allowed ranges of the numeric settings: (field, min, max, unit).
-pub const RANGES: [(&str, f64, f64, &str); 8] = [
+pub const RANGES: [(&str, f64, f64, &str); 9] = [
     ("air_speed_m_s", 0.0, 20.0, "m/s"),
     ("aoa_deg", 0.0, 30.0, "deg"),
     ("added_mass_pct", 0.0, 30.0, "%"),
@@ -339,6 +346,7 @@ pub const RANGES: [(&str, f64, f64, &str); 8] = [
     ("repeat_period_s", 0.5, 30.0, "s"),
     ("sim_speed", 0.01, 10.0, ""),
     ("exaggeration", 1.0, 500.0, ""),
+    ("lumped_elements", 2.0, 50.0, ""),
 ];
 
 impl Settings {
@@ -353,6 +361,7 @@ impl Settings {
             self.repeat_period_s,
             self.sim_speed,
             self.exaggeration,
+            self.lumped_elements as f64,
         ];
         for ((field, min, max, unit), value) in RANGES.iter().zip(values) {
             check_range(field, value, *min, *max, unit).map_err(|e| e.to_string())?;
@@ -417,6 +426,8 @@ impl Settings {
             self.bias_current_a = clamp("bias_current_a", *bias_current_a);
         }
         self.sensor_position_m = clamp("sensor_position_m", sc.sensor.position_m);
+        self.blade_model = sc.blade.model;
+        self.lumped_elements = clamp("lumped_elements", sc.blade.elements as f64) as usize;
         self.controller = sc.controller.method;
         self.design = sc.controller.design.clamp(1, 3);
         self.air_speed_m_s = clamp("air_speed_m_s", sc.load.air_speed_m_s);

@@ -52,6 +52,8 @@ pub struct StateSnapshot {
     pub air_speed_m_s: f64,
     /// Sensor position along the blade [m].
     pub sensor_position_m: f64,
+    /// The structural model the runs step: `beam` or `lumped-N` (N elements).
+    pub blade_model: String,
     /// Disturbance seed (a new seed restarts the runs).
     pub seed: u64,
     /// Paused.

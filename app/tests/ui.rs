@@ -480,3 +480,41 @@ fn the_figures_panel_makes_a_thesis_figure_from_sim_core() {
             .is_some()
     );
 }
+
+#[test]
+fn the_lumped_model_runs_the_engine_and_the_design_on_its_modes() {
+    let mut h = harness([1280.0, 900.0]);
+    h.get_by_label(labels::LUMPED_MODEL).click();
+    h.run_steps(3);
+    let s = &h.state().settings;
+    assert_eq!(s.blade_model, sim_core::scenario::StructuralModel::Lumped);
+    let snap = h.state().shared().snapshot();
+    assert_eq!(snap.blade_model, "lumped-7");
+    assert!(snap.error.is_none(), "{:?}", snap.error);
+    // The run's scenario is the lumped one, and its design plant has the lumped model's modes
+    // (7 elements: mode 1 of the MR patch 8.20 Hz, below the beam's).
+    let sc = app::engine::scenario(s, s.blade).unwrap();
+    assert_eq!(sc.blade.model, sim_core::scenario::StructuralModel::Lumped);
+    assert_eq!(sc.blade.elements, 7);
+    let lumped = sim_core::scenario::design::design_plant(&sc).unwrap();
+    let beam = sim_core::scenario::design::design_plant(&sim_core::scenario::Scenario {
+        blade: sim_core::scenario::BladeSection {
+            model: sim_core::scenario::StructuralModel::Beam,
+            ..sc.blade.clone()
+        },
+        ..sc.clone()
+    })
+    .unwrap();
+    let f1 = |p: &sim_core::plant::DesignPlant| {
+        sim_core::lti::natural_frequencies_rad_s(&p.full.a).unwrap()[0] / std::f64::consts::TAU
+    };
+    assert!(
+        f1(&lumped) < f1(&beam) - 0.05,
+        "{} vs {}",
+        f1(&lumped),
+        f1(&beam)
+    );
+    let t0 = h.state().model.time_s();
+    h.run_steps(5);
+    assert!(h.state().model.time_s() > t0);
+}

@@ -32,9 +32,33 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
             assert!((p - num(r, "difference_percent")).abs() < 1e-6, "{r}");
         }
     }
-    // Table 2.1 is reproduced within 1.5 % by the calibrated beam (docs/model.md §1).
-    for r in rows_of(rows, "2.1") {
-        assert!(num(r, "difference_percent").abs() < 1.5, "{r}");
+    // Table 2.1's experimental columns are reproduced within 1.5 % by the calibrated beam
+    // (docs/model.md §1); its lumped column by our 7-element lumped model within 10 % (ours lie
+    // below: the thesis's column is above its own FEM, docs/model.md §10).
+    let t21 = rows_of(rows, "2.1");
+    assert_eq!(t21.len(), 15);
+    for r in t21 {
+        let lumped = r["quantity"].as_str().unwrap().contains("lumped");
+        let p = num(r, "difference_percent");
+        assert!(
+            if lumped {
+                p < 0.0 && p > -10.0
+            } else {
+                p.abs() < 1.5
+            },
+            "{r}"
+        );
+    }
+    // Tables 5.1, 5.3, 5.5 designed on the lumped model: modes 1 and 2 for each blade, each a
+    // reduction, and Design-1 without spillover (the rows say the smallest at modes 3 and up).
+    let l = rows_of(rows, "5.1-5.5 lumped");
+    assert_eq!(l.len(), 6);
+    for r in l {
+        assert!(num(r, "ours") > 3.0, "{r}");
+        assert!(
+            r["note"].as_str().unwrap().contains("lumped model with"),
+            "{r}"
+        );
     }
     // The thesis columns of the gain reductions (Tables 5.1, 5.3, 5.5, section 5.6.6), modes 1
     // and 2, in that order, then the spillover row (thesis: 0 dB).

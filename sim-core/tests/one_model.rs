@@ -37,11 +37,35 @@ fn engine_derivatives(sim: &Simulation) -> (f64, f64) {
     (k_w, k_u)
 }
 
-#[test]
-fn the_design_plant_is_the_linearisation_of_the_engine() {
+/// The nominal presets on the beam, and each on the lumped model (issue 14 item 6: the same
+/// modal interface; 14 elements carry the 50 mm PZT patch, 7 the magnets).
+fn scenarios() -> Vec<Scenario> {
+    let mut v = Vec::new();
     for name in PRESETS {
         let sc = Scenario::preset(name).unwrap();
+        let mut lumped = sc.clone();
+        lumped.blade.model = sim_core::scenario::StructuralModel::Lumped;
+        lumped.blade.elements = if name.starts_with("pzt") { 14 } else { 7 };
+        v.push(sc);
+        v.push(lumped);
+    }
+    v
+}
+
+#[test]
+fn the_design_plant_is_the_linearisation_of_the_engine() {
+    for sc in scenarios() {
+        let name = format!("{} ({:?})", sc.name, sc.blade.model);
         let sim = Simulation::new(sc.sim_config().unwrap()).unwrap();
+        let lumped = sc.blade.model == sim_core::scenario::StructuralModel::Lumped;
+        assert_eq!(
+            matches!(
+                sim.blade_model().unwrap().kind,
+                sim_core::blade::ModelKind::Lumped { .. }
+            ),
+            lumped,
+            "{name}"
+        );
         let plant = design_plant(&sc).unwrap();
         let (k_w, k_u) = engine_derivatives(&sim);
         let m = &sim.config().modes;

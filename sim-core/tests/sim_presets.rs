@@ -282,3 +282,32 @@ fn moving_the_sensor_designs_for_the_new_position_and_refuses_a_place_off_the_bl
         "{err}"
     );
 }
+
+#[test]
+fn the_lumped_model_is_a_scenario_choice_with_clear_limits() {
+    // "model": "lumped" with "elements": N runs through the same modal interface (N modes
+    // below 1 kHz at most); the PZT patch needs a node under it; N is range-checked.
+    let text = Scenario::preset("mr-patch-h2hinf")
+        .unwrap()
+        .to_json_string();
+    assert!(text.contains("\"model\": \"beam\"") && text.contains("\"elements\": 7"));
+    let lumped = text.replace("\"model\": \"beam\"", "\"model\": \"lumped\"");
+    assert_ne!(lumped, text);
+    let sc = Scenario::from_json_str(&lumped).unwrap();
+    assert_eq!(sc.blade.model, sim_core::scenario::StructuralModel::Lumped);
+    let m = sc.run(Recording::MetricsOnly).unwrap().recorder.metrics();
+    assert!(m.stable && m.reduction_db > 3.0, "{m:?}");
+    let bad = lumped.replace("\"elements\": 7", "\"elements\": 1");
+    let err = Scenario::from_json_str(&bad).unwrap_err().to_string();
+    assert_eq!(err, "blade.elements = 1 is out of range: allowed 2 to 1000");
+    let mut pzt = Scenario::preset("pzt-patch-h2hinf").unwrap();
+    pzt.blade.model = sim_core::scenario::StructuralModel::Lumped;
+    pzt.blade.elements = 7;
+    let err = pzt.plant_model().unwrap_err().to_string();
+    assert!(
+        err.contains("lies within one element") && err.contains("at least 14 elements"),
+        "{err}"
+    );
+    pzt.blade.elements = 14;
+    assert!(pzt.plant_model().is_ok());
+}

@@ -15,6 +15,12 @@ pub mod labels {
     pub const BIAS: &str = "Bias current i0 [A]";
     /// Sensor position slider.
     pub const SENSOR: &str = "Sensor position [m]";
+    /// Equivalent-beam model radio.
+    pub const BEAM_MODEL: &str = "Equivalent beam (2.1)";
+    /// Lumped-model radio.
+    pub const LUMPED_MODEL: &str = "Lumped model (2.2)";
+    /// Lumped elements slider.
+    pub const ELEMENTS: &str = "Elements";
     /// Simulation-speed slider.
     pub const SPEED: &str = "Simulation speed [x]";
     /// Exaggeration slider.
@@ -89,6 +95,28 @@ impl Panel for ControlsPanel {
                 ui.radio_value(&mut s.blade, b, b.label());
             }
         });
+        ui.horizontal_wrapped(|ui| {
+            use sim_core::scenario::StructuralModel;
+            ui.radio_value(
+                &mut s.blade_model,
+                StructuralModel::Beam,
+                labels::BEAM_MODEL,
+            )
+            .on_hover_text("The modal beam of section 2.1 (every mode below 1 kHz).");
+            ui.radio_value(
+                &mut s.blade_model,
+                StructuralModel::Lumped,
+                labels::LUMPED_MODEL,
+            )
+            .on_hover_text(
+                "N rigid elements with bending springs (section 2.2): the engine and the \
+                     design plant use its modes; a controller made on the beam is checked on it \
+                     and redesigned when it does not pass.",
+            );
+        });
+        if s.blade_model == sim_core::scenario::StructuralModel::Lumped {
+            ui.add(egui::Slider::new(&mut s.lumped_elements, 2..=50).text(labels::ELEMENTS));
+        }
         ui.strong("Controller");
         ui.horizontal_wrapped(|ui| {
             for (c, design) in crate::settings::CONTROLLER_UI {

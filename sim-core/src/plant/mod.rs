@@ -74,6 +74,25 @@ pub enum PlantError {
     /// The modal description is inconsistent (the message says which vector).
     #[error("modal model: {0}")]
     Modal(String),
+    /// The PZT patch lies within one rigid element of the lumped model, whose slope is the
+    /// same at both ends: no moment pair reaches the blade.
+    #[error(
+        "the PZT patch ({start_m:.3} to {end_m:.3} m) lies within one element ({element_m:.4} m long) \
+         of the lumped model with {elements} elements: its moment pair does not act on rigid \
+         elements; use at least {needed} elements (blade.elements)"
+    )]
+    PatchWithinElement {
+        /// Patch start, m.
+        start_m: f64,
+        /// Patch end, m.
+        end_m: f64,
+        /// Element length, m.
+        element_m: f64,
+        /// Elements of the model.
+        elements: usize,
+        /// The fewest elements that put an element boundary inside the patch.
+        needed: usize,
+    },
 }
 
 /// Model order of the plant (section 2.1.1).
@@ -135,6 +154,10 @@ pub struct PlantSpec {
     pub reduced_modes: usize,
     /// Upper frequency of the full model (Hz): 1 kHz (docs/model.md §1).
     pub max_freq_hz: f64,
+    /// The structural model: `None` the equivalent beam (section 2.1), `Some(N)` the lumped
+    /// model with N rigid elements (section 2.2; the thesis uses 7), 2 to
+    /// [`crate::blade::MAX_ELEMENTS`].
+    pub lumped_elements: Option<usize>,
 }
 
 impl Default for PlantSpec {
@@ -197,6 +220,7 @@ impl PlantSpec {
             linearization: Linearization::Exact,
             reduced_modes: 2,
             max_freq_hz: FULL_ORDER_MAX_FREQ_HZ,
+            lumped_elements: None,
         }
     }
 
@@ -273,6 +297,15 @@ impl PlantSpec {
         check_range("load_length_m", self.load_length_m, 0.0, l, "m")?;
         check_range("reduced_modes", self.reduced_modes as f64, 1.0, 20.0, "")?;
         check_range("max_freq_hz", self.max_freq_hz, 1.0, 1e5, "Hz")?;
+        if let Some(n) = self.lumped_elements {
+            check_range(
+                "lumped_elements",
+                n as f64,
+                2.0,
+                crate::blade::MAX_ELEMENTS as f64,
+                "",
+            )?;
+        }
         Ok(())
     }
 }

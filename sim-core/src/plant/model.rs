@@ -14,7 +14,7 @@ use crate::actuator::{
     ActuatorError, ActuatorKind, Coil, Electromagnet, MagnetForce, MagnetLinearization, PztPatch,
     SensorParams,
 };
-use crate::blade::{ModalModel, beam_model};
+use crate::blade::{ModalModel, beam_model, lumped_model};
 
 /// 5-point Gauss-Legendre nodes and weights on [-1, 1].
 const GAUSS5: [(f64, f64); 5] = [
@@ -246,13 +246,33 @@ impl PlantModel {
     /// Builds the model of `spec` (validated first).
     pub fn new(spec: &PlantSpec) -> Result<Self, PlantError> {
         spec.validate()?;
-        let modes = beam_model(&spec.blade, spec.max_freq_hz)?;
+        // The one modal interface of either structural model (docs/model.md §1).
+        let modes = match spec.lumped_elements {
+            None => beam_model(&spec.blade, spec.max_freq_hz)?,
+            Some(n) => lumped_model(&spec.blade, n, spec.max_freq_hz)?,
+        };
         let l = modes.length_m;
         let x_s = spec.sensor.position_m;
         let (actuator, span, phi_actuator, phi_gap) = match spec.actuator {
             ActuatorKind::Pzt => {
                 let pzt = spec.effective_pzt();
                 let (l1, l2) = pzt.ends_m();
+                if let Some(n) = spec.lumped_elements {
+                    let dx = l / n as f64;
+                    if (l1 / dx).floor() == (l2 / dx).floor() {
+                        // the smallest N with a node k L / N in (l1, l2]
+                        let needed = (1..=crate::blade::MAX_ELEMENTS)
+                            .find(|&m| (l1 * m as f64 / l).floor() < (l2 * m as f64 / l).floor())
+                            .unwrap_or(crate::blade::MAX_ELEMENTS);
+                        return Err(PlantError::PatchWithinElement {
+                            start_m: l1,
+                            end_m: l2,
+                            element_m: dx,
+                            elements: n,
+                            needed,
+                        });
+                    }
+                }
                 let phi = modes.moment_pair_input(l1, l2);
                 let zero = vec![0.0; modes.n_modes()];
                 (ActuatorModel::Pzt(pzt), (l1, l2), phi, zero)

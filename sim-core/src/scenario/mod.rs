@@ -67,6 +67,28 @@ pub struct BladeSection {
     /// Modes below this frequency are simulated, Hz (default 1000: "all modes below 1 kHz").
     #[serde(default = "default_max_freq_hz")]
     pub max_freq_hz: f64,
+    /// The structural model the engine steps and the controller is designed on: `beam` (the
+    /// equivalent beam of section 2.1, default) or `lumped` (section 2.2).
+    #[serde(default)]
+    pub model: StructuralModel,
+    /// Rigid elements of the lumped model (the thesis's 7; 2 to 100); unused by the beam.
+    #[serde(default = "default_elements")]
+    pub elements: usize,
+}
+
+/// The structural model of a scenario's blade (`blade.model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum StructuralModel {
+    /// The equivalent beam (section 2.1): exact cantilever modes.
+    #[default]
+    Beam,
+    /// The lumped model (section 2.2): `blade.elements` rigid elements with bending springs.
+    Lumped,
+}
+
+fn default_elements() -> usize {
+    7
 }
 
 fn default_parameter_set() -> blade::ParamSet {
@@ -334,6 +356,15 @@ impl Scenario {
         )?;
         check_range("blade.zeta", b.zeta, 0.0, 0.2, "")?;
         check_range("blade.max_freq_hz", b.max_freq_hz, 1.0, 5000.0, "Hz")?;
+        if b.model == StructuralModel::Lumped {
+            check_range(
+                "blade.elements",
+                b.elements as f64,
+                2.0,
+                blade::MAX_ELEMENTS as f64,
+                "",
+            )?;
+        }
         match &self.actuator {
             ActuatorSection::Electromagnet {
                 position_m,
@@ -485,6 +516,8 @@ impl Scenario {
         p.load_length_m = self.load.load_length_m;
         p.reduced_modes = self.controller.reduced_modes;
         p.max_freq_hz = self.blade.max_freq_hz;
+        p.lumped_elements =
+            (self.blade.model == StructuralModel::Lumped).then_some(self.blade.elements);
         if let ActuatorSection::Electromagnet {
             position_m,
             gap_m,

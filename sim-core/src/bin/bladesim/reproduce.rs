@@ -30,9 +30,9 @@ use sim_core::plant::ActuatorModel;
 use sim_core::power::{self, PowerReading};
 use sim_core::scenario::design::{DesignSource, design};
 use sim_core::scenario::measure::{MeasuredReduction, measured_reduction_of};
-use sim_core::scenario::presets::THESIS_REDUCTIONS;
+use sim_core::scenario::presets::{THESIS_REDUCTIONS, ThesisReduction};
 use sim_core::scenario::seeds::{DEFAULT_SEEDS, consecutive_seeds, run_seeds};
-use sim_core::scenario::{Recording, Scenario};
+use sim_core::scenario::{Recording, Scenario, StructuralModel};
 use sim_core::sim::Schedule;
 use sim_core::synthesis::DesignMethod;
 
@@ -58,6 +58,23 @@ pub struct Args {
 const SENSOR_POSITIONS_M: [f64; 2] = [0.6, 0.8];
 /// The table label of those rows.
 const SENSOR_TABLE: &str = "5.1-5.5 sensor";
+/// The table label of the rows on the lumped model.
+const LUMPED_TABLE: &str = "5.1-5.5 lumped";
+/// Elements of the lumped model (the thesis's 7, Table 2.1).
+const LUMPED_ELEMENTS: usize = 7;
+
+/// Elements of the lumped rows for `preset`: the thesis's 7, or for the PZT patch (10 to
+/// 60 mm, inside the first 114 mm element of 7) the fewest that carry its moment pair, 14.
+fn lumped_elements(preset: &str) -> usize {
+    if preset.starts_with("pzt") {
+        14
+    } else {
+        LUMPED_ELEMENTS
+    }
+}
+
+/// Table 2.1, the lumped model of the MR-filled equivalent beam (thesis column), Hz.
+const TABLE_2_1_LUMPED_HZ: [f64; 5] = [7.44, 44.37, 125.17, 239.90, 376.94];
 
 /// One compared quantity.
 #[derive(Debug, Clone, Serialize)]
@@ -131,20 +148,33 @@ struct DesignResult {
     measured: Option<MeasuredReduction>,
 }
 
-/// The preset's controller as a run gets it (with `live`: synthesised now), with the sensor
-/// moved to `sensor_m` if given (then designed for that position).
-fn design_of(
-    preset: &'static str,
-    live: bool,
-    sensor_m: Option<f64>,
-) -> Result<DesignResult, String> {
+/// What a design row changes of its preset.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Variant {
+    /// The preset as it is.
+    Nominal,
+    /// The sensor moved to this position, m (designed for it).
+    Sensor(f64),
+    /// The lumped model with this many elements instead of the beam (designed on it).
+    Lumped(usize),
+}
+
+/// The preset's controller as a run gets it (with `live`: synthesised now), with the
+/// `variant`'s change (then designed for it).
+fn design_of(preset: &'static str, live: bool, variant: Variant) -> Result<DesignResult, String> {
     let t0 = Instant::now();
     let mut sc = Scenario::preset(preset).map_err(|e| e.to_string())?;
     if live {
         sc.controller.shipped = None;
     }
-    if let Some(x) = sensor_m {
-        sc = sc.with_sensor_position_m(x).map_err(|e| e.to_string())?;
+    match variant {
+        Variant::Nominal => {}
+        Variant::Sensor(x) => sc = sc.with_sensor_position_m(x).map_err(|e| e.to_string())?,
+        Variant::Lumped(n) => {
+            sc.blade.model = StructuralModel::Lumped;
+            sc.blade.elements = n;
+            sc.controller.shipped = None;
+        }
     }
     let d = design(&sc)
         .map_err(|e| e.to_string())?
@@ -177,14 +207,14 @@ fn design_of(
     })
 }
 
-/// Each `(preset, live, sensor)` design of [`design_of`], one thread each.
+/// Each `(preset, live, variant)` design of [`design_of`], one thread each.
 fn designs_in_parallel(
-    jobs: &[(&'static str, bool, Option<f64>)],
+    jobs: &[(&'static str, bool, Variant)],
 ) -> Vec<Result<DesignResult, String>> {
     std::thread::scope(|scope| {
         let handles: Vec<_> = jobs
             .iter()
-            .map(|&(preset, live, sensor)| scope.spawn(move || design_of(preset, live, sensor)))
+            .map(|&(preset, live, variant)| scope.spawn(move || design_of(preset, live, variant)))
             .collect();
         handles
             .into_iter()
@@ -361,6 +391,37 @@ fn load_consequences() -> anyhow::Result<(String, serde_json::Value)> {
     Ok((t, json!(rows)))
 }
 
+/// The mode-1 and mode-2 rows of `t`'s design `d` under a variant of its preset: `label`
+/// names the variant in the quantity, `note` says how the design was made.
+fn variant_rows(
+    rows: &mut Vec<Row>,
+    table: &'static str,
+    t: &ThesisReduction,
+    label: &str,
+    d: &Result<DesignResult, String>,
+    note: impl Fn(&DesignResult) -> String,
+) {
+    for (k, thesis) in t.reduction_db.into_iter().enumerate() {
+        let (ours, note) = match d {
+            Ok(d) => (d.gain_reduction_db.get(k).copied(), note(d)),
+            Err(e) => (None, format!("not available: the design failed: {e}")),
+        };
+        rows.push(row(
+            table,
+            format!(
+                "{} ({}), {label}: gain reduction mode {}",
+                t.what,
+                t.table,
+                k + 1
+            ),
+            "dB",
+            thesis,
+            ours,
+            &note,
+        ));
+    }
+}
+
 /// Runs `bladesim reproduce`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
     let mut rows = Vec::new();
@@ -385,6 +446,23 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             *f,
             filled.get(k).copied(),
             note,
+        ));
+    }
+
+    // Table 2.1's lumped column: our lumped model of the MR-filled equivalent beam, 7 elements.
+    let spec = BladeSpec::new(BladeConfig::MrFilled, ParamSet::Calibrated);
+    let lumped =
+        blade::lumped_model(&spec, LUMPED_ELEMENTS, blade::FULL_ORDER_MAX_FREQ_HZ)?.freq_hz();
+    for (k, thesis) in TABLE_2_1_LUMPED_HZ.iter().enumerate() {
+        rows.push(row(
+            "2.1",
+            format!("mode {} MR filled, lumped model", k + 1),
+            "Hz",
+            *thesis,
+            lumped.get(k).copied(),
+            "lumped model (blade::lumped_model), 7 elements, correct clamp spring 2 EI/dL, \
+             calibrated parameter set; the thesis's column is not reproducible from its printed \
+             matrices (docs/model.md §10)",
         ));
     }
 
@@ -414,7 +492,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     let t_designs = Instant::now();
     let jobs: Vec<_> = THESIS_REDUCTIONS
         .iter()
-        .map(|t| (t.preset, args.live, None))
+        .map(|t| (t.preset, args.live, Variant::Nominal))
         .collect();
     let designs = designs_in_parallel(&jobs);
     let designs_s = t_designs.elapsed().as_secs_f64();
@@ -505,39 +583,57 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         .collect();
     let jobs: Vec<_> = mixed
         .iter()
-        .flat_map(|t| SENSOR_POSITIONS_M.map(|x| (t.preset, true, Some(x))))
+        .flat_map(|t| SENSOR_POSITIONS_M.map(|x| (t.preset, true, Variant::Sensor(x))))
         .collect();
     let moved = designs_in_parallel(&jobs);
     for (t, per_position) in mixed.iter().zip(moved.chunks(SENSOR_POSITIONS_M.len())) {
         for (&x, d) in SENSOR_POSITIONS_M.iter().zip(per_position) {
-            for (k, thesis) in t.reduction_db.into_iter().enumerate() {
-                let (ours, note) = match d {
-                    Ok(d) => (
-                        d.gain_reduction_db.get(k).copied(),
-                        format!(
-                            "Design-1 with the preset's weights designed now for a sensor at \
-                             {x} m (the thesis gives no position; the preset's 0.7 m is in the \
-                             rows above); smallest reduction at modes 3 and up {:.2} dB",
-                            smallest_above_mode_2(&d.gain_reduction_db)
-                        ),
-                    ),
-                    Err(e) => (None, format!("not available: the design failed: {e}")),
-                };
-                rows.push(row(
-                    SENSOR_TABLE,
+            variant_rows(
+                &mut rows,
+                SENSOR_TABLE,
+                t,
+                &format!("sensor at {x} m"),
+                d,
+                |d| {
                     format!(
-                        "{} ({}), sensor at {x} m: gain reduction mode {}",
-                        t.what,
-                        t.table,
-                        k + 1
-                    ),
-                    "dB",
-                    thesis,
-                    ours,
-                    &note,
-                ));
-            }
+                        "Design-1 with the preset's weights designed now for a sensor at {x} m (the \
+                     thesis gives no position; the preset's 0.7 m is in the rows above); \
+                     smallest reduction at modes 3 and up {:.2} dB",
+                        smallest_above_mode_2(&d.gain_reduction_db)
+                    )
+                },
+            );
         }
+    }
+
+    // Tables 5.1, 5.3, 5.5 on the lumped model (section 2.2; the thesis designed the MR patch
+    // on it, section 4.5): Design-1 with the preset's weights designed on it, in parallel.
+    let jobs: Vec<_> = mixed
+        .iter()
+        .map(|t| (t.preset, true, Variant::Lumped(lumped_elements(t.preset))))
+        .collect();
+    let lumped = designs_in_parallel(&jobs);
+    for (t, d) in mixed.iter().zip(&lumped) {
+        let n = lumped_elements(t.preset);
+        variant_rows(&mut rows, LUMPED_TABLE, t, "lumped model", d, |d| {
+            format!(
+                "Design-1 with the preset's weights designed now on the lumped model with {n} \
+                 elements (blade.model = lumped){}; its modes {} Hz; smallest reduction at \
+                 modes 3 and up {:.2} dB",
+                if n == LUMPED_ELEMENTS {
+                    ""
+                } else {
+                    ", the fewest that put a node under the 50 mm PZT patch"
+                },
+                d.mode_freqs_hz
+                    .iter()
+                    .take(3)
+                    .map(|f| format!("{f:.2}"))
+                    .collect::<Vec<_>>()
+                    .join(", "),
+                smallest_above_mode_2(&d.gain_reduction_db)
+            )
+        });
     }
 
     // Table 5.4: mean power over a repeated-control run, and every reading of it.
