@@ -41,7 +41,11 @@ fn random_patch(rng: &mut ChaCha8Rng, keys: &[String]) -> String {
         0 => junk(rng).to_string(),
         1 => {
             let mut t = Value::Object(obj).to_string();
-            t.truncate(rng.random_range(0..t.len().max(1)));
+            let mut k = rng.random_range(0..t.len().max(1));
+            while !t.is_char_boundary(k) {
+                k -= 1;
+            }
+            t.truncate(k);
             t
         }
         _ => Value::Object(obj).to_string(),

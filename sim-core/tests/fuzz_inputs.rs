@@ -94,7 +94,14 @@ fn mutated_scenario_files_are_read_or_refused_with_a_reason() {
         let mut text = v.to_string();
         match rng.random_range(0..8) {
             0 => text.insert(0, '\u{feff}'),
-            1 => text.truncate(rng.random_range(0..text.len())),
+            1 => {
+                // cut at a character boundary (the descriptions hold non-ASCII text)
+                let mut k = rng.random_range(0..text.len());
+                while !text.is_char_boundary(k) {
+                    k -= 1;
+                }
+                text.truncate(k);
+            }
             _ => {}
         }
         match Scenario::from_json_str(&text) {

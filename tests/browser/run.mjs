@@ -220,6 +220,23 @@ await test("mixed H2/Hinf Designs 1 to 3 run their shipped designs on every actu
   return `${seen.length} shipped: ${seen.join(", ")}`;
 });
 
+await test("the lumped model runs in the page with the shipped mixed design", async () => {
+  // blade.model "lumped" (issue 14 item 6): the engine and the design plant on 7 rigid
+  // elements; the MR patch's shipped Design-1 passes the checks on that plant.
+  const err = await set(page, { blade: "mr-patch", controller: "mixed", design: 1, blade_model: "lumped", lumped_elements: 7 });
+  assert(err === "", `set lumped -> ${err}`);
+  const s0 = await until(async () => {
+    const t = await state(page);
+    return t.blade_model === "lumped-7" && t.controller_source !== "pending" && t;
+  }, "the lumped model to run");
+  assert(s0.controller_source === "shipped", `lumped: ${s0.controller_source} (${s0.error})`);
+  const s = await waitSim(page, 2.5);
+  assert(s.tip_rms_1s_m < 0.8 * s.tip_rms_1s_uncontrolled_m, `lumped ${s.tip_rms_1s_m} vs twin ${s.tip_rms_1s_uncontrolled_m}`);
+  await set(page, { blade_model: "beam", controller: "off" });
+  await until(async () => (await state(page)).blade_model === "beam", "back to the beam");
+  return `lumped-7, shipped Design-1: ${(s.tip_rms_1s_m * 1e6).toFixed(1)} um vs twin ${(s.tip_rms_1s_uncontrolled_m * 1e6).toFixed(1)} um`;
+});
+
 await test("Riccati Hinf is designed live in the page, also for a moved sensor", async () => {
   // Riccati Hinf needs no LMI solver: the page designs it (milliseconds), like the CLI. Moving
   // the sensor designs it again for the new position (Scenario::with_sensor_position_m).
