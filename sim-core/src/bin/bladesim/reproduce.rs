@@ -31,7 +31,7 @@ use sim_core::power::{self, PowerReading};
 use sim_core::scenario::design::{DesignSource, design};
 use sim_core::scenario::measure::{MeasuredReduction, measured_reduction_of};
 use sim_core::scenario::presets::{THESIS_REDUCTIONS, ThesisReduction};
-use sim_core::scenario::seeds::{DEFAULT_SEEDS, consecutive_seeds, run_seeds};
+use sim_core::scenario::seeds::{DEFAULT_SEEDS, consecutive_seeds, map_parallel, run_seeds};
 use sim_core::scenario::{Recording, Scenario, StructuralModel};
 use sim_core::sim::Schedule;
 use sim_core::synthesis::DesignMethod;
@@ -207,23 +207,16 @@ fn design_of(preset: &'static str, live: bool, variant: Variant) -> Result<Desig
     })
 }
 
-/// Each `(preset, live, variant)` design of [`design_of`], one thread each.
+/// Each `(preset, live, variant)` design of [`design_of`], on as many threads as the machine
+/// has cores (`scenario::seeds::map_parallel`): one thread per design oversubscribed the two
+/// cores here with the solvers' own threads (the six sensor designs took 53 s instead of 6 s).
 fn designs_in_parallel(
     jobs: &[(&'static str, bool, Variant)],
 ) -> Vec<Result<DesignResult, String>> {
-    std::thread::scope(|scope| {
-        let handles: Vec<_> = jobs
-            .iter()
-            .map(|&(preset, live, variant)| scope.spawn(move || design_of(preset, live, variant)))
-            .collect();
-        handles
-            .into_iter()
-            .map(|h| {
-                h.join()
-                    .unwrap_or_else(|_| Err("the design panicked".to_owned()))
-            })
-            .collect()
-    })
+    let one = |(preset, live, variant): (&'static str, bool, Variant)| {
+        Ok::<_, std::convert::Infallible>(design_of(preset, live, variant))
+    };
+    map_parallel(jobs, one).unwrap_or_else(|never| match never {})
 }
 
 /// Spillover: the most negative reduction (a gain increase) at modes 3 and up, dB (infinite
