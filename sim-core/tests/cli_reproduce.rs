@@ -134,7 +134,15 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
     }
     // Table 5.4: the thesis's 6.31 W / 2.26 W; ours from the simulator, MR above PZT.
     let p = rows_of(rows, "5.4");
-    assert_eq!(p.len(), 2);
+    assert_eq!(p.len(), 3);
+    // The documented reading (docs/model.md §8) reproduces the MR patch within 10 %: the
+    // bias's I^2 R at 3.0 A.
+    assert!(num(p[2], "difference_percent").abs() < 10.0, "{}", p[2]);
+    assert!(
+        p[2]["quantity"].as_str().unwrap().contains("3.00 A bias"),
+        "{}",
+        p[2]
+    );
     assert_eq!(num(p[0], "thesis"), 6.31);
     assert_eq!(num(p[1], "thesis"), 2.26);
     assert!(num(p[0], "ours") > num(p[1], "ours") && num(p[1], "ours") > 0.0);

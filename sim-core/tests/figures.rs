@@ -187,3 +187,121 @@ fn static_figures_are_the_models_laws() {
     assert_eq!(series(p, "PZT patch, thesis").y, vec![2.26]);
     assert!(series(p, "MR patch, ours").y[0] > series(p, "PZT patch, ours").y[0]);
 }
+
+/// Values of `s` during the off-phases of a 2 s on / 2 s off cycle from `start_s` (margins of
+/// 50 ms at the switches), and during the on-phases.
+fn by_phase(s: &Series, start_s: f64) -> (Vec<f64>, Vec<f64>) {
+    let (mut off, mut on) = (Vec::new(), Vec::new());
+    for (t, y) in s.x.iter().zip(&s.y) {
+        let phase = (t - start_s).rem_euclid(4.0);
+        if *t < start_s - 0.05 || (phase > 2.05 && phase < 3.95) {
+            off.push(*y);
+        } else if *t > start_s && phase > 0.05 && phase < 1.95 {
+            on.push(*y);
+        }
+    }
+    (off, on)
+}
+
+#[test]
+fn the_responses_and_runs_of_the_other_figures_are_the_models() {
+    // 2.2: the open-loop responses peak at the design plants' first modes.
+    let f = fig("2.2");
+    for (name, preset) in [
+        ("MR patch (hollow blade)", "mr-patch-h2hinf"),
+        ("MR filled", "mr-filled-h2hinf"),
+    ] {
+        let m = modes_hz(preset);
+        let peak = argmax_in(series(&f.panels[0], name), [0.8 * m[0], 1.2 * m[0]]);
+        assert!(
+            (peak / m[0] - 1.0).abs() < 0.01,
+            "{name}: {peak} vs {}",
+            m[0]
+        );
+    }
+    // 3.8: the coil held at each constant current.
+    for s in &fig("3.8").panels[1].series {
+        let i: f64 = s.name.trim_end_matches(" A").parse().unwrap();
+        assert!(s.y.iter().all(|y| (y - i).abs() < 1e-9), "{}", s.name);
+    }
+    // 4.6, 4.7: Designs 1 to 3; each closed loop lowers the MR patch's mode 1 by > 10 dB.
+    assert_eq!(fig("4.6").panels[0].series.len(), 3);
+    let p = &fig("4.7").panels[0];
+    let m1 = modes_hz("mr-patch-h2hinf")[0];
+    let top = |s: &Series| {
+        s.x.iter()
+            .zip(&s.y)
+            .filter(|(x, _)| (**x / m1 - 1.0).abs() < 0.15)
+            .map(|(_, y)| *y)
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    for n in 1..=3 {
+        let c = series(p, &format!("Design-{n}"));
+        assert!(top(series(p, "open loop")) - top(c) > 10.0, "Design-{n}");
+    }
+    // 4.9, 4.11: the closed loop's mode-1 peak is lower by the design's gain reduction (the
+    // figure's numbers; 1.5 dB for the frequency grid).
+    for id in ["4.9", "4.11"] {
+        let f = fig(id);
+        let said: f64 = f.ours.split_whitespace().nth(5).unwrap().parse().unwrap();
+        let b = &f.panels[1];
+        let m = if id == "4.9" {
+            m1
+        } else {
+            modes_hz("mr-filled-h2hinf")[0]
+        };
+        let peak = |s: &Series| {
+            s.x.iter()
+                .zip(&s.y)
+                .filter(|(x, _)| (**x / m - 1.0).abs() < 0.15)
+                .map(|(_, y)| *y)
+                .fold(f64::NEG_INFINITY, f64::max)
+        };
+        let drop = peak(series(b, "open loop")) - peak(series(b, "closed loop"));
+        assert!((drop - said).abs() < 1.5, "{id}: {drop} dB vs {said} dB");
+    }
+    // 5.9, 5.18: repeated control lowers the tip in the on-phases.
+    for id in ["5.9", "5.18"] {
+        let p = &fig(id).panels[0];
+        let (_, c_on) = by_phase(series(p, "controlled"), figures::SWITCH_ON_S);
+        let (_, u_on) = by_phase(series(p, "uncontrolled twin"), figures::SWITCH_ON_S);
+        assert!(rms(&c_on) < 0.8 * rms(&u_on), "{id}");
+    }
+    // 5.19: the PZT at its 150 V offset while off, within the driver's -100 to +400 V.
+    let v = &fig("5.19").panels[1].series[0];
+    let (off, on) = by_phase(v, figures::SWITCH_ON_S);
+    assert!(
+        off.iter().all(|x| (x - 150.0).abs() < 1e-9) && on.iter().any(|x| (x - 150.0).abs() > 1.0)
+    );
+    assert!(v.y.iter().all(|x| (-100.0..=400.0).contains(x)));
+    // 5.27: the MR-filled coil at its 2 A bias while off.
+    let (off, _) = by_phase(&fig("5.27").panels[1].series[0], figures::SWITCH_ON_S);
+    assert!(off.iter().all(|i| (i - 2.0).abs() < 1e-6));
+    // 5.21, 5.22: power of the 30 s run (cycle from 0 s): the MR coil's I^2 R is the bias's
+    // 0.7 x 2^2 = 2.8 W while off; the PZT's pi f C V^2 of the AC part is zero while off.
+    let (off, _) = by_phase(&fig("5.21").panels[0].series[0], 0.0);
+    assert!(
+        !off.is_empty() && off.iter().all(|p| (p - 2.8).abs() < 1e-6),
+        "{off:?}"
+    );
+    let (off, on) = by_phase(&fig("5.22").panels[0].series[0], 0.0);
+    assert!(off.iter().all(|p| p.abs() < 1e-12) && on.iter().any(|p| *p > 0.0));
+    // 5.20, 5.28: the nominal controllers still lower the heavier blades' vibration.
+    for id in ["5.20", "5.28"] {
+        let a = &fig(id).panels[0];
+        let after = |name: &str| {
+            let s = series(a, name);
+            let v: Vec<f64> =
+                s.x.iter()
+                    .zip(&s.y)
+                    .filter(|(t, _)| **t > figures::SWITCH_ON_S + 1.0)
+                    .map(|(_, y)| *y)
+                    .collect();
+            rms(&v)
+        };
+        assert!(
+            after("controlled") < 0.8 * after("uncontrolled twin"),
+            "{id}"
+        );
+    }
+}

@@ -32,7 +32,7 @@ use sim_core::scenario::design::{DesignSource, design};
 use sim_core::scenario::measure::{MeasuredReduction, measured_reduction_of};
 use sim_core::scenario::presets::{THESIS_REDUCTIONS, ThesisReduction};
 use sim_core::scenario::seeds::{DEFAULT_SEEDS, consecutive_seeds, map_parallel, run_seeds};
-use sim_core::scenario::{Recording, Scenario, StructuralModel};
+use sim_core::scenario::{ActuatorSection, Recording, Scenario, StructuralModel};
 use sim_core::sim::Schedule;
 use sim_core::synthesis::DesignMethod;
 
@@ -242,9 +242,19 @@ struct PowerRun {
 /// The repeated-control preset of `preset` (`-repeated`: 2 s on, 2 s off, assumed) run for
 /// `seconds` from its first switch-on with its own controller section, and Table 5.4's
 /// readings of it.
-fn power_run(preset: &str, seconds: f64, thesis_w: f64) -> anyhow::Result<PowerRun> {
+fn power_run(
+    preset: &str,
+    seconds: f64,
+    thesis_w: f64,
+    bias_a: Option<f64>,
+) -> anyhow::Result<PowerRun> {
     let mut sc = Scenario::preset(&format!("{preset}-repeated"))?;
     sc.duration_s = seconds;
+    if let (Some(b), ActuatorSection::Electromagnet { bias_current_a, .. }) =
+        (bias_a, &mut sc.actuator)
+    {
+        *bias_current_a = b;
+    }
     // The thesis's run is 30 s of repeated control: the cycle from 0 s, not the preset's 8 s
     // of uncontrolled start.
     if let Schedule::Repeated { start_s, .. } = &mut sc.schedule {
@@ -646,7 +656,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             "mean pi f C V^2 (5.10, f = mode 1, V about the 150 V offset)",
         ),
     ] {
-        let run = power_run(preset, secs, thesis)?;
+        let run = power_run(preset, secs, thesis, None)?;
         rows.push(row(
             "5.4",
             format!("{label} total power"),
@@ -661,6 +671,23 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         ));
         readings.push((label, run.readings));
     }
+    // The reading that reproduces the MR patch (docs/model.md §8): 6.31 W is I^2 R of a
+    // 3.0 A RMS current, the bias's power at i0 = sqrt(6.31 / 0.7) = 3.0 A.
+    let bias_a = (6.31_f64 / 0.7).sqrt();
+    let run = power_run("mr-patch-h2hinf", secs, 6.31, Some(bias_a))?;
+    rows.push(row(
+        "5.4",
+        format!("MR patch total power at a {bias_a:.2} A bias"),
+        "W",
+        6.31,
+        Some(run.mean_w),
+        &format!(
+            "the reading that reproduces Table 5.4: mean I^2 R (5.9) of I = i0 + ic with the \
+             bias at sqrt(6.31 W / 0.7 ohm) (the thesis gives no bias; the presets' 2 A is in \
+             the row above), {secs} s repeated run; {}",
+            run.controller
+        ),
+    ));
     let mut text = String::from(
         "| Table | Quantity | Thesis | Ours | Difference | Note |\n|---|---|---|---|---|---|\n",
     );
