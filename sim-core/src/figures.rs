@@ -1,4 +1,4 @@
-//! The thesis's figures that the model can produce (issue list: chapters 2 to 5), as data:
+//! The thesis's figures that the model can produce (chapters 2 to 5), as data:
 //! each figure is one or more panels of named series, with the thesis's number and caption
 //! and the key numbers of ours. `bladesim reproduce --figures DIR` draws them (PNG, CSV and an
 //! index) and the app's "Thesis figures" window plots the same data. [`NOT_MADE`] lists the
@@ -108,6 +108,11 @@ pub const CATALOGUE: &[FigureInfo] = &[
         "2.2",
         "Frequency response of the blade state space models.",
         "the full-order models' frequency responses, hollow and MR filled",
+    ),
+    info(
+        "2.4",
+        "Frequency response of the blade model.",
+        "the lumped model's frequency responses (section 2.2)",
     ),
     info(
         "2.7",
@@ -348,7 +353,8 @@ pub fn figure(id: &str) -> Result<Figure, FigureError> {
         message,
     };
     let (ours, panels) = match id {
-        "2.2" => blade_responses().map_err(sc_err)?,
+        "2.2" => blade_responses(None).map_err(sc_err)?,
+        "2.4" => blade_responses(Some(7)).map_err(sc_err)?,
         "2.7" => mode_shapes().map_err(sc_err)?,
         "3.6" => force_curves().map_err(sc_err)?,
         "3.8" => constant_current().map_err(sc_err)?,
@@ -435,7 +441,9 @@ fn bare(preset: &str) -> Result<Scenario, ScenarioError> {
     Ok(sc)
 }
 
-fn blade_responses() -> Result<Made, ScenarioError> {
+/// Open-loop responses of the hollow (MR patch) and MR-filled design plants, on the beam or
+/// on the lumped model with `lumped` elements.
+fn blade_responses(lumped: Option<usize>) -> Result<Made, ScenarioError> {
     let freqs = log_frequencies_hz(1.0, 1000.0, 800);
     let mut series = Vec::new();
     let mut ours = Vec::new();
@@ -443,7 +451,11 @@ fn blade_responses() -> Result<Made, ScenarioError> {
         ("MR patch (hollow blade)", "mr-patch-h2hinf"),
         ("MR filled", "mr-filled-h2hinf"),
     ] {
-        let sc = Scenario::preset(preset)?;
+        let mut sc = Scenario::preset(preset)?;
+        if let Some(n) = lumped {
+            sc.blade.model = crate::scenario::StructuralModel::Lumped;
+            sc.blade.elements = n;
+        }
         let r = open_loop_response(&sc, 1, &freqs)?;
         ours.push(format!(
             "{name}: resonances {} Hz",
@@ -459,7 +471,12 @@ fn blade_responses() -> Result<Made, ScenarioError> {
     Ok((
         ours.join("; "),
         vec![panel(
-            "load force to sensor displacement, full-order design plant",
+            match lumped {
+                None => "load force to sensor displacement, full-order design plant (beam)",
+                Some(_) => {
+                    "load force to sensor displacement, full-order design plant (lumped, 7 elements)"
+                }
+            },
             "frequency [Hz]",
             "|G| [dB re 1 m / N]",
             true,

@@ -219,6 +219,20 @@ fn the_responses_and_runs_of_the_other_figures_are_the_models() {
             m[0]
         );
     }
+    // 2.4: the same on the 7-element lumped model, at its own (lower) first modes.
+    let f = fig("2.4");
+    for (name, preset) in [
+        ("MR patch (hollow blade)", "mr-patch-h2hinf"),
+        ("MR filled", "mr-filled-h2hinf"),
+    ] {
+        let mut sc = Scenario::preset(preset).unwrap();
+        sc.blade.model = sim_core::scenario::StructuralModel::Lumped;
+        let f1 = natural_frequencies_rad_s(&design_plant(&sc).unwrap().full.a).unwrap()[0]
+            / std::f64::consts::TAU;
+        assert!(f1 < modes_hz(preset)[0], "{name}: lumped {f1} Hz");
+        let peak = argmax_in(series(&f.panels[0], name), [0.8 * f1, 1.2 * f1]);
+        assert!((peak / f1 - 1.0).abs() < 0.01, "{name}: {peak} vs {f1}");
+    }
     // 3.8: the coil held at each constant current.
     for s in &fig("3.8").panels[1].series {
         let i: f64 = s.name.trim_end_matches(" A").parse().unwrap();

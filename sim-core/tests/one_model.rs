@@ -37,7 +37,7 @@ fn engine_derivatives(sim: &Simulation) -> (f64, f64) {
     (k_w, k_u)
 }
 
-/// The nominal presets on the beam, and each on the lumped model (issue 14 item 6: the same
+/// The nominal presets on the beam, and each on the lumped model (docs/model.md §1: the same
 /// modal interface; 14 elements carry the 50 mm PZT patch, 7 the magnets).
 fn scenarios() -> Vec<Scenario> {
     let mut v = Vec::new();

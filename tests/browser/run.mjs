@@ -221,7 +221,7 @@ await test("mixed H2/Hinf Designs 1 to 3 run their shipped designs on every actu
 });
 
 await test("the lumped model runs in the page with the shipped mixed design", async () => {
-  // blade.model "lumped" (issue 14 item 6): the engine and the design plant on 7 rigid
+  // blade.model "lumped" (docs/model.md §1): the engine and the design plant on 7 rigid
   // elements; the MR patch's shipped Design-1 passes the checks on that plant.
   const err = await set(page, { blade: "mr-patch", controller: "mixed", design: 1, blade_model: "lumped", lumped_elements: 7 });
   assert(err === "", `set lumped -> ${err}`);

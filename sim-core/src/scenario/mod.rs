@@ -71,7 +71,7 @@ pub struct BladeSection {
     /// equivalent beam of section 2.1, default) or `lumped` (section 2.2).
     #[serde(default)]
     pub model: StructuralModel,
-    /// Rigid elements of the lumped model (the thesis's 7; 2 to 100); unused by the beam.
+    /// Rigid elements of the lumped model (the thesis's 7; 2 to 1000); unused by the beam.
     #[serde(default = "default_elements")]
     pub elements: usize,
 }
@@ -272,8 +272,9 @@ impl Scenario {
 
     /// The scenario with repeated control, `on_s` on and `off_s` off from its current start
     /// (1 s if it had no control), each on-phase's first [`REPEATED_SETTLE_S`] left out of the
-    /// metrics (or its own settle time, or a quarter of `on_s`, if shorter). The one rule of the CLI's `--schedule
-    /// repeated`, `reproduce`'s Table 5.4 runs and the page's repeated schedule.
+    /// metrics (or its own settle time, or a quarter of `on_s`, if shorter). The one rule of
+    /// the CLI's `--schedule repeated`, `reproduce`'s Table 5.4 runs and the page's repeated
+    /// schedule.
     pub fn with_repeated_control(&self, on_s: f64, off_s: f64) -> Self {
         let start_s = match self.schedule {
             Schedule::Continuous { start_s } | Schedule::Repeated { start_s, .. } => start_s,
