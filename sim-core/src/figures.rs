@@ -622,7 +622,7 @@ fn constant_current() -> Result<Made, ScenarioError> {
         }
         sc.controller = crate::synthesis::ControllerSpec::new(DesignMethod::Off);
         sc.schedule = Schedule::Off;
-        sc.duration_s = 12.0;
+        sc.duration_s = 40.0;
         let (s, _) = samples_of(&sc)?;
         let kept: Vec<&StepOutput> = s.iter().filter(|o| o.t_s >= 9.0).collect();
         ours.push(format!(

@@ -58,13 +58,15 @@ pub fn write_all(dir: &Path, figs: &[Result<Figure, FigureError>]) -> anyhow::Re
                 draw(fig, &dir.join(&png))?;
                 std::fs::write(dir.join(&csv), csv_of(fig))
                     .with_context(|| format!("writing {csv}"))?;
+                // a `|` inside a cell (|Delta_m|) would split the Markdown table
+                let cell = |t: &str| t.replace('|', "\\|");
                 let _ = writeln!(
                     index,
                     "| {} | {} | {} | {} | [png]({png}), [csv]({csv}) |",
                     fig.id,
-                    fig.caption,
-                    fig.thesis_shows,
-                    fig.ours.replace('|', "/")
+                    cell(fig.caption),
+                    cell(fig.thesis_shows),
+                    cell(&fig.ours)
                 );
                 written.push(Written {
                     id: fig.id.to_owned(),
