@@ -10,6 +10,8 @@ use serde::Serialize;
 
 use crate::lti::{ControlError, FrequencyEvaluator, natural_frequencies_rad_s};
 use crate::scenario::design::{ControllerChoice, design, design_plant, open_loop_response};
+use crate::scenario::measure::mode_reduction_db;
+use crate::scenario::presets::power_run_scenario;
 use crate::scenario::seeds::map_parallel;
 use crate::scenario::{ActuatorSection, Recording, Scenario, ScenarioError};
 use crate::sim::spectrum::transfer_h1;
@@ -834,16 +836,6 @@ fn angle_of_attack() -> Result<Made, ScenarioError> {
     ))
 }
 
-/// The peak of `|H|^2` within +-15 % of `f_hz`.
-fn peak_near(freq_hz: &[f64], density: &[f64], f_hz: f64) -> f64 {
-    freq_hz
-        .iter()
-        .zip(density)
-        .filter(|(x, _)| (**x - f_hz).abs() <= crate::synthesis::MODE_WINDOW_FRACTION * f_hz)
-        .map(|(_, d)| *d)
-        .fold(0.0, f64::max)
-}
-
 fn spectra(preset: &str) -> Result<Made, ScenarioError> {
     let mut sc = Scenario::preset(preset)?;
     sc.duration_s = SPECTRUM_S;
@@ -878,10 +870,7 @@ fn spectra(preset: &str) -> Result<Made, ScenarioError> {
         .take(2)
         .enumerate()
         .map(|(k, &f)| {
-            let r = 10.0
-                * (peak_near(&hu.freq_hz, &hu.density, f)
-                    / peak_near(&hc.freq_hz, &hc.density, f).max(f64::MIN_POSITIVE))
-                .log10();
+            let r = mode_reduction_db(&hu, &hc, f);
             format!("mode {} ({f:.2} Hz) {r:.2} dB", k + 1)
         })
         .collect();
@@ -1077,14 +1066,9 @@ fn added_mass(preset: &str) -> Result<Made, ScenarioError> {
     ))
 }
 
-/// The 30 s repeated run of Table 5.4 (cycle from 0 s, as `reproduce`).
+/// The 30 s repeated run of Table 5.4 ([`power_run_scenario`], as `reproduce`).
 fn power_run(preset: &str) -> Result<(Vec<StepOutput>, f64), ScenarioError> {
-    let mut sc = Scenario::preset(&format!("{preset}-repeated"))?;
-    sc.duration_s = REPEATED_S;
-    if let Schedule::Repeated { start_s, .. } = &mut sc.schedule {
-        *start_s = 0.0;
-    }
-    let run = sc.run(Recording::Full)?;
+    let run = power_run_scenario(preset, REPEATED_S)?.run(Recording::Full)?;
     let mean = run.recorder.metrics().mean_power_w;
     Ok((run.recorder.samples().copied().collect(), mean))
 }

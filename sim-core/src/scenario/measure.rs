@@ -8,7 +8,7 @@ use super::design::ControllerDesign;
 use super::seeds::{interval_95, map_parallel};
 use super::{Recording, Scenario, ScenarioError};
 use crate::sim::Schedule;
-use crate::sim::spectrum::transfer_h1;
+use crate::sim::spectrum::{Psd, transfer_h1};
 use crate::synthesis::{DesignMethod, MODE_WINDOW_FRACTION};
 
 /// Simulated time per seed, s: 240 s gives 14 segments of 16.4 s (0.06 Hz bins) at 1 kHz.
@@ -32,6 +32,23 @@ pub struct MeasuredReduction {
     pub seeds: Vec<u64>,
     /// Simulated time per seed, s.
     pub seconds: f64,
+}
+
+/// The reduction at the mode `f_hz` between two H1 estimates (`density` is `|H|^2`): the peak
+/// of the uncontrolled `hu` over the peak of the controlled `hc` within +-15 % of the mode, dB.
+pub fn mode_reduction_db(hu: &Psd, hc: &Psd, f_hz: f64) -> f64 {
+    let peak = |h: &Psd| {
+        h.freq_hz
+            .iter()
+            .zip(&h.density)
+            .filter(|(x, _)| {
+                **x >= (1.0 - MODE_WINDOW_FRACTION) * f_hz
+                    && **x <= (1.0 + MODE_WINDOW_FRACTION) * f_hz
+            })
+            .map(|(_, d)| *d)
+            .fold(0.0_f64, f64::max)
+    };
+    10.0 * (peak(hu) / peak(hc).max(f64::MIN_POSITIVE)).log10()
 }
 
 /// The measured reduction at modes 1 and 2 of a design whose loop is nonlinear (the switching
@@ -71,21 +88,7 @@ pub fn measured_reduction(
         );
         Ok(modes_hz
             .iter()
-            .map(|&f| {
-                let peak = |h: &crate::sim::spectrum::Psd| {
-                    h.freq_hz
-                        .iter()
-                        .zip(&h.density)
-                        .filter(|(x, _)| {
-                            **x >= (1.0 - MODE_WINDOW_FRACTION) * f
-                                && **x <= (1.0 + MODE_WINDOW_FRACTION) * f
-                        })
-                        .map(|(_, d)| *d)
-                        .fold(0.0_f64, f64::max)
-                };
-                // density is |H|^2
-                10.0 * (peak(&hu) / peak(&hc).max(f64::MIN_POSITIVE)).log10()
-            })
+            .map(|&f| mode_reduction_db(&hu, &hc, f))
             .collect())
     };
     let per_seed = map_parallel(&MEASURE_SEEDS, one)?;

@@ -56,6 +56,21 @@ pub fn base_preset(blade: BladeConfig) -> &'static str {
     }
 }
 
+/// The repeated-control run of Table 5.4 for `preset` (its `-repeated` preset, 2 s on / 2 s
+/// off, assumed) lasting `seconds`, the cycle from 0 s: the thesis's run is 30 s of repeated
+/// control, not the preset's 8 s of uncontrolled start. `reproduce` and the figures run it.
+pub fn power_run_scenario(
+    preset: &str,
+    seconds: f64,
+) -> Result<super::Scenario, super::ScenarioError> {
+    let mut sc = super::Scenario::preset(&format!("{preset}-repeated"))?;
+    sc.duration_s = seconds;
+    if let crate::sim::Schedule::Repeated { start_s, .. } = &mut sc.schedule {
+        *start_s = 0.0;
+    }
+    Ok(sc)
+}
+
 /// A closed-loop result the thesis reports: the gain reduction at modes 1 and 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ThesisReduction {

@@ -30,7 +30,7 @@ use sim_core::plant::ActuatorModel;
 use sim_core::power::{self, PowerReading};
 use sim_core::scenario::design::{DesignSource, design};
 use sim_core::scenario::measure::{MeasuredReduction, measured_reduction_of};
-use sim_core::scenario::presets::{THESIS_REDUCTIONS, ThesisReduction};
+use sim_core::scenario::presets::{THESIS_REDUCTIONS, ThesisReduction, power_run_scenario};
 use sim_core::scenario::seeds::{DEFAULT_SEEDS, consecutive_seeds, map_parallel, run_seeds};
 use sim_core::scenario::{ActuatorSection, Recording, Scenario, StructuralModel};
 use sim_core::sim::Schedule;
@@ -248,17 +248,11 @@ fn power_run(
     thesis_w: f64,
     bias_a: Option<f64>,
 ) -> anyhow::Result<PowerRun> {
-    let mut sc = Scenario::preset(&format!("{preset}-repeated"))?;
-    sc.duration_s = seconds;
+    let mut sc = power_run_scenario(preset, seconds)?;
     if let (Some(b), ActuatorSection::Electromagnet { bias_current_a, .. }) =
         (bias_a, &mut sc.actuator)
     {
         *bias_current_a = b;
-    }
-    // The thesis's run is 30 s of repeated control: the cycle from 0 s, not the preset's 8 s
-    // of uncontrolled start.
-    if let Schedule::Repeated { start_s, .. } = &mut sc.schedule {
-        *start_s = 0.0;
     }
     let run = sc.run(Recording::Full)?;
     let m = run.recorder.metrics();
