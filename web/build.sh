@@ -80,6 +80,20 @@ else
   echo "$STAMP_NOW" > "$STAMP"
 fi
 
+# The design worker (web/design-worker.js): sim-core's LMI solver as its own wasm module, built
+# for WASI (the BLAS bindings Clarabel calls through need libc's C types; see
+# sim-core/src/design_worker.rs). The page's bundle has no solver; this module is fetched only
+# when a mixed design is redesigned.
+if ! rustup target list --installed | grep -q '^wasm32-wasip1$'; then
+  echo "build: adding rustup target wasm32-wasip1"
+  rustup target add wasm32-wasip1
+fi
+echo "build: cargo rustc -p sim-core --lib --crate-type cdylib --target wasm32-wasip1 --features worker"
+cargo rustc -p sim-core --lib --crate-type cdylib --target wasm32-wasip1 --profile "$PROFILE" \
+  --features worker
+cp "target/wasm32-wasip1/$PROFILE/sim_core.wasm" "$DIST/bladesim_lmi.wasm"
+cp web/design-worker.js web/lmi-wasi.mjs "$DIST/"
+
 cp index.html "$DIST/index.html"
 if [ -d assets ]; then
   rm -rf "$DIST/assets"

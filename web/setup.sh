@@ -8,6 +8,11 @@ if ! rustup target list --installed | grep -q '^wasm32-unknown-unknown$'; then
   echo "setup: adding rustup target wasm32-unknown-unknown"
   rustup target add wasm32-unknown-unknown
 fi
+# The page's design worker (sim-core's LMI solver, web/build.sh) is built for WASI.
+if ! rustup target list --installed | grep -q '^wasm32-wasip1$'; then
+  echo "setup: adding rustup target wasm32-wasip1"
+  rustup target add wasm32-wasip1
+fi
 if ! rustup component list --installed 2>/dev/null | grep -q '^clippy'; then
   rustup component add clippy
 fi

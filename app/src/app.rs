@@ -27,6 +27,8 @@ pub struct FrameStats {
     pub frames: u64,
     /// Simulated seconds per wall-clock second, exponential mean.
     pub realtime_factor: f64,
+    /// Share of recent frames whose steps hit the CPU budget, exponential mean (0 to 1).
+    pub budget_hit_share: f64,
 }
 
 /// The bladesim app.
@@ -243,6 +245,8 @@ impl BladeApp {
         if frame_dt_s > 0.0 {
             let rtf = self.model.sim_advance_last_frame_s / frame_dt_s;
             self.stats.realtime_factor = 0.9 * self.stats.realtime_factor + 0.1 * rtf;
+            let hit = if self.model.budget_hit { 1.0 } else { 0.0 };
+            self.stats.budget_hit_share = 0.9 * self.stats.budget_hit_share + 0.1 * hit;
         }
 
         let narrow = ui.available_width() < NARROW_WIDTH;
@@ -267,6 +271,9 @@ impl BladeApp {
                     "running"
                 };
                 ui.label(format!("t = {:.2} s ({status})", self.model.time_s()));
+                if let Some(text) = self.behind_text() {
+                    ui.colored_label(ui.visuals().warn_fg_color, text);
+                }
             });
             if let Some(e) = &self.settings_error {
                 ui.colored_label(ui.visuals().error_fg_color, e);
@@ -396,6 +403,22 @@ impl BladeApp {
         }
     }
 
+    /// "behind real time" with the achieved speed, when the steps of recent frames did not fit
+    /// in the CPU budget per frame (the simulation then runs slower than asked).
+    pub fn behind_text(&self) -> Option<String> {
+        let asked = self.settings.sim_speed;
+        let achieved = self.stats.realtime_factor;
+        (!self.settings.paused
+            && self.stats.budget_hit_share > 0.5
+            && achieved.is_finite()
+            && achieved < 0.95 * asked)
+            .then(|| {
+                format!(
+                    "behind real time: x{achieved:.2} of the x{asked:.2} asked (this machine cannot step faster)"
+                )
+            })
+    }
+
     fn debug_overlay(&self, ctx: &egui::Context) {
         egui::Area::new(egui::Id::unique("debug_overlay"))
             .anchor(egui::Align2::RIGHT_BOTTOM, egui::Vec2::new(-8.0, -8.0))
@@ -452,6 +475,13 @@ impl BladeApp {
             controller: self.settings.controller.id().to_owned(),
             design: self.settings.design,
             controller_source: controller_source(&self.model),
+            design_weights: self.model.main_design().and_then(|d| d.weights),
+            design_achieved_norms: self
+                .model
+                .main_design()
+                .map(|d| [d.achieved_hinf, d.achieved_h2])
+                .filter(|n| n.iter().all(|v| v.is_finite())),
+            design_progress_iterations: crate::control::progress_iterations(),
             air_speed_m_s: self.settings.air_speed_m_s,
             sensor_position_m: self.settings.sensor_position_m,
             blade_model: match self.settings.blade_model {
@@ -466,6 +496,7 @@ impl BladeApp {
             frame_cpu_ms: self.stats.cpu_ms,
             steps_last_frame: self.model.steps_last_frame,
             realtime_factor: self.stats.realtime_factor,
+            behind_real_time: self.behind_text(),
             frames: self.stats.frames,
             error: self
                 .settings_error

@@ -2,7 +2,8 @@
 //! (`sim_core::scenario::design`): the user's choice goes into the run's scenario
 //! ([`Scenario::with_controller`]), the service makes and checks the controller (shipped or
 //! live, limits and estimators, one cache), and the app only runs a long synthesis (a mixed LMI
-//! without a usable shipped design) on a worker thread natively, and labels the result.
+//! without a usable shipped design) on a worker thread natively or in the page's design worker
+//! ([`crate::design_worker`]), and labels the result.
 
 use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
@@ -49,21 +50,33 @@ impl Job {
 
 type Slots = HashMap<String, Arc<OnceLock<DesignResult>>>;
 
-/// Designs running on worker threads, by scenario (a second request joins the first).
+/// Designs running on a worker (thread or the page's design worker), by scenario (a second
+/// request joins the first).
 fn in_flight() -> &'static Mutex<Slots> {
     static F: OnceLock<Mutex<Slots>> = OnceLock::new();
     F.get_or_init(|| Mutex::new(HashMap::new()))
 }
 
-fn run(sc: &Scenario) -> DesignResult {
+/// What a cancelled design reports.
+pub const CANCELLED: &str = "design cancelled";
+
+pub(crate) fn run(sc: &Scenario) -> DesignResult {
     design(sc).map_err(|e| e.to_string())
 }
 
+/// Fills the slot of `key` with `result` and forgets the key.
+pub(crate) fn finish(key: &str, slot: &Arc<OnceLock<DesignResult>>, result: DesignResult) {
+    let _ = slot.set(result);
+    if let Ok(mut f) = in_flight().lock() {
+        f.remove(key);
+    }
+}
+
 /// Starts the design of the scenario's controller: at once when it is fast or cached
-/// ([`Job::Ready`]); natively a long synthesis runs on a worker thread ([`Job::Pending`]). The
-/// web has no threads here: there the slow path runs at once (and says the LMI is native-only).
+/// ([`Job::Ready`]); a long synthesis (a mixed LMI without a usable shipped design) runs on a
+/// worker thread natively and in the page's design worker on the web ([`Job::Pending`]).
 pub fn start(sc: &Scenario) -> Job {
-    match design_if_fast(sc, cfg!(target_arch = "wasm32")) {
+    match design_if_fast(sc, false) {
         Ok(Some(d)) => return Job::Ready(Ok(d)),
         Err(e) => return Job::Ready(Err(e.to_string())),
         Ok(None) => {}
@@ -82,19 +95,52 @@ pub fn start(sc: &Scenario) -> Job {
     let slot = Arc::new(OnceLock::new());
     flying.insert(key.clone(), slot.clone());
     drop(flying);
-    let (sc, out) = (sc.clone(), slot.clone());
-    let spawned = std::thread::Builder::new()
-        .name("bladesim-design".into())
-        .spawn(move || {
-            let _ = out.set(run(&sc));
-            if let Ok(mut f) = in_flight().lock() {
-                f.remove(&key);
-            }
-        });
-    if let Err(e) = spawned {
-        return Job::Ready(Err(format!("design: could not start a worker thread: {e}")));
+    #[cfg(target_arch = "wasm32")]
+    {
+        crate::design_worker::start(sc, key, slot.clone());
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let (sc, out, k) = (sc.clone(), slot.clone(), key.clone());
+        let spawned = std::thread::Builder::new()
+            .name("bladesim-design".into())
+            .spawn(move || finish(&k, &out, run(&sc)));
+        if let Err(e) = spawned {
+            finish(
+                &key,
+                &slot,
+                Err(format!("design: could not start a worker thread: {e}")),
+            );
+        }
     }
     Job::Pending(slot)
+}
+
+/// Cancels the designs still running: their jobs report [`CANCELLED`] (natively the thread
+/// finishes unheard; on the web the design worker is stopped and made anew on the next design).
+pub fn cancel() {
+    #[cfg(target_arch = "wasm32")]
+    crate::design_worker::stop();
+    let slots: Vec<(String, Arc<OnceLock<DesignResult>>)> = in_flight()
+        .lock()
+        .map(|mut f| f.drain().collect())
+        .unwrap_or_default();
+    for (_, slot) in slots {
+        let _ = slot.set(Err(CANCELLED.to_owned()));
+    }
+}
+
+/// Progress of a design in the page's design worker: solver iterations so far (`None`
+/// natively, or when none runs).
+pub fn progress_iterations() -> Option<u32> {
+    #[cfg(target_arch = "wasm32")]
+    {
+        crate::design_worker::progress()
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        None
+    }
 }
 
 /// Title: "H2/Hinf Design 1", "Hinf (Riccati), weights of Design 2", "Switching LQG ...".

@@ -18,6 +18,8 @@ pub mod shared;
 pub mod sound;
 
 #[cfg(target_arch = "wasm32")]
+mod design_worker;
+#[cfg(target_arch = "wasm32")]
 mod web;
 // The JavaScript API `window.bladesim` (owned by the "web" engineer).
 #[cfg(target_arch = "wasm32")]

@@ -19,8 +19,10 @@ use crate::settings::{BladeConfig, BladeLabels, DesignMethod, MethodLabels, Sett
 
 /// History window kept for the plots [s].
 pub const HISTORY_S: f64 = 10.0;
-/// Largest frame interval fed to the accumulator [s] (after a stall, do not catch up).
-pub const MAX_FRAME_DT_S: f64 = 0.1;
+/// Largest frame interval fed to the accumulator [s]: a slow frame (software WebGL at a few
+/// frames per second) is caught up in full, a stall or a hidden tab is not. What bounds the
+/// steps of one frame is the CPU budget of [`Model::advance`], not this interval.
+pub const MAX_FRAME_DT_S: f64 = 1.0;
 /// Window of the "recent" statistics (RMS, mean power) the UI shows [s].
 pub const RECENT_S: f64 = 1.0;
 
@@ -41,6 +43,8 @@ pub enum ControllerState {
         since: Instant,
         /// The job.
         job: Job,
+        /// The design that runs meanwhile (and again if this one is cancelled).
+        previous: Option<Arc<ControllerDesign>>,
     },
     /// The design failed: the run is WITHOUT control.
     Failed(String),
@@ -213,10 +217,16 @@ impl Model {
                 Ok(sc) => {
                     let job = crate::control::start(&sc);
                     run.scenario = sc;
+                    let previous = match &run.controller {
+                        ControllerState::Design(d) => Some(d.clone()),
+                        ControllerState::Pending { previous, .. } => previous.clone(),
+                        _ => None,
+                    };
                     run.controller = ControllerState::Pending {
                         what: format!("{label} for the {}", run.blade.label()),
                         since: Instant::now(),
                         job,
+                        previous,
                     };
                     Self::finish_design(run);
                 }
@@ -230,12 +240,23 @@ impl Model {
 
     /// Installs the controller of a finished design job of `run`; returns whether it did.
     fn finish_design(run: &mut Run) -> bool {
-        let ControllerState::Pending { job, .. } = &run.controller else {
+        let ControllerState::Pending { job, previous, .. } = &run.controller else {
             return false;
         };
         let Some(result) = job.poll() else {
             return false;
         };
+        if result
+            .as_ref()
+            .is_err_and(|e| e == crate::control::CANCELLED)
+        {
+            // Cancelled: the controller that ran meanwhile (still installed) stays.
+            run.controller = match previous {
+                Some(d) => ControllerState::Design(d.clone()),
+                None => ControllerState::None,
+            };
+            return true;
+        }
         let made = result.and_then(|d| match d {
             Some(d) => d
                 .controller()
@@ -269,6 +290,12 @@ impl Model {
         if changed {
             self.controller_generation += 1;
         }
+    }
+
+    /// Cancels the designs still running: each run keeps the controller it ran meanwhile.
+    pub fn cancel_designs(&mut self) {
+        crate::control::cancel();
+        self.poll_designs();
     }
 
     /// Whether a design is still running.

@@ -48,6 +48,14 @@ pub struct StateSnapshot {
     /// (assets/controllers), `live` (designed in this process), `pending` (designing on a
     /// worker thread), `failed` (then `error` says why and the run is without control).
     pub controller_source: String,
+    /// Weights W1, W2, We and epsilon of the running mixed or Hinf design (the defaults
+    /// included), in the form `set({"weights": ...})` takes; `null` for other controllers.
+    pub design_weights: Option<sim_core::synthesis::WeightSpec>,
+    /// Achieved closed-loop Hinf and H2 norms of the running mixed or Hinf design on its
+    /// generalised plant (`null` when none).
+    pub design_achieved_norms: Option<[f64; 2]>,
+    /// Solver iterations so far of a mixed design running in the page's design worker.
+    pub design_progress_iterations: Option<u32>,
     /// Air speed [m/s].
     pub air_speed_m_s: f64,
     /// Sensor position along the blade [m].
@@ -67,6 +75,8 @@ pub struct StateSnapshot {
     /// Simulated seconds per wall-clock second over the last frames (real-time factor of the
     /// requested speed, not the maximum).
     pub realtime_factor: f64,
+    /// The page's "behind real time" notice, when the steps do not fit in the CPU budget.
+    pub behind_real_time: Option<String>,
     /// Frames drawn so far.
     pub frames: u64,
     /// Last error (bad input, engine failure), if any.

@@ -583,25 +583,17 @@ fn samples_of(sc: &Scenario) -> Result<(Vec<StepOutput>, Simulation), ScenarioEr
     Ok((run.recorder.samples().copied().collect(), run.sim))
 }
 
-/// About `points` samples of `s`: in each bucket the samples of its smallest and largest tip
-/// displacement, in time order (an envelope that keeps the peaks a plot would lose).
+/// About `points` samples of `s`: the envelope of the tip displacements
+/// ([`crate::envelope::envelope_indices`]), so a plot keeps the peaks it would otherwise lose.
 fn decimated(s: &[StepOutput], points: usize) -> impl Iterator<Item = &StepOutput> {
-    let bucket = (2 * s.len() / points.max(2)).max(1);
-    s.chunks(bucket).flat_map(|c| {
-        if c.len() < 3 {
-            return c.iter().collect::<Vec<_>>();
-        }
-        let by = |a: &&StepOutput, b: &&StepOutput| {
-            (a.tip_m + a.tip_uncontrolled_m).total_cmp(&(b.tip_m + b.tip_uncontrolled_m))
-        };
-        let lo = c.iter().min_by(by).unwrap_or(&c[0]);
-        let hi = c.iter().max_by(by).unwrap_or(&c[0]);
-        if lo.t_s <= hi.t_s {
-            vec![lo, hi]
-        } else {
-            vec![hi, lo]
-        }
-    })
+    let bucket = (4 * s.len() / points.max(4)).max(1);
+    crate::envelope::envelope_indices(
+        s.len(),
+        |i| (i / bucket) as i64,
+        |i| s[i].tip_m + s[i].tip_uncontrolled_m,
+    )
+    .into_iter()
+    .map(move |i| &s[i])
 }
 
 fn rms(v: impl Iterator<Item = f64>) -> f64 {

@@ -30,6 +30,9 @@
 pub mod actuator;
 pub mod aero;
 pub mod blade;
+#[cfg(all(target_os = "wasi", feature = "worker"))]
+pub mod design_worker;
+pub mod envelope;
 pub mod figures;
 pub mod lti;
 pub mod plant;

@@ -9,7 +9,19 @@ import { readFileSync, writeFileSync } from "node:fs";
 import { join } from "node:path";
 import { gzipSync } from "node:zlib";
 import { fileURLToPath } from "node:url";
-import { DIST, artifact, launch, newAppContext, openApp, set, startServer, state, until } from "./lib.mjs";
+import {
+  DIST,
+  artifact,
+  launch,
+  launchSoftwareGl,
+  measureFrames,
+  newAppContext,
+  openApp,
+  set,
+  startServer,
+  state,
+  until,
+} from "./lib.mjs";
 
 const MB = 1e6;
 
@@ -104,6 +116,53 @@ export async function measureBudgets(browser, url) {
     asserted: true,
   });
   await ctx.close();
+  rows.push(...(await measureSoftwareGl(url)));
+  return rows;
+}
+
+/**
+ * Drawing budgets on a machine without GPU acceleration (WebGL2 on SwiftShader, the flags of
+ * the developers' guide), reported: frames per second and simulated over wall time at speed 1
+ * for 1280x720 with the default panels and 1600x1200 with every panel, the app's CPU per frame
+ * with every panel, and the frames drawn while paused (no continuous repaint).
+ */
+export async function measureSoftwareGl(url) {
+  const rows = [];
+  const atLeast = (name, value, text, target, targetText) =>
+    rows.push({ name, value, value_text: text, target_text: targetText, ok: Number.isFinite(value) && value >= target, asserted: false });
+  const atMost = (name, value, text, target, targetText) =>
+    rows.push({ name, value, value_text: text, target_text: targetText, ok: Number.isFinite(value) && value <= target, asserted: false });
+  const browser = await launchSoftwareGl();
+  try {
+    for (const [w, h, all] of [
+      [1280, 720, false],
+      [1600, 1200, true],
+    ]) {
+      const ctx = await browser.newContext({ viewport: { width: w, height: h } });
+      const p = await ctx.newPage();
+      await openApp(p, url, 3);
+      const err = await set(p, { all_panels: all, paused: false, sim_speed: 1 });
+      if (err) throw new Error(`set: ${err}`);
+      const m = await measureFrames(p, 5);
+      const what = `${w}x${h}, ${all ? "all panels" : "default panels"}, software WebGL`;
+      atLeast(`frames per second, ${what}`, m.fps, `${m.fps.toFixed(1)} fps`, all ? 15 : 30, all ? ">= 15 fps" : ">= 30 fps");
+      atLeast(`simulated / wall time at speed 1, ${what}`, m.simOverWall, `${m.simOverWall.toFixed(3)}`, 0.95, ">= 0.95");
+      if (all) {
+        atMost(`app CPU per frame (median), ${what}`, m.cpuMedianMs, `${m.cpuMedianMs.toFixed(2)} ms`, 8, "<= 8 ms");
+        await set(p, { paused: true });
+        await p.waitForTimeout(1000);
+        const a = await state(p);
+        await p.waitForTimeout(3000);
+        const b = await state(p);
+        const idle = (b.frames - a.frames) / 3;
+        atMost("frames per second while paused, nothing changing", idle, `${idle.toFixed(2)} fps`, 1, "<= 1 fps");
+      }
+      writeFileSync(artifact(`budget-software-gl-${w}x${h}.png`), await p.screenshot());
+      await ctx.close();
+    }
+  } finally {
+    await browser.close();
+  }
   return rows;
 }
 

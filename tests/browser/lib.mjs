@@ -226,3 +226,45 @@ export function makeRunner() {
 export function assert(cond, msg) {
   if (!cond) throw new Error(`assertion failed: ${msg}`);
 }
+
+/**
+ * Chromium flags of a machine without GPU acceleration as the developers' guide measures it:
+ * WebGL2 through ANGLE on SwiftShader (a blank WebGL2 page draws 60 fps with them here).
+ */
+export const SOFTWARE_GL_ARGS = [
+  ...CHROMIUM_ARGS.filter((a) => a !== "--disable-gpu"),
+  "--use-angle=swiftshader",
+  "--ignore-gpu-blocklist",
+];
+
+/** Launches headless Chromium with [`SOFTWARE_GL_ARGS`]. */
+export function launchSoftwareGl() {
+  return chromium.launch({ executablePath: chromiumPath(), headless: true, args: SOFTWARE_GL_ARGS });
+}
+
+/**
+ * Frames per second, simulated over wall time and the median app CPU per frame of a running
+ * page over `seconds` (wall time read inside the page), after `warmupMs`.
+ */
+export async function measureFrames(page, seconds = 5, warmupMs = 2000) {
+  await page.waitForTimeout(warmupMs);
+  const read = () =>
+    page.evaluate(() => ({ s: JSON.parse(window.bladesim.state()), t: performance.now() }));
+  const a = await read();
+  const cpu = [];
+  const n = Math.max(1, Math.round(seconds * 5));
+  for (let i = 0; i < n; i++) {
+    await page.waitForTimeout(200);
+    cpu.push((await read()).s.frame_cpu_ms);
+  }
+  const b = await read();
+  const wall = (b.t - a.t) / 1e3;
+  cpu.sort((x, y) => x - y);
+  return {
+    fps: (b.s.frames - a.s.frames) / wall,
+    simOverWall: (b.s.sim_time_s - a.s.sim_time_s) / wall,
+    cpuMedianMs: cpu[Math.floor(cpu.length / 2)],
+    wallS: wall,
+    behind: b.s.behind_real_time ?? null,
+  };
+}

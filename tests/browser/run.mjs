@@ -10,7 +10,9 @@ import {
   assert,
   imageStats,
   launch,
+  launchSoftwareGl,
   makeRunner,
+  measureFrames,
   newAppContext,
   openApp,
   set,
@@ -257,6 +259,57 @@ await test("Riccati Hinf is designed live in the page, also for a moved sensor",
   return out.join("; ");
 });
 
+await test("a mixed H2/Hinf redesign with edited weights is solved live in the page's design worker", async () => {
+  // The page's bundle has no LMI solver: the design path hands the LMI to web/design-worker.js
+  // (sim-core's solver built for WASI) and finishes the design with its solution. The page
+  // keeps drawing meanwhile, and the design is the CLI's (achieved norms within 0.1 %).
+  let err = await set(page, { blade: "mr-patch", controller: "mixed", design: 1, sensor_position_m: 0.7, paused: false });
+  assert(err === "", `set mixed -> ${err}`);
+  const s0 = await until(async () => {
+    const t = await state(page);
+    return t.controller === "mixed" && t.controller_source === "shipped" && t.design_weights && t;
+  }, "the shipped Design-1 with its weights in state().design_weights");
+  const edited = structuredClone(s0.design_weights);
+  edited.epsilon = Number((s0.design_weights.epsilon * 1.25).toPrecision(6));
+  const t0 = Date.now();
+  err = await set(page, { weights: edited });
+  assert(err === "", `set weights -> ${err}`);
+  let sawPending = false;
+  let maxIterations = 0;
+  const s1 = await until(async () => {
+    const t = await state(page);
+    if (t.controller_source === "pending") sawPending = true;
+    maxIterations = Math.max(maxIterations, t.design_progress_iterations ?? 0);
+    return t.controller_source !== "pending" && t.design_weights?.epsilon === edited.epsilon && t;
+  }, "the live redesign to finish", 90000, 100);
+  const wallS = (Date.now() - t0) / 1e3;
+  const fps = (s1.frames - s0.frames) / wallS;
+  assert(s1.controller_source === "live", `controller_source ${s1.controller_source} (${s1.error})`);
+  assert(sawPending, "the design was pending while the worker solved it");
+  assert(s1.frames - s0.frames >= 3, `${s1.frames - s0.frames} frames drawn during the ${wallS.toFixed(1)} s solve`);
+  assert(s1.design_achieved_norms, `achieved norms ${JSON.stringify(s1.design_achieved_norms)}`);
+  // The same design by the CLI (native solver).
+  const sc = JSON.parse(readFileSync(`${ROOT}/assets/presets/mr-patch-h2hinf.json`, "utf8"));
+  sc.controller.weights = edited;
+  delete sc.controller.shipped;
+  const scPath = artifact("live-mixed-scenario.json");
+  writeFileSync(scPath, JSON.stringify(sc, null, 2));
+  const args = ["design", "--scenario", scPath, "--json"];
+  const [cmd, cmdArgs] = process.env.BLADESIM_CLI
+    ? [process.env.BLADESIM_CLI, args]
+    : ["cargo", ["run", "-q", "--release", "-p", "sim-core", "--bin", "bladesim", "--", ...args]];
+  const cli = JSON.parse(execFileSync(cmd, cmdArgs, { cwd: ROOT, encoding: "utf8", stdio: ["ignore", "pipe", "inherit"] }));
+  const [hinf, h2] = s1.design_achieved_norms;
+  const rel = (a, b) => Math.abs(a - b) / Math.abs(b);
+  assert(rel(hinf, cli.achieved_hinf) <= 1e-3, `Hinf page ${hinf} vs CLI ${cli.achieved_hinf}`);
+  assert(rel(h2, cli.achieved_h2) <= 1e-3, `H2 page ${h2} vs CLI ${cli.achieved_h2}`);
+  const r = await waitSim(page, 2.5);
+  assert(r.tip_rms_1s_m < 0.8 * r.tip_rms_1s_uncontrolled_m, `live mixed ${r.tip_rms_1s_m} vs twin ${r.tip_rms_1s_uncontrolled_m}`);
+  await set(page, { weights: null, controller: "off" });
+  return `solved in ${wallS.toFixed(2)} s (${maxIterations} solver iterations seen), ${fps.toFixed(1)} frames/s meanwhile; ` +
+    `Hinf ${hinf.toFixed(5)} vs CLI ${cli.achieved_hinf.toFixed(5)}, H2 ${h2.toFixed(5)} vs CLI ${cli.achieved_h2.toFixed(5)}`;
+});
+
 await test("air speed 15 m/s raises the tip RMS", async () => {
   const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
   const high = await rmsAfter({ air_speed_m_s: 15 });
@@ -359,6 +412,25 @@ await test("a shared URL restores the state in a fresh browser profile", async (
     return link.slice(url.length);
   } finally {
     await fresh.close();
+  }
+});
+
+await test("at speed 1 the simulation keeps real time at 1280x720 in software WebGL", async () => {
+  // A machine without GPU acceleration (SwiftShader, the developers' guide's flags) draws a
+  // few frames per second; each frame then steps its whole interval (the cap is CPU time per
+  // frame, not the frame interval), so simulated time keeps pace with wall time.
+  const sw = await launchSoftwareGl();
+  try {
+    const ctx = await sw.newContext({ viewport: { width: 1280, height: 720 } });
+    const p = await ctx.newPage();
+    await openApp(p, url, 3);
+    const err = await set(p, { paused: false, sim_speed: 1 });
+    assert(err === "", `set -> ${err}`);
+    const m = await measureFrames(p, 5);
+    assert(m.simOverWall >= 0.95, `simulated / wall ${m.simOverWall.toFixed(3)} over ${m.wallS.toFixed(1)} s at ${m.fps.toFixed(1)} fps (>= 0.95)`);
+    return `simulated / wall ${m.simOverWall.toFixed(3)} at ${m.fps.toFixed(1)} frames/s, app CPU ${m.cpuMedianMs.toFixed(1)} ms per frame`;
+  } finally {
+    await sw.close();
   }
 });
 

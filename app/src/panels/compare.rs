@@ -1,6 +1,6 @@
 //! Compare mode: two or three configurations on the same disturbance.
 
-use egui_plot::{Legend, Line, Plot};
+use egui_plot::{Legend, Plot};
 
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::model::RECENT_S;
@@ -77,9 +77,12 @@ impl Panel for ComparePanel {
                 .link_axis(link, [true, false])
                 .show(ui, |p| {
                     for r in runs {
-                        let pts: egui_plot::PlotPoints<'_> =
-                            r.recorder().samples().map(|s| [s.t_s, f(r, s)]).collect();
-                        p.line(Line::new(r.label.clone(), pts));
+                        let pts = r
+                            .recorder()
+                            .samples()
+                            .map(|s| [s.t_s, f(r, s)])
+                            .collect::<Vec<_>>();
+                        p.line(super::column_line(p, r.label.clone(), pts));
                     }
                 });
         }

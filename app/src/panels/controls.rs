@@ -237,9 +237,12 @@ pub fn design_status_ui(ui: &mut egui::Ui, model: &crate::model::Model) {
                     ui.colored_label(
                         ui.visuals().warn_fg_color,
                         format!(
-                            "designing {what} (mixed H2/Hinf LMI, takes seconds) ... {:.0} s; \
+                            "designing {what} (mixed H2/Hinf LMI, takes seconds) ... {:.0} s{}; \
                              the previous controller runs meanwhile",
-                            since.elapsed().as_secs_f64()
+                            since.elapsed().as_secs_f64(),
+                            crate::control::progress_iterations()
+                                .map(|n| format!(", {n} solver iterations"))
+                                .unwrap_or_default()
                         ),
                     );
                 });

@@ -18,6 +18,8 @@ pub mod labels {
     pub const REDESIGN: &str = "Redesign with these weights";
     /// Back to the default weights.
     pub const DEFAULTS: &str = "Default weights";
+    /// Stops a running design; the weights and the controller stay as before it.
+    pub const CANCEL: &str = "Cancel the design";
     /// LQG input weight R.
     pub const LQG_R: &str = "LQG R (input weight)";
     /// Gain of W1.
@@ -31,6 +33,8 @@ pub struct DesignPanel {
     lqg: Option<LqgSpec>,
     /// Controller generation the edit buffers were loaded at.
     loaded_at: Option<u64>,
+    /// The settings' weights before the last redesign (what a cancel restores).
+    before_redesign: Option<(Option<WeightSpec>, Option<LqgSpec>)>,
 }
 
 fn number(ui: &mut egui::Ui, label: &str, v: &mut f64, (min, max): (f64, f64)) -> bool {
@@ -150,8 +154,8 @@ impl Panel for DesignPanel {
          panel) and of the switching LQG (5.15, 5.19). The thesis gives no weight values: the \
          defaults are assumed and place the modal weights at the last controlled and first \
          neglected modes. Riccati Hinf and LQG redesign live in milliseconds; the LMI-based \
-         mixed design takes seconds natively (on a worker thread) and is the shipped \
-         precomputed one on the web. Thesis Table 5.1 (MR patch, Design 1): about 40 dB less \
+         mixed design takes seconds (natively on a worker thread, in the page in its design \
+         worker, with a cancel button); the default weights use the shipped precomputed design. Thesis Table 5.1 (MR patch, Design 1): about 40 dB less \
          at mode 1."
     }
 
@@ -168,14 +172,12 @@ impl Panel for DesignPanel {
             }
         }
         super::controls::design_status_ui(ui, cx.model);
-        if cfg!(target_arch = "wasm32") && method == DesignMethod::Mixed {
-            ui.colored_label(
-                ui.visuals().warn_fg_color,
-                "On the web the mixed H2/Hinf design is the shipped one (assets/controllers, \
-                 made natively by the LMI solver, which is not built for wasm32): its weights \
-                 cannot be redesigned here. Edit the weights and redesign with Hinf (Riccati) \
-                 or switching LQG, or run the native app for a live mixed design.",
-            );
+        if cx.model.design_pending() && ui.button(labels::CANCEL).clicked() {
+            if let Some((w, l)) = self.before_redesign.take() {
+                cx.settings.weights = w;
+                cx.settings.lqg_weights = l;
+            }
+            cx.model.cancel_designs();
         }
 
         // Load the edit buffers from the running design (or the defaults) when it changes.
@@ -242,12 +244,15 @@ impl Panel for DesignPanel {
                 w_next / std::f64::consts::TAU
             ));
         }
-        let can_redesign = !(cfg!(target_arch = "wasm32") && method == DesignMethod::Mixed);
         ui.horizontal_wrapped(|ui| {
             if ui
-                .add_enabled(can_redesign, egui::Button::new(labels::REDESIGN))
+                .add_enabled(
+                    !cx.model.design_pending(),
+                    egui::Button::new(labels::REDESIGN),
+                )
                 .clicked()
             {
+                self.before_redesign = Some((cx.settings.weights, cx.settings.lqg_weights));
                 if method == DesignMethod::Lqg {
                     cx.settings.lqg_weights = self.lqg;
                 } else {

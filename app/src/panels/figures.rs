@@ -1,7 +1,7 @@
 //! The thesis's figures made by the model, on request: the data of `sim_core::figures` (the
 //! same `bladesim reproduce --figures` draws as PNG), plotted here with egui_plot.
 
-use egui_plot::{Bar, BarChart, Legend, Line, Plot, PlotPoints};
+use egui_plot::{Bar, BarChart, Legend, Plot};
 use sim_core::figures::{self, CATALOGUE, Figure, MORE, NOT_MADE};
 
 use super::{Panel, PanelContext};
@@ -73,13 +73,12 @@ fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
             return;
         }
         for s in &p.series {
-            let pts: PlotPoints<'_> =
+            let pts =
                 s.x.iter()
                     .zip(&s.y)
                     .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || **x > 0.0))
-                    .map(|(x, y)| [if log { x.log10() } else { *x }, *y])
-                    .collect();
-            pu.line(Line::new(s.name.clone(), pts));
+                    .map(|(x, y)| [if log { x.log10() } else { *x }, *y]);
+            pu.line(super::column_line(pu, s.name.clone(), pts));
         }
     });
 }

@@ -76,3 +76,19 @@ pub fn engine_state_ui(ui: &mut egui::Ui, model: &Model) -> bool {
         false
     }
 }
+
+/// A line of `points` (x increasing) decimated to the plot's pixel columns
+/// ([`sim_core::envelope::envelope_points`]): the same pixels as every point, at most four
+/// points per column, so a 20,000-sample history costs what its width costs to draw.
+pub fn column_line(
+    plot_ui: &egui_plot::PlotUi<'_>,
+    name: impl Into<String>,
+    points: impl IntoIterator<Item = [f64; 2]>,
+) -> egui_plot::Line<'static> {
+    let all: Vec<[f64; 2]> = points.into_iter().collect();
+    let ppp = f64::from(plot_ui.ctx().pixels_per_point());
+    // Columns anchored at x = 0, so they stay put while the history scrolls.
+    let width = plot_ui.transform().dvalue_dpos()[0].abs() / ppp.max(1e-3);
+    let kept = sim_core::envelope::envelope_points(&all, 0.0, width);
+    egui_plot::Line::new(name.into(), egui_plot::PlotPoints::from(kept))
+}

@@ -1,6 +1,6 @@
 //! Actuator power and energy, MR vs PZT, as bars and over time.
 
-use egui_plot::{Bar, BarChart, Legend, Line, Plot};
+use egui_plot::{Bar, BarChart, Legend, Plot};
 
 use super::{Panel, PanelContext, engine_state_ui};
 
@@ -62,9 +62,12 @@ impl Panel for PowerPanel {
                 .legend(Legend::default())
                 .show(&mut cols[1], |p| {
                     for r in runs {
-                        let pts: egui_plot::PlotPoints<'_> =
-                            r.recorder().samples().map(|s| [s.t_s, s.power_w]).collect();
-                        p.line(Line::new(r.label.clone(), pts));
+                        let pts = r
+                            .recorder()
+                            .samples()
+                            .map(|s| [s.t_s, s.power_w])
+                            .collect::<Vec<_>>();
+                        p.line(super::column_line(p, r.label.clone(), pts));
                     }
                 });
         });

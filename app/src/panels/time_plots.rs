@@ -1,11 +1,11 @@
 //! Tip displacement and control input against time, controlled and uncontrolled twin side
 //! by side.
 
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Legend, Plot};
 
 use sim_core::sim::StepOutput;
 
-use super::{Panel, PanelContext, engine_state_ui};
+use super::{Panel, PanelContext, column_line, engine_state_ui};
 use crate::model::{RECENT_S, Run};
 use crate::settings::BladeLabels;
 
@@ -16,7 +16,7 @@ pub struct TimePlots {
     last_rect: Option<egui::Rect>,
 }
 
-fn series(run: &Run, f: impl Fn(&StepOutput) -> f64) -> PlotPoints<'static> {
+fn series(run: &Run, f: impl Fn(&StepOutput) -> f64) -> Vec<[f64; 2]> {
     run.recorder().samples().map(|s| [s.t_s, f(s)]).collect()
 }
 
@@ -79,14 +79,23 @@ impl Panel for TimePlots {
             let (c0, c1) = (&mut left[0], &mut right[0]);
             c0.label("controlled");
             plot("tip_controlled", "tip [mm]").show(c0, |p| {
-                p.line(Line::new("tip, controlled", series(run, |s| s.tip_m * 1e3)));
+                p.line(column_line(
+                    p,
+                    "tip, controlled",
+                    series(run, |s| s.tip_m * 1e3),
+                ));
             });
             plot("u_controlled", u_label).show(c0, |p| {
-                p.line(Line::new("u, controlled", series(run, |s| run.input(s))));
+                p.line(column_line(
+                    p,
+                    "u, controlled",
+                    series(run, |s| run.input(s)),
+                ));
             });
             c1.label("uncontrolled twin");
             plot("tip_uncontrolled twin", "tip [mm]").show(c1, |p| {
-                p.line(Line::new(
+                p.line(column_line(
+                    p,
                     "tip, uncontrolled twin",
                     series(run, |s| s.tip_uncontrolled_m * 1e3),
                 ));

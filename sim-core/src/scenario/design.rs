@@ -295,7 +295,11 @@ pub fn design_if_fast(
         return Ok(None);
     };
     let r = r.map(Arc::new);
-    if let Ok(mut c) = cache().lock() {
+    // An LMI handed to the page's design worker is not a result: the next call, once the
+    // solution is supplied, designs.
+    if !r.as_ref().is_err_and(DesignError::is_solve_elsewhere)
+        && let Ok(mut c) = cache().lock()
+    {
         c.insert(k, r.clone());
     }
     Ok(Some(Some(r?)))

@@ -112,3 +112,22 @@ pub enum DesignError {
         error: ShippedError,
     },
 }
+
+impl DesignError {
+    /// The LMI request of a design this build hands to a solver elsewhere (the page's design
+    /// worker), if that is why it stopped.
+    pub fn solve_elsewhere(&self) -> Option<&crate::synthesis::lmi_job::LmiRequest> {
+        match self {
+            Self::Synthesis {
+                error: SynthesisError::SolveElsewhere(r),
+                ..
+            } => Some(r),
+            _ => None,
+        }
+    }
+
+    /// Whether the design stopped to hand its LMI to a solver elsewhere.
+    pub fn is_solve_elsewhere(&self) -> bool {
+        self.solve_elsewhere().is_some()
+    }
+}

@@ -109,6 +109,8 @@ pub fn design_controller(
 ) -> Result<Design, SynthesisError> {
     spec.validate()?;
     let t0 = Instant::now();
+    // The LMI's own time, when it ran elsewhere (the page's design worker).
+    let mut lmi_ms = f64::NAN;
     let dt = 1.0 / spec.sample_rate_hz;
     let (k, gamma_bound, h2_bound, generalized, lqg) = match spec.method {
         DesignMethod::Off => {
@@ -144,34 +146,27 @@ pub fn design_controller(
             (k, sol.gamma, f64::NAN, Some((g, sol.controller)), None)
         }
         DesignMethod::Mixed => {
-            #[cfg(not(target_arch = "wasm32"))]
-            {
-                let (g, g0) = generalized_for(plant, spec)?;
-                let sol = super::lmi::mixed_h2_hinf(
-                    &g,
-                    &super::lmi::LmiOptions {
-                        backoff: spec.backoff,
-                        ..Default::default()
-                    },
-                )?;
-                let k = unnormalise(&sol.controller, g0)?;
-                (
-                    k,
-                    sol.gamma_bound,
-                    sol.h2_bound,
-                    Some((g, sol.controller)),
-                    None,
-                )
-            }
-            #[cfg(target_arch = "wasm32")]
-            {
-                return Err(SynthesisError::Unavailable(
-                    "LMI synthesis needs BLAS/LAPACK and is not built for wasm32: use a shipped design (assets/controllers/) or method \"hinf\"".into(),
-                ));
-            }
+            let (g, g0) = generalized_for(plant, spec)?;
+            let request = super::lmi_job::LmiRequest::new(
+                &g,
+                &super::lmi_job::LmiOptions {
+                    backoff: spec.backoff,
+                    ..Default::default()
+                },
+            );
+            let sol = super::lmi_job::solve(&request)?;
+            lmi_ms = sol.solve_ms;
+            let k = unnormalise(&sol.controller, g0)?;
+            (
+                k,
+                sol.gamma_bound,
+                sol.h2_bound,
+                Some((g, sol.controller)),
+                None,
+            )
         }
     };
-    let solve_ms = t0.elapsed().as_secs_f64() * 1e3;
+    let solve_ms = (t0.elapsed().as_secs_f64() * 1e3).max(lmi_ms);
     // Achieved norms on the generalised plant (normalised controller).
     let (mut achieved_hinf, mut achieved_h2) = (f64::NAN, f64::NAN);
     if let Some((g, kn)) = &generalized {

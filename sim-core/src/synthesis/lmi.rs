@@ -17,28 +17,12 @@ use nalgebra::DMatrix;
 
 use super::SynthesisError;
 use super::genplant::GeneralizedPlant;
+pub use super::lmi_job::{BoundedRealForm, LmiOptions, LmiSolution};
 use crate::lti::StateSpace;
 
 /// `(M + M^T) / 2`.
 fn sym(m: &DMatrix<f64>) -> DMatrix<f64> {
     (m + m.transpose()) * 0.5
-}
-
-/// Result of an LMI synthesis.
-#[derive(Debug, Clone)]
-pub struct LmiSolution {
-    /// The controller `u = K y` (continuous).
-    pub controller: StateSpace,
-    /// Guaranteed Hinf bound gamma of the reconstructed controller.
-    pub gamma_bound: f64,
-    /// Guaranteed H2 bound `sqrt(trace(Q))`.
-    pub h2_bound: f64,
-    /// Optimal objective `alpha gamma^2 + beta trace(Q)` of the LMIs.
-    pub objective: f64,
-    /// Condition number of `I - XY` used in the reconstruction.
-    pub cond_i_minus_xy: f64,
-    /// Clarabel iterations (both solves).
-    pub iterations: u32,
 }
 
 /// An affine matrix expression `C0 + sum_k x_k T_k`.
@@ -262,12 +246,22 @@ impl Problem {
         let settings = DefaultSettings {
             verbose: false,
             max_iter: 400,
-            // faer's sparse LDL: about 6x faster than the default QDLDL on the blade problems.
-            direct_solve_method: "faer".into(),
+            // faer's sparse LDL: about 6x faster than the default QDLDL on the blade problems;
+            // faer does not build for wasm32 (the page's design worker), which uses QDLDL.
+            direct_solve_method: if cfg!(target_arch = "wasm32") {
+                "qdldl"
+            } else {
+                "faer"
+            }
+            .into(),
             ..DefaultSettings::default()
         };
         let mut solver = DefaultSolver::new(&p, q, &a, &self.b, &self.cones, settings)
             .map_err(|e| SynthesisError::Solver(format!("Clarabel setup: {e:?}")))?;
+        solver.set_termination_callback(|info| {
+            super::lmi_job::report_iteration(info.iterations);
+            false
+        });
         solver.solve();
         let sol = &solver.solution;
         Ok((sol.x.clone(), sol.status, sol.iterations))
@@ -280,43 +274,6 @@ fn value(a: &Aff, x: &[f64]) -> DMatrix<f64> {
         m += t * x[*k];
     }
     m
-}
-
-/// Where the bounded-real LMI carries `gamma^2`. Alone the two forms are equivalent
-/// (`||T_inf|| < gamma`); sharing the Lyapunov matrices X, Y with the H2 LMIs they are
-/// different relaxations of (4.2), and on the blade problems the output form reaches an
-/// objective about three times lower (docs/model.md §6; `tests/fixtures/lmi`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum BoundedRealForm {
-    /// `[.. B^T .. -gamma^2 I ; C .. D .. -I]`: the disturbance block scaled.
-    GammaSquaredOnInput,
-    /// `[.. B^T .. -I ; C .. D .. -gamma^2 I]`: the output block scaled (the default).
-    GammaSquaredOnOutput,
-}
-
-/// Options of the LMI synthesis.
-#[derive(Debug, Clone, Copy)]
-pub struct LmiOptions {
-    /// Form of the bounded-real LMI.
-    pub form: BoundedRealForm,
-    /// Relative back-off of the optimal gamma^2 and trace(Q) in the second stage, used only when
-    /// the optimum's `I - XY` is too ill-conditioned to rebuild from (e.g. 0.05).
-    pub backoff: f64,
-    /// Strictness margin of the LMIs.
-    pub margin: f64,
-    /// Upper bound on the eigenvalues of X and Y (keeps the SDP bounded).
-    pub bound: f64,
-}
-
-impl Default for LmiOptions {
-    fn default() -> Self {
-        Self {
-            form: BoundedRealForm::GammaSquaredOnOutput,
-            backoff: 0.05,
-            margin: 1e-7,
-            bound: 1e4,
-        }
-    }
 }
 
 /// Mixed H2/Hinf synthesis on the generalised plant `g` (alpha, beta taken from `g`; alpha = 0
@@ -619,6 +576,7 @@ fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, Sy
         objective: obj1,
         cond_i_minus_xy: cond,
         iterations,
+        solve_ms: f64::NAN,
     })
 }
 

@@ -2,9 +2,10 @@
 //! `hinfmix`), Hinf by Riccati equations (Glover-Doyle), switching LQG (section 5.6), the
 //! weighting designs 1 to 3 (section 4.2) and discretisation for the run-time controller.
 //!
-//! The LMI solver (Clarabel with PSD cones, BLAS/LAPACK from the system OpenBLAS) exists only on
-//! native targets: on `wasm32` [`lmi`] is absent and `method: "mixed"` asks for a shipped design
-//! (`assets/controllers/`); Riccati Hinf and LQG work everywhere.
+//! The LMI solver (Clarabel with PSD cones) is the feature `lmi`: natively with the system
+//! OpenBLAS, on `wasm32` with the pure-Rust routines of [`lapack_shim`] (the page's design
+//! worker). A build without it (the page's main thread) hands the LMI to the worker through
+//! [`lmi_job`]; Riccati Hinf and LQG work everywhere.
 //!
 //! Layer: above `plant` (the design plants) and `lti`; nothing here knows the engine or the
 //! scenarios.
@@ -13,8 +14,10 @@ pub mod analysis;
 pub mod design;
 pub mod genplant;
 pub mod hinf_riccati;
-#[cfg(not(target_arch = "wasm32"))]
+pub mod lapack_shim;
+#[cfg(feature = "lmi")]
 pub mod lmi;
+pub mod lmi_job;
 pub mod lqg;
 pub mod spec;
 pub mod weights;
@@ -63,6 +66,10 @@ pub enum SynthesisError {
     /// The method is not available on this target.
     #[error("not available: {0}")]
     Unavailable(String),
+    /// This build has no LMI solver: the request is to be solved elsewhere (the page's Web
+    /// Worker) and its solution handed back with [`lmi_job::supply`].
+    #[error("the LMI synthesis is solved outside this build (the page's design worker)")]
+    SolveElsewhere(Box<lmi_job::LmiRequest>),
     /// Bad input value.
     #[error(transparent)]
     Range(#[from] crate::validate::RangeError),
