@@ -17,8 +17,10 @@ echo "== cargo fmt --check"
 cargo fmt --all -- --check
 echo "== cargo clippy"
 cargo clippy --workspace --all-targets -- -D warnings
-echo "== sim-core for wasm32-unknown-unknown"
-cargo build -p sim-core --lib --target wasm32-unknown-unknown
+echo "== sim-core for wasm32-unknown-unknown (the page's main thread: no LMI solver)"
+cargo build -p sim-core --lib --target wasm32-unknown-unknown --no-default-features
+echo "== clippy for the page's design worker (sim-core's LMI solver on wasm32-wasip1)"
+cargo clippy -p sim-core --lib --target wasm32-wasip1 --features worker -- -D warnings
 echo "== cargo test"
 # The blade view's wgpu pipeline test must find an adapter here (lavapipe, from setup.sh)
 # instead of skipping.

@@ -53,6 +53,8 @@ pub struct BladeApp {
     show_controls_narrow: bool,
     show_controls_help: bool,
     renderer: String,
+    /// egui's painter: `wgpu` or `glow` (software WebGL).
+    painter: &'static str,
     sound_on: bool,
     /// The stored settings text (with bad fields) and the settings read from it: saved back
     /// unchanged until the user changes something, so a bad field is not lost to the defaults.
@@ -104,6 +106,11 @@ impl BladeApp {
             app.kept_storage = stored_raw.map(|raw| (raw, app.settings.clone()));
         }
         app.settings_error = error;
+        #[cfg(target_arch = "wasm32")]
+        if cc.gl.is_some() {
+            app.renderer = "webgl2".to_owned();
+            app.painter = "glow";
+        }
         if let Some(rs) = cc.wgpu_render_state.as_ref() {
             app.renderer = match rs.adapter.get_info().backend {
                 eframe::egui_wgpu::wgpu::Backend::BrowserWebGpu => "webgpu".to_owned(),
@@ -138,6 +145,7 @@ impl BladeApp {
             show_controls_narrow: false,
             show_controls_help: false,
             renderer: "none".to_owned(),
+            painter: "wgpu",
             sound_on: false,
             kept_storage: None,
         }
@@ -253,40 +261,46 @@ impl BladeApp {
         let mut cx_rebuild = false;
         let mut cx_step = false;
 
-        egui::Panel::top("top_bar").show(ui, |ui| {
-            ui.horizontal_wrapped(|ui| {
-                ui.heading("bladesim");
-                ui.label("active vibration control of an MR-fluid blade");
-                if narrow {
-                    ui.toggle_value(&mut self.show_controls_narrow, "Controls");
-                }
-                ui.menu_button("Panels", |ui| {
-                    for (i, p) in self.panels.iter().enumerate() {
-                        ui.checkbox(&mut self.open[i], p.name());
+        // Panels without a fill: the frame is cleared to the panel colour instead
+        // (`clear_color`), which saves a full-screen layer of blended pixels (docs/web.md).
+        let style = ui.style().clone();
+        let no_fill = |f: egui::Frame| f.fill(egui::Color32::TRANSPARENT);
+        egui::Panel::top("top_bar")
+            .frame(no_fill(egui::Frame::side_top_panel(&style)))
+            .show(ui, |ui| {
+                ui.horizontal_wrapped(|ui| {
+                    ui.heading("bladesim");
+                    ui.label("active vibration control of an MR-fluid blade");
+                    if narrow {
+                        ui.toggle_value(&mut self.show_controls_narrow, "Controls");
+                    }
+                    ui.menu_button("Panels", |ui| {
+                        for (i, p) in self.panels.iter().enumerate() {
+                            ui.checkbox(&mut self.open[i], p.name());
+                        }
+                    });
+                    let status = if self.settings.paused {
+                        "paused"
+                    } else {
+                        "running"
+                    };
+                    ui.label(format!("t = {:.2} s ({status})", self.model.time_s()));
+                    if let Some(text) = self.behind_text() {
+                        ui.colored_label(ui.visuals().warn_fg_color, text);
                     }
                 });
-                let status = if self.settings.paused {
-                    "paused"
-                } else {
-                    "running"
-                };
-                ui.label(format!("t = {:.2} s ({status})", self.model.time_s()));
-                if let Some(text) = self.behind_text() {
-                    ui.colored_label(ui.visuals().warn_fg_color, text);
+                if let Some(e) = &self.settings_error {
+                    ui.colored_label(ui.visuals().error_fg_color, e);
+                }
+                if let Some(m) = self.message.clone() {
+                    ui.horizontal(|ui| {
+                        ui.label(m);
+                        if ui.small_button("x").clicked() {
+                            self.message = None;
+                        }
+                    });
                 }
             });
-            if let Some(e) = &self.settings_error {
-                ui.colored_label(ui.visuals().error_fg_color, e);
-            }
-            if let Some(m) = self.message.clone() {
-                ui.horizontal(|ui| {
-                    ui.label(m);
-                    if ui.small_button("x").clicked() {
-                        self.message = None;
-                    }
-                });
-            }
-        });
 
         let controls_ui = |ui: &mut egui::Ui, this: &mut Self| {
             let mut cx = PanelContext {
@@ -308,6 +322,7 @@ impl BladeApp {
 
         if !narrow {
             egui::Panel::left("controls")
+                .frame(no_fill(egui::Frame::side_top_panel(&style)))
                 .resizable(true)
                 .default_size(270.0)
                 .show(ui, |ui| {
@@ -319,49 +334,51 @@ impl BladeApp {
                 });
         }
 
-        egui::CentralPanel::default().show(ui, |ui| {
-            egui::ScrollArea::vertical().show(ui, |ui| {
-                if narrow && self.show_controls_narrow {
-                    let (r, s) = controls_ui(ui, self);
-                    cx_rebuild |= r;
-                    cx_step |= s;
-                    ui.separator();
-                }
-                if self.settings.all_panels {
-                    self.open.iter_mut().for_each(|o| *o = true);
-                }
-                for i in 0..self.panels.len() {
-                    let name = self.panels[i].name();
-                    let header = egui::CollapsingHeader::new(name)
-                        .id_salt(name)
-                        .open(Some(self.open[i]));
-                    let resp = header.show(ui, |ui| {
-                        if ui.small_button("? what am I looking at").clicked() {
-                            self.help[i] = !self.help[i];
-                        }
-                        if self.help[i] {
-                            ui.label(self.panels[i].help());
-                        }
-                        let mut cx = PanelContext {
-                            settings: &mut self.settings,
-                            model: &mut self.model,
-                            rebuild: false,
-                            step: false,
-                            message: &mut self.message,
-                        };
-                        self.panels[i].ui(ui, &mut cx);
-                        (cx.rebuild, cx.step)
-                    });
-                    if resp.header_response.clicked() {
-                        self.open[i] = !self.open[i];
-                    }
-                    if let Some((r, s)) = resp.body_returned {
+        egui::CentralPanel::default()
+            .frame(no_fill(egui::Frame::central_panel(&style)))
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    if narrow && self.show_controls_narrow {
+                        let (r, s) = controls_ui(ui, self);
                         cx_rebuild |= r;
                         cx_step |= s;
+                        ui.separator();
                     }
-                }
+                    if self.settings.all_panels {
+                        self.open.iter_mut().for_each(|o| *o = true);
+                    }
+                    for i in 0..self.panels.len() {
+                        let name = self.panels[i].name();
+                        let header = egui::CollapsingHeader::new(name)
+                            .id_salt(name)
+                            .open(Some(self.open[i]));
+                        let resp = header.show(ui, |ui| {
+                            if ui.small_button("? what am I looking at").clicked() {
+                                self.help[i] = !self.help[i];
+                            }
+                            if self.help[i] {
+                                ui.label(self.panels[i].help());
+                            }
+                            let mut cx = PanelContext {
+                                settings: &mut self.settings,
+                                model: &mut self.model,
+                                rebuild: false,
+                                step: false,
+                                message: &mut self.message,
+                            };
+                            self.panels[i].ui(ui, &mut cx);
+                            (cx.rebuild, cx.step)
+                        });
+                        if resp.header_response.clicked() {
+                            self.open[i] = !self.open[i];
+                        }
+                        if let Some((r, s)) = resp.body_returned {
+                            cx_rebuild |= r;
+                            cx_step |= s;
+                        }
+                    }
+                });
             });
-        });
 
         rebuild |= cx_rebuild;
         step |= cx_step;
@@ -508,6 +525,7 @@ impl BladeApp {
             blades: ids(&crate::settings::BladeConfig::ALL),
             presets: ids(&crate::settings::Preset::ALL),
             renderer: self.renderer.clone(),
+            painter: self.painter.to_owned(),
         }
     }
 }
@@ -536,6 +554,10 @@ fn ids<T: serde::Serialize>(items: &[T]) -> Vec<String> {
 }
 
 impl eframe::App for BladeApp {
+    fn clear_color(&self, visuals: &egui::Visuals) -> [f32; 4] {
+        visuals.panel_fill.to_normalized_gamma_f32()
+    }
+
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let cpu = frame.info().cpu_usage;
         self.show(ui, cpu);

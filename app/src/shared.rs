@@ -89,6 +89,8 @@ pub struct StateSnapshot {
     pub presets: Vec<String>,
     /// Renderer backend (`webgpu`, `webgl2`, `vulkan`, `gl`, ... or `none` in tests).
     pub renderer: String,
+    /// egui's painter: `wgpu`, or `glow` on a software rasteriser (or `?renderer=glow`).
+    pub painter: String,
     /// Current settings as a URL fragment body (see [`Settings::to_fragment`]).
     pub fragment: String,
 }

@@ -33,6 +33,9 @@ impl WebHandle {
             depth_buffer: crate::panels::blade_gpu::DEPTH_BITS,
             ..Default::default()
         };
+        if crate::web_api::use_glow_painter() {
+            options.renderer = eframe::Renderer::Glow;
+        }
         // Backends chosen by the web glue (`?renderer=webgl2|webgpu`; default WebGPU with the
         // WebGL2 fallback).
         if let eframe::egui_wgpu::WgpuSetup::CreateNew(setup) = &mut options.wgpu_options.wgpu_setup

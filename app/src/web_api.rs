@@ -54,6 +54,27 @@ fn now_ms() -> f64 {
         .map_or_else(js_sys::Date::now, |p| p.now())
 }
 
+/// Whether the page draws through egui's glow painter: `?renderer=glow`, or a software
+/// rasteriser without `?renderer=webgl2|webgpu` (the page's glue sets
+/// `bladesimGraphics.software`). On software WebGL egui-wgpu's shader costs about three times
+/// glow's per pixel (docs/web.md); the blade view then uses its CPU painter.
+pub fn use_glow_painter() -> bool {
+    let search = web_sys::window()
+        .and_then(|w| w.location().search().ok())
+        .unwrap_or_default();
+    if search.contains("renderer=glow") {
+        return true;
+    }
+    if search.contains("renderer=webgl2") || search.contains("renderer=webgpu") {
+        return false;
+    }
+    web_sys::window()
+        .and_then(|w| js_sys::Reflect::get(&w, &"bladesimGraphics".into()).ok())
+        .and_then(|g| js_sys::Reflect::get(&g, &"software".into()).ok())
+        .and_then(|v| v.as_bool())
+        .unwrap_or(false)
+}
+
 /// Which wgpu backends the app should try: `?renderer=webgl2` or `?renderer=webgpu` in the page
 /// URL forces one; otherwise WebGPU where the browser offers it, WebGL2 as the fallback.
 pub fn wgpu_backends() -> eframe::wgpu::Backends {

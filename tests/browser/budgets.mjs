@@ -43,6 +43,10 @@ export async function measureBudgets(browser, url) {
   // Asserted (issue 8's budget): every feature must pay for its bytes.
   row("wasm size, raw", wasm.length / MB, `${(wasm.length / MB).toFixed(2)} MB`, 7, "7 MB", true);
   row("wasm size, gzip -9", gz / MB, `${(gz / MB).toFixed(2)} MB`, 2.8, "2.8 MB", true);
+  // The design worker's solver module, fetched only when a mixed design is solved live.
+  const lmi = readFileSync(join(DIST, "bladesim_lmi.wasm"));
+  const lmiGz = gzipSync(lmi, { level: 9 }).length;
+  row("design worker wasm (LMI solver), raw / gzip -9", lmi.length / MB, `${(lmi.length / MB).toFixed(2)} / ${(lmiGz / MB).toFixed(2)} MB`, 1.5, "1.5 MB raw", false);
 
   // Time to first frame: navigation start -> first frame the app publishes, fresh profile
   // (nothing cached), median of 3 loads.
@@ -147,6 +151,27 @@ export async function measureSoftwareGl(url) {
       const what = `${w}x${h}, ${all ? "all panels" : "default panels"}, software WebGL`;
       atLeast(`frames per second, ${what}`, m.fps, `${m.fps.toFixed(1)} fps`, all ? 15 : 30, all ? ">= 15 fps" : ">= 30 fps");
       atLeast(`simulated / wall time at speed 1, ${what}`, m.simOverWall, `${m.simOverWall.toFixed(3)}`, 0.95, ">= 0.95");
+      if (!all) {
+        // A live mixed redesign (Design-1, epsilon x1.25): solved in the design worker.
+        await set(p, { blade: "mr-patch", controller: "mixed", design: 1 });
+        const s0 = await until(async () => {
+          const t = await state(p);
+          return t.controller_source === "shipped" && t.design_weights && t;
+        }, "the shipped Design-1", 60000);
+        const w = structuredClone(s0.design_weights);
+        w.epsilon = Number((w.epsilon * 1.25).toPrecision(6));
+        const t0 = await p.evaluate(() => performance.now());
+        await set(p, { weights: w });
+        const s1 = await until(async () => {
+          const t = await state(p);
+          return t.controller_source !== "pending" && t.design_weights?.epsilon === w.epsilon && t;
+        }, "the live redesign", 90000, 50);
+        const solveS = ((await p.evaluate(() => performance.now())) - t0) / 1e3;
+        const during = (s1.frames - s0.frames) / solveS;
+        const ok = s1.controller_source === "live";
+        atMost(`mixed Design-1 redesign in the page (design worker), ${what}`, ok ? solveS : NaN, ok ? `${solveS.toFixed(2)} s` : `failed: ${s1.error}`, 5, "<= 5 s");
+        atLeast(`frames per second during the redesign, ${what}`, during, `${during.toFixed(1)} fps`, 10, ">= 10 fps");
+      }
       if (all) {
         atMost(`app CPU per frame (median), ${what}`, m.cpuMedianMs, `${m.cpuMedianMs.toFixed(2)} ms`, 8, "<= 8 ms");
         await set(p, { paused: true });

@@ -305,8 +305,16 @@ await test("a mixed H2/Hinf redesign with edited weights is solved live in the p
   assert(rel(h2, cli.achieved_h2) <= 1e-3, `H2 page ${h2} vs CLI ${cli.achieved_h2}`);
   const r = await waitSim(page, 2.5);
   assert(r.tip_rms_1s_m < 0.8 * r.tip_rms_1s_uncontrolled_m, `live mixed ${r.tip_rms_1s_m} vs twin ${r.tip_rms_1s_uncontrolled_m}`);
-  await set(page, { weights: null, controller: "off" });
-  return `solved in ${wallS.toFixed(2)} s (${maxIterations} solver iterations seen), ${fps.toFixed(1)} frames/s meanwhile; ` +
+  // A moved sensor has no shipped design either: the default weights are solved live too.
+  err = await set(page, { weights: null, sensor_position_m: 0.6 });
+  assert(err === "", `set sensor 0.6 m -> ${err}`);
+  const s2 = await until(async () => {
+    const t = await state(page);
+    return t.sensor_position_m === 0.6 && t.controller_source !== "pending" && t;
+  }, "the live design for a sensor at 0.6 m", 90000, 100);
+  assert(s2.controller_source === "live", `sensor at 0.6 m: ${s2.controller_source} (${s2.error})`);
+  await set(page, { controller: "off", sensor_position_m: 0.7 });
+  return `sensor at 0.6 m designed live too; solved in ${wallS.toFixed(2)} s (${maxIterations} solver iterations seen), ${fps.toFixed(1)} frames/s meanwhile; ` +
     `Hinf ${hinf.toFixed(5)} vs CLI ${cli.achieved_hinf.toFixed(5)}, H2 ${h2.toFixed(5)} vs CLI ${cli.achieved_h2.toFixed(5)}`;
 });
 
