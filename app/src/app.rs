@@ -514,6 +514,7 @@ impl BladeApp {
             steps_last_frame: self.model.steps_last_frame,
             realtime_factor: self.stats.realtime_factor,
             behind_real_time: self.behind_text(),
+            wall_time_s: self.last_time_s.unwrap_or(0.0),
             frames: self.stats.frames,
             error: self
                 .settings_error

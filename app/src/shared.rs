@@ -77,6 +77,9 @@ pub struct StateSnapshot {
     pub realtime_factor: f64,
     /// The page's "behind real time" notice, when the steps do not fit in the CPU budget.
     pub behind_real_time: Option<String>,
+    /// The app's clock at this frame (egui's input time) [s]: with `sim_time_s`, simulated
+    /// over wall time between two frames without the error of reading at arbitrary moments.
+    pub wall_time_s: f64,
     /// Frames drawn so far.
     pub frames: u64,
     /// Last error (bad input, engine failure), if any.

@@ -259,10 +259,13 @@ export async function measureFrames(page, seconds = 5, warmupMs = 2000) {
   }
   const b = await read();
   const wall = (b.t - a.t) / 1e3;
+  // The app's own clock of the two frames read (wall_time_s), when it has one: simulated time
+  // advances per frame, so the page's clock at an arbitrary read would err by up to a frame.
+  const appWall = b.s.wall_time_s - a.s.wall_time_s;
   cpu.sort((x, y) => x - y);
   return {
     fps: (b.s.frames - a.s.frames) / wall,
-    simOverWall: (b.s.sim_time_s - a.s.sim_time_s) / wall,
+    simOverWall: (b.s.sim_time_s - a.s.sim_time_s) / (appWall > 0 ? appWall : wall),
     cpuMedianMs: cpu[Math.floor(cpu.length / 2)],
     wallS: wall,
     behind: b.s.behind_real_time ?? null,

@@ -60,23 +60,34 @@ impl Panel for ComparePanel {
         }
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
         let link = egui::Id::unique("compare_link");
-        for (id, y, f) in [
-            (
-                "cmp_tip",
-                "tip [mm]",
-                (|_: &crate::model::Run, s: &sim_core::sim::StepOutput| s.tip_m * 1e3)
-                    as fn(&_, &_) -> f64,
-            ),
-            ("cmp_u", "u [A or V]", |r, s| r.input(s)),
-            ("cmp_p", "power [W]", |_, s| s.power_w),
-        ] {
+        // One unit per axis: coil currents (A) and PZT voltages (V) get a plot each, so 2 A
+        // currents are not flattened under +-30 V.
+        let tip = |_: &crate::model::Run, s: &sim_core::sim::StepOutput| s.tip_m * 1e3;
+        let input = |r: &crate::model::Run, s: &sim_core::sim::StepOutput| r.input(s);
+        let power = |_: &crate::model::Run, s: &sim_core::sim::StepOutput| s.power_w;
+        type Series = fn(&crate::model::Run, &sim_core::sim::StepOutput) -> f64;
+        type Pick = fn(&crate::model::Run) -> bool;
+        let plots: [(&str, &str, Series, Pick); 4] = [
+            ("cmp_tip", "tip [mm]", tip, |_| true),
+            ("cmp_u_a", "coil current about the bias [A]", input, |r| {
+                r.blade.actuator_label() == "electromagnet"
+            }),
+            ("cmp_u_v", "PZT voltage [V]", input, |r| {
+                r.blade.actuator_label() == "PZT"
+            }),
+            ("cmp_p", "power [W]", power, |_| true),
+        ];
+        for (id, y, f, pick) in plots {
+            if !runs.iter().any(pick) {
+                continue;
+            }
             Plot::new(id)
                 .height(h)
                 .legend(Legend::default())
                 .y_axis_label(y)
                 .link_axis(link, [true, false])
                 .show(ui, |p| {
-                    for r in runs {
+                    for r in runs.iter().filter(|r| pick(r)) {
                         let pts = r
                             .recorder()
                             .samples()

@@ -3,6 +3,7 @@
 use egui_plot::{Bar, BarChart, Legend, Plot};
 
 use super::{Panel, PanelContext, engine_state_ui};
+use crate::settings::BladeLabels;
 
 /// Power panel.
 #[derive(Debug, Default)]
@@ -48,10 +49,21 @@ impl Panel for PowerPanel {
                     .name(&r.label)
                 })
                 .collect();
+            // The bars sit at x = 0, 1, 2: the axis names each by its configuration.
+            let names: Vec<String> = runs.iter().map(|r| r.blade.label().to_owned()).collect();
             Plot::new("power_bars")
                 .height(h)
                 .y_axis_label("mean power [W]")
                 .show_x(false)
+                .x_grid_spacer(egui_plot::uniform_grid_spacer(|_| [1.0, 1.0, 1.0]))
+                .x_axis_formatter(move |m, _| {
+                    let i = m.value.round();
+                    if (m.value - i).abs() < 1e-6 && i >= 0.0 {
+                        names.get(i as usize).cloned().unwrap_or_default()
+                    } else {
+                        String::new()
+                    }
+                })
                 .legend(Legend::default())
                 .show(&mut cols[0], |p| {
                     p.bar_chart(BarChart::new("mean power", bars))
