@@ -55,6 +55,10 @@ pub struct BladeApp {
     renderer: String,
     /// egui's painter: `wgpu` or `glow` (software WebGL).
     painter: &'static str,
+    /// The lesson step whose panels were last opened.
+    lesson_shown: Option<(String, usize)>,
+    /// Whether the lesson step's answer is shown.
+    show_answer: bool,
     sound_on: bool,
     /// The stored settings text (with bad fields) and the settings read from it: saved back
     /// unchanged until the user changes something, so a bad field is not lost to the defaults.
@@ -146,6 +150,8 @@ impl BladeApp {
             show_controls_help: false,
             renderer: "none".to_owned(),
             painter: "wgpu",
+            lesson_shown: None,
+            show_answer: false,
             sound_on: false,
             kept_storage: None,
         }
@@ -167,7 +173,15 @@ impl BladeApp {
         }
     }
 
-    /// Names of all panels.
+    /// Whether the panel `name` is open.
+    pub fn panel_open(&self, name: &str) -> bool {
+        self.panels
+            .iter()
+            .position(|p| p.name() == name)
+            .is_some_and(|i| self.open[i])
+    }
+
+    /// Titles of the panels, in order.
     pub fn panel_names(&self) -> Vec<&'static str> {
         self.panels.iter().map(|p| p.name()).collect()
     }
@@ -175,24 +189,102 @@ impl BladeApp {
     fn apply_commands(&mut self) {
         for c in self.shared.take_commands() {
             match c {
-                Command::SetSettings(s) => {
-                    let s = s.weights_for_design(&self.settings);
-                    let rebuild = self.settings.needs_rebuild(&s);
-                    let controller_changed = self.settings.controller_changed(&s);
-                    self.settings = s;
-                    self.settings_error = None;
-                    if rebuild {
-                        self.model.rebuild(&self.settings);
-                    } else if controller_changed {
-                        self.model.set_controller(&self.settings);
-                    }
-                }
+                Command::SetSettings(s) => self.apply_settings(*s),
                 Command::Reset => self.model.rebuild(&self.settings),
                 Command::Step => {
                     self.settings.paused = true;
                     self.model.single_step();
                 }
             }
+        }
+    }
+
+    /// Makes `s` the settings: new runs or a new controller when they need them.
+    fn apply_settings(&mut self, s: Settings) {
+        let s = s.weights_for_design(&self.settings);
+        let rebuild = self.settings.needs_rebuild(&s);
+        let controller_changed = self.settings.controller_changed(&s);
+        self.settings = s;
+        self.settings_error = None;
+        if rebuild {
+            self.model.rebuild(&self.settings);
+        } else if controller_changed {
+            self.model.set_controller(&self.settings);
+        }
+    }
+
+    /// Goes to step `k` of lesson `id` (`""`: leaves the lesson), as `set` would.
+    fn go_to_lesson(&mut self, id: &str, k: usize) {
+        let patch = serde_json::json!({ "lesson": id, "lesson_step": k }).to_string();
+        match self.settings.patched(&patch) {
+            Ok(s) => self.apply_settings(s),
+            Err(e) => self.message = Some(e),
+        }
+    }
+
+    /// Opens the panels of the current lesson step when the step changed (and closes the
+    /// others, so the step shows what it talks about).
+    fn follow_lesson(&mut self) {
+        let at = (self.settings.lesson.clone(), self.settings.lesson_step);
+        if self.lesson_shown.as_ref() == Some(&at) {
+            return;
+        }
+        self.lesson_shown = Some(at);
+        self.show_answer = false;
+        if let Ok(step) = crate::lessons::step(&self.settings.lesson, self.settings.lesson_step) {
+            for (i, p) in self.panels.iter().enumerate() {
+                self.open[i] = step.panels.iter().any(|n| n == p.name());
+            }
+        }
+    }
+
+    /// The lesson bar: where the lesson is, what to look at, the question, and the way on.
+    fn lesson_ui(&mut self, ui: &mut egui::Ui) {
+        let Some(lesson) = crate::lessons::find(&self.settings.lesson) else {
+            return;
+        };
+        let k = self.settings.lesson_step;
+        let Some(step) = lesson.steps.get(k.wrapping_sub(1)) else {
+            return;
+        };
+        let n = lesson.steps.len();
+        let mut go = None;
+        egui::Frame::group(ui.style()).show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                ui.strong(&lesson.title);
+                ui.label(format!("step {k} of {n}: {}", step.title));
+            });
+            ui.label(&step.text);
+            ui.label(egui::RichText::new(format!("Look at: {}", step.look_at)).italics());
+            ui.label(egui::RichText::new(format!("Question: {}", step.question)).strong());
+            if self.show_answer {
+                ui.label(format!("Answer: {}", step.answer));
+            }
+            ui.horizontal_wrapped(|ui| {
+                if ui
+                    .add_enabled(k > 1, egui::Button::new("< Previous"))
+                    .clicked()
+                {
+                    go = Some((lesson.id.clone(), k - 1));
+                }
+                if ui.add_enabled(k < n, egui::Button::new("Next >")).clicked() {
+                    go = Some((lesson.id.clone(), k + 1));
+                }
+                let label = if self.show_answer {
+                    "Hide the answer"
+                } else {
+                    "Show the answer"
+                };
+                if ui.button(label).clicked() {
+                    self.show_answer = !self.show_answer;
+                }
+                if ui.button("Leave the lesson").clicked() {
+                    go = Some((String::new(), 0));
+                }
+            });
+        });
+        if let Some((id, k)) = go {
+            self.go_to_lesson(&id, k);
         }
     }
 
@@ -222,6 +314,7 @@ impl BladeApp {
         let ctx = ui.ctx().clone();
         self.shared.set_repaint_context(&ctx);
         self.apply_commands();
+        self.follow_lesson();
         let (mut step, mut rebuild) = self.shortcuts(&ctx);
 
         // Frame timing.
@@ -273,6 +366,17 @@ impl BladeApp {
                     ui.label("active vibration control of an MR-fluid blade");
                     if narrow {
                         ui.toggle_value(&mut self.show_controls_narrow, "Controls");
+                    }
+                    let mut lesson_go = None;
+                    ui.menu_button("Lessons", |ui| {
+                        for l in crate::lessons::all() {
+                            if ui.button(&l.title).clicked() {
+                                lesson_go = Some(l.id.clone());
+                            }
+                        }
+                    });
+                    if let Some(id) = lesson_go {
+                        self.go_to_lesson(&id, 1);
                     }
                     ui.menu_button("Panels", |ui| {
                         for (i, p) in self.panels.iter().enumerate() {
@@ -344,6 +448,7 @@ impl BladeApp {
                         cx_step |= s;
                         ui.separator();
                     }
+                    self.lesson_ui(ui);
                     if self.settings.all_panels {
                         self.open.iter_mut().for_each(|o| *o = true);
                     }
@@ -515,6 +620,9 @@ impl BladeApp {
             realtime_factor: self.stats.realtime_factor,
             behind_real_time: self.behind_text(),
             wall_time_s: self.last_time_s.unwrap_or(0.0),
+            lessons: crate::lessons::infos(),
+            lesson: self.settings.lesson.clone(),
+            lesson_step: self.settings.lesson_step,
             frames: self.stats.frames,
             error: self
                 .settings_error

@@ -304,6 +304,10 @@ pub struct Settings {
     pub weights: Option<WeightSpec>,
     /// LQG weights as edited in the design panel (`None`: the defaults).
     pub lqg_weights: Option<LqgSpec>,
+    /// The guided lesson being followed (`crate::lessons`; empty: none).
+    pub lesson: String,
+    /// Its step, 1 to the number of steps (0 without a lesson); the URL's `step=`.
+    pub lesson_step: usize,
 }
 
 impl Default for Settings {
@@ -332,6 +336,8 @@ impl Default for Settings {
             all_panels: false,
             weights: None,
             lqg_weights: None,
+            lesson: String::new(),
+            lesson_step: 0,
         }
     }
 }
@@ -378,6 +384,14 @@ impl Settings {
         if let Some(l) = &self.lqg_weights {
             l.validate("lqg_weights").map_err(|e| e.to_string())?;
         }
+        if !self.lesson.is_empty() {
+            crate::lessons::step(&self.lesson, self.lesson_step)?;
+        } else if self.lesson_step != 0 {
+            return Err(format!(
+                "lesson_step: {} without a lesson; set \"lesson\" too",
+                self.lesson_step
+            ));
+        }
         if self.compare.len() > 3 {
             return Err(format!(
                 "compare: {} configurations given, allowed 0 to 3",
@@ -397,6 +411,8 @@ impl Settings {
             sound: self.sound,
             all_panels: self.all_panels,
             sim_speed: self.sim_speed,
+            lesson: self.lesson.clone(),
+            lesson_step: self.lesson_step,
             ..Self::default()
         };
         *self = keep;
@@ -459,6 +475,8 @@ impl Settings {
             design: 1,
             weights: None,
             lqg_weights: None,
+            lesson: String::new(),
+            lesson_step: 0,
             ..s.clone()
         };
         strip(self) != strip(other)
@@ -567,6 +585,7 @@ impl Settings {
         // A preset applies first; the other fields of the same patch then change it.
         let mut start = self.clone();
         let with_preset = patch.contains_key("preset");
+        let names_step = patch.contains_key("lesson_step");
         if let Some(value) = patch.remove("preset") {
             let p = serde_json::from_value::<Preset>(value.clone())
                 .map_err(|e| format!("preset: {e} (got {value})"))?;
@@ -587,11 +606,37 @@ impl Settings {
         }
         let mut s: Self =
             serde_json::from_value(base).map_err(|e| format!("settings JSON: {e}"))?;
+        // Naming a lesson without a step starts it; no lesson has no step.
+        if s.lesson != self.lesson && !names_step {
+            s.lesson_step = 1;
+        }
+        if s.lesson.is_empty() {
+            s.lesson_step = 0;
+        }
         // Changing the run without naming a preset leaves the preset (as the controls do).
         if !with_preset && (self.needs_rebuild(&s) || self.controller_changed(&s)) {
             s.preset = Preset::Custom;
         }
         s.validate()?;
+        if (&s.lesson, s.lesson_step) != (&self.lesson, self.lesson_step) {
+            s = s.at_lesson_step()?;
+        }
+        Ok(s)
+    }
+
+    /// `self` set up as its lesson step says (the step's settings patch on top), lesson and
+    /// step kept; unchanged without a lesson.
+    pub fn at_lesson_step(&self) -> Result<Self, String> {
+        if self.lesson.is_empty() {
+            return Ok(self.clone());
+        }
+        let step = crate::lessons::step(&self.lesson, self.lesson_step)?;
+        let mut patch = step.set.clone();
+        patch.remove("lesson");
+        patch.remove("lesson_step");
+        let mut s = self.patched(&serde_json::Value::Object(patch).to_string())?;
+        s.lesson = self.lesson.clone();
+        s.lesson_step = self.lesson_step;
         Ok(s)
     }
 
@@ -639,6 +684,8 @@ impl Settings {
                 }
                 continue;
             }
+            // `#lesson=modes&step=2`: `step` is the lesson step.
+            let k = if k == "step" { "lesson_step" } else { k };
             let Some(default) = defaults.get(k) else {
                 return Err(format!("URL: unknown setting '{k}'"));
             };
@@ -656,10 +703,14 @@ impl Settings {
             obj.insert(k.to_owned(), value);
         }
         normalize_old_ids(&mut obj);
+        if obj.contains_key("lesson") && !obj.contains_key("lesson_step") {
+            obj.insert("lesson_step".into(), 1.into());
+        }
         let s: Self = serde_json::from_value(serde_json::Value::Object(obj))
             .map_err(|e| format!("URL: {e}"))?;
         s.validate()?;
-        Ok(s)
+        // A lesson link sets the simulator up as its step says.
+        s.at_lesson_step()
     }
 }
 

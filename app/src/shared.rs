@@ -80,6 +80,12 @@ pub struct StateSnapshot {
     /// The app's clock at this frame (egui's input time) [s]: with `sim_time_s`, simulated
     /// over wall time between two frames without the error of reading at arbitrary moments.
     pub wall_time_s: f64,
+    /// The guided lessons (`id`, `title`, `steps`).
+    pub lessons: Vec<crate::lessons::LessonInfo>,
+    /// The lesson being followed (empty: none).
+    pub lesson: String,
+    /// Its step (1 to its number of steps; 0 without a lesson).
+    pub lesson_step: usize,
     /// Frames drawn so far.
     pub frames: u64,
     /// Last error (bad input, engine failure), if any.

@@ -518,3 +518,96 @@ fn the_lumped_model_runs_the_engine_and_the_design_on_its_modes() {
     h.run_steps(5);
     assert!(h.state().model.time_s() > t0);
 }
+
+/// Whether the settings show every field of a lesson step's patch (a preset is checked by the
+/// fields it sets, not by its name: a later field of the patch may change it).
+fn shows_patch(
+    settings: &Settings,
+    patch: &serde_json::Map<String, serde_json::Value>,
+) -> Result<(), String> {
+    let now = serde_json::to_value(settings).map_err(|e| e.to_string())?;
+    for (k, v) in patch {
+        if k == "preset" {
+            continue;
+        }
+        if now.get(k) != Some(v) {
+            return Err(format!("{k}: {:?}, the step sets {v}", now.get(k)));
+        }
+    }
+    Ok(())
+}
+
+#[test]
+fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    let lessons = app::lessons::all();
+    assert_eq!(lessons.len(), 7);
+    for l in lessons {
+        for (i, step) in l.steps.iter().enumerate() {
+            let k = i + 1;
+            let patch = serde_json::json!({ "lesson": l.id, "lesson_step": k }).to_string();
+            shared
+                .set_json(&patch)
+                .unwrap_or_else(|e| panic!("{} step {k}: {e}", l.id));
+            h.run_steps(3);
+            let s = &h.state().settings;
+            assert_eq!((s.lesson.as_str(), s.lesson_step), (l.id.as_str(), k));
+            shows_patch(s, &step.set).unwrap_or_else(|e| panic!("{} step {k}: {e}", l.id));
+            for p in &step.panels {
+                assert!(
+                    h.state().panel_open(p),
+                    "{} step {k}: panel {p} is not open",
+                    l.id
+                );
+            }
+            assert!(
+                h.query_by_label_contains(&step.question).is_some(),
+                "{} step {k}: question shown",
+                l.id
+            );
+            let state: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
+            assert_eq!(state["lesson"], l.id.as_str());
+            assert_eq!(state["lesson_step"], k);
+            assert!(
+                state["error"].is_null(),
+                "{} step {k}: {}",
+                l.id,
+                state["error"]
+            );
+        }
+    }
+    // The lesson bar's buttons: back one step, then leave.
+    h.get_by_label("< Previous").click();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.lesson_step, lessons[6].steps.len() - 1);
+    h.get_by_label("Leave the lesson").click();
+    h.run_steps(2);
+    assert_eq!(
+        (
+            h.state().settings.lesson.as_str(),
+            h.state().settings.lesson_step
+        ),
+        ("", 0)
+    );
+    // Bad addresses are refused with the field named, and change nothing.
+    let e = shared
+        .set_json(r#"{"lesson": "modes", "lesson_step": 9}"#)
+        .unwrap_err();
+    assert!(
+        e.contains("lesson_step") && e.contains("allowed 1 to 3"),
+        "{e}"
+    );
+    let e = shared.set_json(r#"{"lesson": "nope"}"#).unwrap_err();
+    assert!(e.contains("lesson") && e.contains("modes"), "{e}");
+}
+
+#[test]
+fn a_lesson_link_opens_its_step() {
+    let s = Settings::from_fragment("#lesson=electromagnet&step=2").unwrap();
+    assert_eq!((s.lesson.as_str(), s.lesson_step), ("electromagnet", 2));
+    assert_eq!(s.bias_current_a, 3.0);
+    let s = Settings::from_fragment("#lesson=load").unwrap();
+    assert_eq!(s.lesson_step, 1);
+    assert!(Settings::from_fragment("#lesson=load&step=4").is_err());
+}

@@ -318,6 +318,45 @@ await test("a mixed H2/Hinf redesign with edited weights is solved live in the p
     `Hinf ${hinf.toFixed(5)} vs CLI ${cli.achieved_hinf.toFixed(5)}, H2 ${h2.toFixed(5)} vs CLI ${cli.achieved_h2.toFixed(5)}`;
 });
 
+await test("every step of every lesson is reached by set() and by its link", async () => {
+  // The lessons are data (assets/lessons/*.json); state().lessons lists them. Each step's
+  // settings patch shows in state() (the fields state() reports), and a lesson link opens it.
+  const { readdirSync } = await import("node:fs");
+  const files = readdirSync(`${ROOT}/assets/lessons`).filter((f) => f.endsWith(".json")).sort();
+  const lessons = files.map((f) => JSON.parse(readFileSync(`${ROOT}/assets/lessons/${f}`, "utf8")));
+  const listed = (await state(page)).lessons;
+  assert(listed.length === lessons.length, `state().lessons has ${listed.length}, files ${lessons.length}`);
+  let steps = 0;
+  for (const l of lessons) {
+    assert(listed.some((x) => x.id === l.id && x.steps === l.steps.length), `state().lessons lists ${l.id}`);
+    for (let k = 1; k <= l.steps.length; k++) {
+      const err = await set(page, { lesson: l.id, lesson_step: k });
+      assert(err === "", `set lesson ${l.id} step ${k} -> ${err}`);
+      const s = await until(async () => {
+        const t = await state(page);
+        return t.lesson === l.id && t.lesson_step === k && t;
+      }, `lesson ${l.id} step ${k}`);
+      for (const [key, v] of Object.entries(l.steps[k - 1].set)) {
+        if (["preset", "blade_model", "lumped_elements", "compare"].includes(key) || !(key in s)) continue;
+        assert(JSON.stringify(s[key]) === JSON.stringify(v), `${l.id} step ${k}: ${key} = ${JSON.stringify(s[key])}, the step sets ${JSON.stringify(v)}`);
+      }
+      steps += 1;
+    }
+  }
+  // A link opens the lesson at its step in a fresh page.
+  const p2 = await context.newPage();
+  await p2.goto(`${url}#lesson=electromagnet&step=2`);
+  await waitReady(p2, 3);
+  const s2 = await state(p2);
+  assert(s2.lesson === "electromagnet" && s2.lesson_step === 2, `link: ${s2.lesson} step ${s2.lesson_step}`);
+  assert(s2.blade === "mr-filled", `link step sets the MR-filled blade: ${s2.blade}`);
+  await p2.close();
+  const bad = await set(page, { lesson: "modes", lesson_step: 7 });
+  assert(bad.includes("lesson_step"), `step 7 of modes -> ${bad}`);
+  await set(page, { lesson: "", preset: "custom", controller: "off", blade: "mr-patch", aoa_deg: 17.2, air_speed_m_s: 10, bias_current_a: 2, compare: [], added_mass_pct: 0, blade_model: "beam" });
+  return `${lessons.length} lessons, ${steps} steps; the link #lesson=electromagnet&step=2 opens step 2`;
+});
+
 await test("air speed 15 m/s raises the tip RMS", async () => {
   const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
   const high = await rmsAfter({ air_speed_m_s: 15 });

@@ -1,0 +1,187 @@
+//! Guided lessons (data in `assets/lessons/`, one file each, following the thesis's chapters):
+//! each step sets the simulator up (a settings patch, as `bladesim.set` takes), opens the
+//! panels to look at, says what to look at and asks one question. A step is addressed as
+//! `lesson` (id) and `lesson_step` (1 to the number of steps) in the settings, so URLs
+//! (`#lesson=modes&step=2`), `set()` and the lesson bar all reach it the same way.
+
+use std::sync::OnceLock;
+
+use serde::{Deserialize, Serialize};
+
+/// One step of a lesson.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LessonStep {
+    /// Heading.
+    pub title: String,
+    /// What the step shows.
+    pub text: String,
+    /// What to look at (with the model's numbers).
+    pub look_at: String,
+    /// The step's question.
+    pub question: String,
+    /// Its answer (shown on request).
+    pub answer: String,
+    /// The settings patch that sets the step up (fields of `bladesim.set`).
+    #[serde(default)]
+    pub set: serde_json::Map<String, serde_json::Value>,
+    /// Panels to open (by title).
+    #[serde(default)]
+    pub panels: Vec<String>,
+}
+
+/// A lesson.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Lesson {
+    /// Id (`modes`, `electromagnet`, ...): the URL's `lesson=`.
+    pub id: String,
+    /// Title.
+    pub title: String,
+    /// One paragraph: what the lesson is about.
+    pub summary: String,
+    /// The steps, in order.
+    pub steps: Vec<LessonStep>,
+}
+
+const FILES: [(&str, &str); 7] = [
+    ("1-modes", include_str!("../../assets/lessons/1-modes.json")),
+    (
+        "2-electromagnet",
+        include_str!("../../assets/lessons/2-electromagnet.json"),
+    ),
+    ("3-load", include_str!("../../assets/lessons/3-load.json")),
+    (
+        "4-control",
+        include_str!("../../assets/lessons/4-control.json"),
+    ),
+    (
+        "5-robust",
+        include_str!("../../assets/lessons/5-robust.json"),
+    ),
+    (
+        "6-switching-lqg",
+        include_str!("../../assets/lessons/6-switching-lqg.json"),
+    ),
+    ("7-power", include_str!("../../assets/lessons/7-power.json")),
+];
+
+/// Every lesson, in order (a file that does not parse is left out; a test checks all parse).
+pub fn all() -> &'static [Lesson] {
+    static L: OnceLock<Vec<Lesson>> = OnceLock::new();
+    L.get_or_init(|| {
+        FILES
+            .iter()
+            .filter_map(|(_, text)| serde_json::from_str(text).ok())
+            .collect()
+    })
+}
+
+/// The lesson `id`.
+pub fn find(id: &str) -> Option<&'static Lesson> {
+    all().iter().find(|l| l.id == id)
+}
+
+/// Step `k` (1-based) of lesson `id`, or an error naming the field, the value and what is
+/// allowed.
+pub fn step(id: &str, k: usize) -> Result<&'static LessonStep, String> {
+    let Some(l) = find(id) else {
+        return Err(format!(
+            "lesson: '{id}' is not a lesson; allowed: {}",
+            all()
+                .iter()
+                .map(|l| l.id.as_str())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ));
+    };
+    l.steps.get(k.wrapping_sub(1)).ok_or_else(|| {
+        format!(
+            "lesson_step: {k} is not a step of lesson '{id}', allowed 1 to {}",
+            l.steps.len()
+        )
+    })
+}
+
+/// The lesson list of `state().lessons`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LessonInfo {
+    /// Id.
+    pub id: String,
+    /// Title.
+    pub title: String,
+    /// Number of steps.
+    pub steps: usize,
+}
+
+/// `state().lessons`.
+pub fn infos() -> Vec<LessonInfo> {
+    all()
+        .iter()
+        .map(|l| LessonInfo {
+            id: l.id.clone(),
+            title: l.title.clone(),
+            steps: l.steps.len(),
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_lesson_file_parses_with_ids_unique_and_steps_complete() {
+        for (name, text) in FILES {
+            let l: Lesson = serde_json::from_str(text).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert!(!l.steps.is_empty(), "{name} has no steps");
+            for (k, s) in l.steps.iter().enumerate() {
+                for (what, t) in [
+                    ("text", &s.text),
+                    ("look_at", &s.look_at),
+                    ("question", &s.question),
+                    ("answer", &s.answer),
+                ] {
+                    assert!(!t.trim().is_empty(), "{name} step {}: empty {what}", k + 1);
+                }
+            }
+        }
+        assert_eq!(all().len(), FILES.len());
+        let mut ids: Vec<&str> = all().iter().map(|l| l.id.as_str()).collect();
+        ids.sort_unstable();
+        ids.dedup();
+        assert_eq!(ids.len(), FILES.len(), "lesson ids are unique");
+    }
+
+    #[test]
+    fn steps_are_addressed_from_one_and_bad_addresses_are_named() {
+        assert!(step("modes", 1).is_ok());
+        let e = step("modes", 0).unwrap_err();
+        assert!(
+            e.contains("lesson_step") && e.contains("allowed 1 to 3"),
+            "{e}"
+        );
+        let e = step("nope", 1).unwrap_err();
+        assert!(e.contains("'nope'") && e.contains("modes"), "{e}");
+    }
+
+    #[test]
+    fn every_step_panel_is_a_panel_of_the_app() {
+        let names: Vec<&str> = crate::panels::all_panels()
+            .iter()
+            .map(|p| p.name())
+            .collect();
+        for l in all() {
+            for (k, s) in l.steps.iter().enumerate() {
+                for p in &s.panels {
+                    assert!(
+                        names.contains(&p.as_str()),
+                        "{} step {}: no panel '{p}'",
+                        l.id,
+                        k + 1
+                    );
+                }
+            }
+        }
+    }
+}
