@@ -11,6 +11,8 @@ use crate::shared::{Command, Shared, StateSnapshot};
 pub const APP_KEY: &str = "bladesim-settings";
 /// Wall-clock budget for the simulation steps of one frame [s] (half of a 60 fps frame).
 pub const SIM_BUDGET_S: f64 = 0.008;
+/// Zoom of presentation mode (text about 22 points, readable from the back of a room).
+pub const PRESENTATION_ZOOM: f32 = 1.6;
 /// Width below which the layout switches to the phone layout [points].
 pub const NARROW_WIDTH: f32 = 720.0;
 
@@ -55,6 +57,8 @@ pub struct BladeApp {
     renderer: String,
     /// egui's painter: `wgpu` or `glow` (software WebGL).
     painter: &'static str,
+    /// The zoom factor last set (presentation mode).
+    zoom_applied: Option<f32>,
     /// The lesson step whose panels were last opened.
     lesson_shown: Option<(String, usize)>,
     /// Whether the lesson step's answer is shown.
@@ -150,6 +154,7 @@ impl BladeApp {
             show_controls_help: false,
             renderer: "none".to_owned(),
             painter: "wgpu",
+            zoom_applied: None,
             lesson_shown: None,
             show_answer: false,
             sound_on: false,
@@ -238,6 +243,35 @@ impl BladeApp {
         }
     }
 
+    /// The key numbers in large type (presentation mode).
+    fn key_numbers_ui(&self, ui: &mut egui::Ui) {
+        let Some(k) = self.model.key_numbers() else {
+            return;
+        };
+        let big = |ui: &mut egui::Ui, what: &str, value: String| {
+            ui.vertical(|ui| {
+                ui.label(what);
+                ui.label(egui::RichText::new(value).size(34.0).strong());
+            });
+            ui.add_space(24.0);
+        };
+        ui.horizontal_wrapped(|ui| {
+            big(ui, "tip RMS, controlled", format!("{:.3} mm", k.tip_rms_mm));
+            big(
+                ui,
+                "tip RMS, uncontrolled twin",
+                format!("{:.3} mm", k.tip_rms_uncontrolled_mm),
+            );
+            big(ui, "reduction", format!("{:.1} dB", k.reduction_db));
+            big(
+                ui,
+                "actuator mean power",
+                format!("{:.3} W", k.mean_power_w),
+            );
+        });
+        ui.separator();
+    }
+
     /// The lesson bar: where the lesson is, what to look at, the question, and the way on.
     fn lesson_ui(&mut self, ui: &mut egui::Ui) {
         let Some(lesson) = crate::lessons::find(&self.settings.lesson) else {
@@ -304,6 +338,9 @@ impl BladeApp {
             if i.key_pressed(egui::Key::R) {
                 reset = true;
             }
+            if i.key_pressed(egui::Key::P) {
+                self.settings.presentation = !self.settings.presentation;
+            }
         });
         (step, reset)
     }
@@ -350,7 +387,18 @@ impl BladeApp {
             self.stats.budget_hit_share = 0.9 * self.stats.budget_hit_share + 0.1 * hit;
         }
 
-        let narrow = ui.available_width() < NARROW_WIDTH;
+        // Presentation mode: everything 1.6 times larger, the controls behind a button (as
+        // on a phone), the key numbers large on top.
+        let zoom = if self.settings.presentation {
+            PRESENTATION_ZOOM
+        } else {
+            1.0
+        };
+        if self.zoom_applied != Some(zoom) {
+            ctx.set_zoom_factor(zoom);
+            self.zoom_applied = Some(zoom);
+        }
+        let narrow = ui.available_width() < NARROW_WIDTH || self.settings.presentation;
         let mut cx_rebuild = false;
         let mut cx_step = false;
 
@@ -447,6 +495,9 @@ impl BladeApp {
                         cx_rebuild |= r;
                         cx_step |= s;
                         ui.separator();
+                    }
+                    if self.settings.presentation {
+                        self.key_numbers_ui(ui);
                     }
                     self.lesson_ui(ui);
                     if self.settings.all_panels {
@@ -620,6 +671,8 @@ impl BladeApp {
             realtime_factor: self.stats.realtime_factor,
             behind_real_time: self.behind_text(),
             wall_time_s: self.last_time_s.unwrap_or(0.0),
+            presentation: self.settings.presentation,
+            key_numbers: self.model.key_numbers(),
             lessons: crate::lessons::infos(),
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,

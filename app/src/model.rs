@@ -50,6 +50,19 @@ pub enum ControllerState {
     Failed(String),
 }
 
+/// See [`Model::key_numbers`].
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct KeyNumbers {
+    /// Tip RMS about the mean, controlled [mm].
+    pub tip_rms_mm: f64,
+    /// Tip RMS about the mean, uncontrolled twin [mm].
+    pub tip_rms_uncontrolled_mm: f64,
+    /// `20 log10(uncontrolled / controlled)` [dB] (0 before there is motion).
+    pub reduction_db: f64,
+    /// Mean actuator power [W].
+    pub mean_power_w: f64,
+}
+
 /// One run with its label and recording.
 pub struct Run {
     /// Label in plots ("controlled", "uncontrolled", "PZT patch", ...).
@@ -323,6 +336,25 @@ impl Model {
             ControllerState::Design(m) => Some(m),
             _ => None,
         }
+    }
+
+    /// The numbers a class is shown large (presentation mode, the time plots): the main
+    /// run's tip RMS about the mean over the last [`RECENT_S`], controlled and uncontrolled
+    /// twin, the reduction in dB, and the actuator's mean power.
+    pub fn key_numbers(&self) -> Option<KeyNumbers> {
+        let run = self.runs.first()?;
+        let r = run.recorder().recent(RECENT_S);
+        let (c, u) = (r.rms_controlled_m, r.rms_uncontrolled_m);
+        Some(KeyNumbers {
+            tip_rms_mm: c * 1e3,
+            tip_rms_uncontrolled_mm: u * 1e3,
+            reduction_db: if c > 0.0 && u > 0.0 {
+                20.0 * (u / c).log10()
+            } else {
+                0.0
+            },
+            mean_power_w: r.mean_power_w,
+        })
     }
 
     /// Whether runs exist.

@@ -304,6 +304,8 @@ pub struct Settings {
     pub weights: Option<WeightSpec>,
     /// LQG weights as edited in the design panel (`None`: the defaults).
     pub lqg_weights: Option<LqgSpec>,
+    /// Presentation mode (a projector): large fonts, the key numbers large, no side panel.
+    pub presentation: bool,
     /// The guided lesson being followed (`crate::lessons`; empty: none).
     pub lesson: String,
     /// Its step, 1 to the number of steps (0 without a lesson); the URL's `step=`.
@@ -336,6 +338,7 @@ impl Default for Settings {
             all_panels: false,
             weights: None,
             lqg_weights: None,
+            presentation: false,
             lesson: String::new(),
             lesson_step: 0,
         }
@@ -411,6 +414,7 @@ impl Settings {
             sound: self.sound,
             all_panels: self.all_panels,
             sim_speed: self.sim_speed,
+            presentation: self.presentation,
             lesson: self.lesson.clone(),
             lesson_step: self.lesson_step,
             ..Self::default()
@@ -475,6 +479,7 @@ impl Settings {
             design: 1,
             weights: None,
             lqg_weights: None,
+            presentation: false,
             lesson: String::new(),
             lesson_step: 0,
             ..s.clone()

@@ -80,6 +80,11 @@ pub struct StateSnapshot {
     /// The app's clock at this frame (egui's input time) [s]: with `sim_time_s`, simulated
     /// over wall time between two frames without the error of reading at arbitrary moments.
     pub wall_time_s: f64,
+    /// Presentation mode (large fonts and numbers, for a projector).
+    pub presentation: bool,
+    /// The numbers presentation mode shows large (`tip_rms_mm`, `tip_rms_uncontrolled_mm`,
+    /// `reduction_db`, `mean_power_w`).
+    pub key_numbers: Option<crate::model::KeyNumbers>,
     /// The guided lessons (`id`, `title`, `steps`).
     pub lessons: Vec<crate::lessons::LessonInfo>,
     /// The lesson being followed (empty: none).

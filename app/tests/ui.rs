@@ -611,3 +611,41 @@ fn a_lesson_link_opens_its_step() {
     assert_eq!(s.lesson_step, 1);
     assert!(Settings::from_fragment("#lesson=load&step=4").is_err());
 }
+
+#[test]
+fn presentation_mode_toggles_by_key_and_by_set_and_shows_the_runs_numbers() {
+    let mut h = harness([1920.0, 1080.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"preset": "mr-patch-h2hinf", "paused": false}"#)
+        .unwrap();
+    run_sim(&mut h, 1.5);
+    shared
+        .set_json(r#"{"presentation": true, "paused": true}"#)
+        .unwrap();
+    h.run_steps(3);
+    assert!(h.state().settings.presentation);
+    let k = h.state().model.key_numbers().expect("key numbers");
+    assert!(
+        k.tip_rms_uncontrolled_mm > k.tip_rms_mm && k.reduction_db > 3.0,
+        "{k:?}"
+    );
+    for text in [
+        format!("{:.3} mm", k.tip_rms_mm),
+        format!("{:.3} mm", k.tip_rms_uncontrolled_mm),
+        format!("{:.1} dB", k.reduction_db),
+        format!("{:.3} W", k.mean_power_w),
+    ] {
+        assert!(
+            h.query_by_label(&text).is_some(),
+            "presentation shows {text}"
+        );
+    }
+    let state: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
+    assert_eq!(state["presentation"], true);
+    assert_eq!(state["key_numbers"]["reduction_db"], k.reduction_db);
+    // The P key toggles it off again.
+    h.key_press(egui::Key::P);
+    h.run_steps(2);
+    assert!(!h.state().settings.presentation);
+}

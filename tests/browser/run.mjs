@@ -357,6 +357,32 @@ await test("every step of every lesson is reached by set() and by its link", asy
   return `${lessons.length} lessons, ${steps} steps; the link #lesson=electromagnet&step=2 opens step 2`;
 });
 
+await test("presentation mode at 1920x1080 shows the run's key numbers large", async () => {
+  const p2 = await context.newPage();
+  await p2.setViewportSize({ width: 1920, height: 1080 });
+  await openApp(p2, url, 3);
+  let err = await set(p2, { preset: "mr-patch-h2hinf", lesson: "", paused: false });
+  assert(err === "", `set preset -> ${err}`);
+  await until(async () => (await state(p2)).controller === "mixed", "the preset's controller");
+  await waitSim(p2, 2.0);
+  err = await set(p2, { presentation: true });
+  assert(err === "", `set presentation -> ${err}`);
+  const s = await until(async () => {
+    const t = await state(p2);
+    return t.presentation && t.key_numbers && t;
+  }, "presentation mode on");
+  const k = s.key_numbers;
+  const close = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(b));
+  assert(close(k.tip_rms_mm, s.tip_rms_1s_m * 1e3), `key tip RMS ${k.tip_rms_mm} mm vs state ${s.tip_rms_1s_m} m`);
+  assert(close(k.tip_rms_uncontrolled_mm, s.tip_rms_1s_uncontrolled_m * 1e3), `twin ${k.tip_rms_uncontrolled_mm}`);
+  await p2.waitForTimeout(300);
+  writeFileSync(artifact("presentation-1920x1080.png"), await p2.screenshot());
+  err = await set(p2, { presentation: false });
+  assert(err === "", `set presentation off -> ${err}`);
+  await p2.close();
+  return `controlled ${k.tip_rms_mm.toFixed(3)} mm, twin ${k.tip_rms_uncontrolled_mm.toFixed(3)} mm, ${k.reduction_db.toFixed(1)} dB, ${k.mean_power_w.toFixed(3)} W (screenshot presentation-1920x1080.png)`;
+});
+
 await test("air speed 15 m/s raises the tip RMS", async () => {
   const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
   const high = await rmsAfter({ air_speed_m_s: 15 });

@@ -6,7 +6,7 @@ use egui_plot::{Legend, Plot};
 use sim_core::sim::StepOutput;
 
 use super::{Panel, PanelContext, column_line, engine_state_ui};
-use crate::model::{RECENT_S, Run};
+use crate::model::Run;
 use crate::settings::BladeLabels;
 
 /// Time plots panel.
@@ -40,13 +40,7 @@ impl Panel for TimePlots {
         let Some(run) = cx.model.runs.first() else {
             return;
         };
-        let recent = run.recorder().recent(RECENT_S);
-        let (rms, rms_twin) = (recent.rms_controlled_m, recent.rms_uncontrolled_m);
-        let db = if rms > 0.0 && rms_twin > 0.0 {
-            20.0 * (rms_twin / rms).log10()
-        } else {
-            0.0
-        };
+        let k = cx.model.key_numbers().unwrap_or_default();
         if let Some(m) = self.png.poll() {
             *cx.message = Some(m);
         }
@@ -56,9 +50,9 @@ impl Panel for TimePlots {
         ui.label(format!(
             "t = {:.2} s   tip RMS about the mean (last 1 s): controlled {:.3} mm, uncontrolled {:.3} mm, reduction {:.1} dB",
             run.last().t_s,
-            rms * 1e3,
-            rms_twin * 1e3,
-            db
+            k.tip_rms_mm,
+            k.tip_rms_uncontrolled_mm,
+            k.reduction_db
         ));
         let link = egui::Id::unique("time_link");
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
