@@ -649,3 +649,38 @@ fn presentation_mode_toggles_by_key_and_by_set_and_shows_the_runs_numbers() {
     h.run_steps(2);
     assert!(!h.state().settings.presentation);
 }
+
+#[test]
+fn mode_shapes_panel_shows_the_linear_plants_modes() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"blade": "mr-filled", "controller": "off"}"#)
+        .unwrap();
+    h.run_steps(2);
+    // Only this panel open, so its controls are on screen to be clicked.
+    for n in h.state().panel_names() {
+        h.state_mut().set_panel_open(n, n == "Mode shapes");
+    }
+    h.run_steps(3);
+    let model = h.state().model.runs[0].scenario.plant_model().unwrap();
+    let with = model.linear_modes(true, 81).unwrap();
+    let text = format!(
+        "MR-filled: mode 1 at {:.2} Hz (with the bias's negative stiffness)",
+        with.freq_hz[0]
+    );
+    assert!(h.query_by_label(&text).is_some(), "{text}");
+    h.get_by_label("mode 2").click();
+    h.run_steps(2);
+    let text = format!(
+        "MR-filled: mode 2 at {:.2} Hz (with the bias's negative stiffness)",
+        with.freq_hz[1]
+    );
+    assert!(h.query_by_label(&text).is_some(), "{text}");
+    h.get_by_label("with the magnet's negative stiffness (bias current)")
+        .click();
+    h.run_steps(3);
+    let bare = model.linear_modes(false, 81).unwrap();
+    let text = format!("MR-filled: mode 2 at {:.2} Hz", bare.freq_hz[1]);
+    assert!(h.query_by_label(&text).is_some(), "{text}");
+}

@@ -12,6 +12,7 @@ pub mod controls;
 pub mod design;
 pub mod figures;
 pub mod force;
+pub mod modes;
 pub mod power;
 pub mod share;
 pub mod time_plots;
@@ -49,6 +50,7 @@ pub fn all_panels() -> Vec<Box<dyn Panel>> {
         Box::new(bode::BodePanel::default()),
         Box::new(power::PowerPanel),
         Box::new(force::ForcePanel),
+        Box::new(modes::ModeShapesPanel::default()),
         Box::new(compare::ComparePanel),
         Box::new(design::DesignPanel::default()),
         Box::new(figures::FiguresPanel::default()),

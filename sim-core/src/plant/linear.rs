@@ -8,7 +8,71 @@ use super::{Linearization, Order, Plant, PlantError};
 use crate::actuator::MagnetLinearization;
 use crate::lti::StateSpace;
 
+/// The linearised modal stiffness of the first `n` modes: `diag(omega^2) - K_w phi_gap
+/// phi_gap^T` (mass-normalised modes; the magnet's pull enters as the negative stiffness
+/// `-K_w` at the gap, (3.5)).
+fn modal_stiffness(p: &super::ModalPoints, n: usize, k_w: f64) -> DMatrix<f64> {
+    DMatrix::from_fn(n, n, |i, j| {
+        let d = if i == j {
+            p.omega_rad_s[i].powi(2)
+        } else {
+            0.0
+        };
+        d - k_w * p.phi_gap[i] * p.phi_gap[j]
+    })
+}
+
+/// The modes of the linearised blade: frequencies and shapes sampled along it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LinearModes {
+    /// Natural frequencies, Hz, ascending.
+    pub freq_hz: Vec<f64>,
+    /// Sample positions along the blade, m (0 = clamp).
+    pub x_m: Vec<f64>,
+    /// `shapes[k][i]`: mode k at `x_m[i]`, scaled to a tip deflection of 1.
+    pub shapes: Vec<Vec<f64>>,
+}
+
 impl PlantModel {
+    /// The blade's modes at the operating point, with the magnet's negative stiffness
+    /// (`with_magnet`) or without it: the eigenvectors of [`modal_stiffness`] combine the blade
+    /// modes (what the linear plant's resonances are), sampled at `n_points` along the blade.
+    pub fn linear_modes(
+        &self,
+        with_magnet: bool,
+        n_points: usize,
+    ) -> Result<LinearModes, PlantError> {
+        let k_w = if with_magnet {
+            self.magnet_linearization()?.map_or(0.0, |l| l.k_w_n_m)
+        } else {
+            0.0
+        };
+        let n = self.points.n_modes();
+        let eig = SymmetricEigen::new(modal_stiffness(&self.points, n, k_w));
+        let mut order: Vec<usize> = (0..n).collect();
+        order.sort_by(|&a, &b| eig.eigenvalues[a].total_cmp(&eig.eigenvalues[b]));
+        let table = self.modes.shape_table(n_points);
+        let mut freq_hz = Vec::new();
+        let mut shapes = Vec::new();
+        for &k in &order {
+            let lambda = eig.eigenvalues[k];
+            freq_hz.push(lambda.max(0.0).sqrt() / std::f64::consts::TAU);
+            let v = eig.eigenvectors.column(k);
+            let mut shape: Vec<f64> = (0..table.x_m.len())
+                .map(|i| (0..n).map(|j| table.psi[(i, j)] * v[j]).sum())
+                .collect();
+            let tip = shape.last().copied().unwrap_or(1.0);
+            let scale = if tip.abs() > 1e-12 { 1.0 / tip } else { 1.0 };
+            shape.iter_mut().for_each(|w| *w *= scale);
+            shapes.push(shape);
+        }
+        Ok(LinearModes {
+            freq_hz,
+            x_m: table.x_m,
+            shapes,
+        })
+    }
+
     /// The magnet's linearisation that the design plant uses (`None` for a PZT): the exact
     /// derivatives of the engine's force law at `(i0, w = 0)`, the square-law gain for a
     /// square-law command, or the thesis's (3.2) when `spec.linearization` says so.
@@ -69,16 +133,7 @@ impl PlantModel {
         // Second-order form in modal coordinates: stiffness, damping, input, load and sensor
         // vectors, with the states scaled as (omega_k q_k, q_k').
         let (nr_full, pf) = (full.n_modes(), &self.points);
-        let stiffness = |p: &super::ModalPoints, n: usize| {
-            DMatrix::from_fn(n, n, |i, j| {
-                let d = if i == j {
-                    p.omega_rad_s[i].powi(2)
-                } else {
-                    0.0
-                };
-                d - k_w * p.phi_gap[i] * p.phi_gap[j]
-            })
-        };
+        let stiffness = |p: &super::ModalPoints, n: usize| modal_stiffness(p, n, k_w);
         let modal = Modal {
             omega: omega.clone(),
             stiffness: stiffness(&pts, nm),

@@ -33,6 +33,7 @@
 //! gap was set with the magnet off.
 
 mod linear;
+pub use linear::LinearModes;
 mod model;
 
 pub use model::{
