@@ -14,6 +14,7 @@ pub mod lessons;
 pub mod model;
 pub mod panels;
 pub mod platform;
+pub mod robustness;
 pub mod settings;
 pub mod shared;
 pub mod sound;

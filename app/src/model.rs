@@ -170,6 +170,8 @@ pub struct Model {
     pub sim_advance_last_frame_s: f64,
     /// Whether the last frame hit the wall-clock budget.
     pub budget_hit: bool,
+    /// The robustness map of the running design (computed while its panel is open).
+    pub robustness: crate::robustness::RobustnessMap,
 }
 
 impl Model {

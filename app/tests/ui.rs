@@ -684,3 +684,35 @@ fn mode_shapes_panel_shows_the_linear_plants_modes() {
     let text = format!("MR-filled: mode 2 at {:.2} Hz", bare.freq_hz[1]);
     assert!(h.query_by_label(&text).is_some(), "{text}");
 }
+
+#[test]
+fn robustness_map_fills_in_over_frames_and_is_bladesim_sweeps_map() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared.set_json(r#"{"preset": "mr-patch-h2hinf"}"#).unwrap();
+    h.run_steps(3);
+    for n in h.state().panel_names() {
+        h.state_mut().set_panel_open(n, n == "Robustness map");
+    }
+    let mut frames = 0;
+    loop {
+        h.step();
+        frames += 1;
+        let (done, total) = h.state().model.robustness.progress();
+        if total > 0 && done == total {
+            break;
+        }
+        assert!(
+            frames < 2000,
+            "map not done after {frames} frames ({done} of {total})"
+        );
+    }
+    let m = &h.state().model.robustness;
+    let axes = m.axes.clone().expect("axes");
+    let mut base = h.state().model.runs[0].scenario.clone();
+    base.blade.added_mass_fraction = 0.0;
+    let cli = sim_core::scenario::sweep::sweep(&base, &axes).expect("sweep");
+    assert_eq!(m.cells, cli, "the page's map is bladesim sweep's");
+    assert_eq!(m.cells.len(), 42);
+    assert!(m.cells.iter().any(|c| c.stable) && m.cells.iter().any(|c| !c.stable));
+}

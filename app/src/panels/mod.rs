@@ -14,6 +14,7 @@ pub mod figures;
 pub mod force;
 pub mod modes;
 pub mod power;
+pub mod robustness;
 pub mod share;
 pub mod time_plots;
 
@@ -53,6 +54,7 @@ pub fn all_panels() -> Vec<Box<dyn Panel>> {
         Box::new(modes::ModeShapesPanel::default()),
         Box::new(compare::ComparePanel),
         Box::new(design::DesignPanel::default()),
+        Box::new(robustness::RobustnessPanel::default()),
         Box::new(figures::FiguresPanel::default()),
         Box::new(share::SharePanel),
     ]

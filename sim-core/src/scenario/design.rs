@@ -158,7 +158,7 @@ impl ControllerDesign {
     /// This design (made on another plant) checked and evaluated on `model`'s plant: the
     /// checks of [`check_loop`] and the per-mode reduction there; the run-time controller is
     /// unchanged.
-    fn on_model(self, model: &PlantModel) -> Result<Self, DesignError> {
+    pub fn evaluated_on(self, model: &PlantModel) -> Result<Self, DesignError> {
         let method = self.method.id();
         let plant = DesignPlant::of_model(model).map_err(|e| DesignError::Plant {
             method,
@@ -288,7 +288,7 @@ pub fn design_if_fast(
                 designed_on: None,
                 ..sc.controller.clone()
             };
-            make(&nominal, &spec, live).and_then(|d| d.map(|d| d.on_model(&model)).transpose())
+            make(&nominal, &spec, live).and_then(|d| d.map(|d| d.evaluated_on(&model)).transpose())
         }
     };
     let Some(r) = r.transpose() else {

@@ -17,6 +17,7 @@ pub mod presets;
 mod run;
 pub mod seeds;
 pub mod shipped;
+pub mod sweep;
 
 use serde::{Deserialize, Serialize};
 

@@ -13,6 +13,7 @@ mod modes;
 mod plant;
 mod reproduce;
 mod simulate;
+mod sweep;
 
 use std::io::Write;
 use std::process::ExitCode;
@@ -109,6 +110,8 @@ enum Command {
     Simulate(simulate::Args),
     /// Every table of the thesis next to our values.
     Reproduce(reproduce::Args),
+    /// Robustness map: the nominal controller over added mass x air speed.
+    Sweep(sweep::Args),
 }
 
 fn main() -> ExitCode {
@@ -123,6 +126,7 @@ fn main() -> ExitCode {
         Command::Bode(a) => bode::run(a),
         Command::Simulate(a) => simulate::run(a),
         Command::Reproduce(a) => reproduce::run(a),
+        Command::Sweep(a) => sweep::run(a),
     };
     match result {
         Ok(report) => {
