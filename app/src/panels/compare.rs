@@ -93,7 +93,10 @@ impl Panel for ComparePanel {
                             .samples()
                             .map(|s| [s.t_s, f(r, s)])
                             .collect::<Vec<_>>();
-                        p.line(super::column_line(p, r.label.clone(), pts));
+                        p.line(
+                            super::column_line(p, r.label.clone(), pts)
+                                .color(super::config_colour(r.blade)),
+                        );
                     }
                 });
         }

@@ -96,3 +96,57 @@ pub fn column_line(
     let kept = sim_core::envelope::envelope_points(&all, 0.0, width);
     egui_plot::Line::new(name.into(), egui_plot::PlotPoints::from(kept))
 }
+
+/// Okabe-Ito colours (distinct under the common colour-blindnesses), one per blade
+/// configuration, so a configuration has the same colour in every plot.
+pub fn config_colour(blade: crate::settings::BladeConfig) -> egui::Color32 {
+    use crate::settings::BladeConfig as B;
+    match blade {
+        B::MrPatch => egui::Color32::from_rgb(0, 114, 178), // blue
+        B::PztPatch => egui::Color32::from_rgb(230, 159, 0), // orange
+        B::MrFilled => egui::Color32::from_rgb(0, 158, 115), // bluish green
+        B::Hollow => egui::Color32::from_rgb(204, 121, 167), // reddish purple
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::settings::BladeConfig;
+
+    /// The colour as seen with protanopia or deuteranopia (Machado et al. 2009, severity 1,
+    /// applied to sRGB values: a screening approximation).
+    fn seen(c: egui::Color32, m: [[f32; 3]; 3]) -> [f32; 3] {
+        let v = [f32::from(c.r()), f32::from(c.g()), f32::from(c.b())];
+        m.map(|row| row[0] * v[0] + row[1] * v[1] + row[2] * v[2])
+    }
+
+    #[test]
+    fn configuration_colours_stay_distinct_under_red_green_colour_blindness() {
+        const PROTAN: [[f32; 3]; 3] = [
+            [0.152, 1.053, -0.205],
+            [0.115, 0.786, 0.099],
+            [-0.004, -0.048, 1.052],
+        ];
+        const DEUTAN: [[f32; 3]; 3] = [
+            [0.367, 0.861, -0.228],
+            [0.280, 0.673, 0.047],
+            [-0.012, 0.043, 0.969],
+        ];
+        let all = BladeConfig::ALL.map(config_colour);
+        for m in [PROTAN, DEUTAN] {
+            for (i, a) in all.iter().enumerate() {
+                for b in &all[i + 1..] {
+                    let (x, y) = (seen(*a, m), seen(*b, m));
+                    let d = x
+                        .iter()
+                        .zip(&y)
+                        .map(|(p, q)| (p - q).powi(2))
+                        .sum::<f32>()
+                        .sqrt();
+                    assert!(d > 40.0, "{a:?} and {b:?} are {d:.0} apart as seen");
+                }
+            }
+        }
+    }
+}

@@ -47,6 +47,7 @@ impl Panel for PowerPanel {
                         r.recorder().recent(crate::model::RECENT_S).mean_power_w,
                     )
                     .name(&r.label)
+                    .fill(super::config_colour(r.blade))
                 })
                 .collect();
             // The bars sit at x = 0, 1, 2: the axis names each by its configuration.
@@ -79,7 +80,10 @@ impl Panel for PowerPanel {
                             .samples()
                             .map(|s| [s.t_s, s.power_w])
                             .collect::<Vec<_>>();
-                        p.line(super::column_line(p, r.label.clone(), pts));
+                        p.line(
+                            super::column_line(p, r.label.clone(), pts)
+                                .color(super::config_colour(r.blade)),
+                        );
                     }
                 });
         });
