@@ -196,3 +196,42 @@ fn the_reduced_model_keeps_the_full_models_first_resonances() {
         }
     }
 }
+
+#[test]
+fn linear_modes_are_the_linear_plants_resonances_with_and_without_the_magnet() {
+    let model = Scenario::preset("mr-filled-h2hinf")
+        .and_then(|s| s.plant_model())
+        .expect("MR-filled plant");
+    let bare = model.linear_modes(false, 41).expect("modes without magnet");
+    let blade_hz = model.modes.freq_hz();
+    for (a, b) in bare.freq_hz.iter().zip(&blade_hz) {
+        assert!(
+            (a - b).abs() < 1e-9 * b,
+            "without the magnet {a} vs the blade's {b}"
+        );
+    }
+    let with = model.linear_modes(true, 41).expect("modes with magnet");
+    assert!(
+        with.freq_hz[0] < 0.95 * bare.freq_hz[0],
+        "{} vs {}",
+        with.freq_hz[0],
+        bare.freq_hz[0]
+    );
+    let plant = sim_core::plant::DesignPlant::of_model(&model).expect("design plant");
+    let (freqs, _) =
+        sim_core::synthesis::gain_reduction(&plant.full, &sim_core::lti::StateSpace::gain(0.0))
+            .expect("open-loop resonances");
+    let resonance = freqs[0];
+    assert!(
+        (with.freq_hz[0] - resonance).abs() < 0.01 * resonance,
+        "{} vs the plant's {resonance}",
+        with.freq_hz[0]
+    );
+    for s in with.shapes.iter().chain(&bare.shapes) {
+        assert_eq!(s.len(), 41);
+        assert!(
+            s[0].abs() < 1e-9 && (s[40] - 1.0).abs() < 1e-12,
+            "clamped, tip 1"
+        );
+    }
+}
