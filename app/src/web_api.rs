@@ -56,8 +56,8 @@ fn now_ms() -> f64 {
 
 /// Whether the page draws through egui's glow painter: `?renderer=glow`, or a software
 /// rasteriser without `?renderer=webgl2|webgpu` (the page's glue sets
-/// `bladesimGraphics.software`). On software WebGL egui-wgpu's shader costs about three times
-/// glow's per pixel (docs/web.md); the blade view then uses its CPU painter.
+/// `bladesimGraphics.software`). On software WebGL a full-screen fill costs egui-wgpu about
+/// five times what it costs glow (docs/web.md); the blade view then uses its CPU painter.
 pub fn use_glow_painter() -> bool {
     let search = web_sys::window()
         .and_then(|w| w.location().search().ok())
