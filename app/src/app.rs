@@ -632,15 +632,15 @@ impl BladeApp {
     /// The state as published to the JS API.
     pub fn snapshot(&self) -> StateSnapshot {
         let run = self.model.runs.first();
-        let recent = run.map(|r| r.recorder().recent(1.0)).unwrap_or_default();
+        let recent = run.map(|r| r.recorder().recent(crate::model::RECENT_S));
         StateSnapshot {
             version: crate::VERSION.to_owned(),
             engine_available: self.model.available(),
             sim_time_s: self.model.time_s(),
             tip_displacement_m: run.map_or(0.0, |r| r.last().tip_m),
             in_contact: run.is_some_and(|r| r.last().in_contact),
-            tip_rms_1s_m: recent.rms_controlled_m,
-            tip_rms_1s_uncontrolled_m: recent.rms_uncontrolled_m,
+            tip_rms_1s_m: recent.as_ref().map_or(0.0, |w| w.rms_controlled_m),
+            tip_rms_1s_uncontrolled_m: recent.as_ref().map_or(0.0, |w| w.rms_uncontrolled_m),
             control_input: run.map_or(0.0, |r| r.input(&r.last())),
             metrics: run.map(|r| r.recorder().metrics()).unwrap_or_default(),
             blade: self.settings.blade.as_str().to_owned(),
@@ -672,7 +672,7 @@ impl BladeApp {
             behind_real_time: self.behind_text(),
             wall_time_s: self.last_time_s.unwrap_or(0.0),
             presentation: self.settings.presentation,
-            key_numbers: self.model.key_numbers(),
+            key_numbers: recent.as_ref().map(crate::model::KeyNumbers::of),
             lessons: crate::lessons::infos(),
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,

@@ -63,6 +63,18 @@ pub struct KeyNumbers {
     pub mean_power_w: f64,
 }
 
+impl KeyNumbers {
+    /// The key numbers of a window of the recording.
+    pub fn of(w: &sim_core::sim::WindowStats) -> Self {
+        Self {
+            tip_rms_mm: w.rms_controlled_m * 1e3,
+            tip_rms_uncontrolled_mm: w.rms_uncontrolled_m * 1e3,
+            reduction_db: w.reduction_db(),
+            mean_power_w: w.mean_power_w,
+        }
+    }
+}
+
 /// One run with its label and recording.
 pub struct Run {
     /// Label in plots ("controlled", "uncontrolled", "PZT patch", ...).
@@ -345,18 +357,7 @@ impl Model {
     /// twin, the reduction in dB, and the actuator's mean power.
     pub fn key_numbers(&self) -> Option<KeyNumbers> {
         let run = self.runs.first()?;
-        let r = run.recorder().recent(RECENT_S);
-        let (c, u) = (r.rms_controlled_m, r.rms_uncontrolled_m);
-        Some(KeyNumbers {
-            tip_rms_mm: c * 1e3,
-            tip_rms_uncontrolled_mm: u * 1e3,
-            reduction_db: if c > 0.0 && u > 0.0 {
-                20.0 * (u / c).log10()
-            } else {
-                0.0
-            },
-            mean_power_w: r.mean_power_w,
-        })
+        Some(KeyNumbers::of(&run.recorder().recent(RECENT_S)))
     }
 
     /// Whether runs exist.

@@ -107,6 +107,23 @@ pub struct WindowStats {
     pub mean_power_w: f64,
 }
 
+/// `20 log10(uncontrolled / controlled)` of two RMS values, dB; 0 until both are positive
+/// (before there is motion).
+pub fn rms_reduction_db(rms_controlled: f64, rms_uncontrolled: f64) -> f64 {
+    if rms_controlled > 0.0 && rms_uncontrolled > 0.0 {
+        20.0 * (rms_uncontrolled / rms_controlled).log10()
+    } else {
+        0.0
+    }
+}
+
+impl WindowStats {
+    /// The window's reduction of the tip RMS by the controller, dB ([`rms_reduction_db`]).
+    pub fn reduction_db(&self) -> f64 {
+        rms_reduction_db(self.rms_controlled_m, self.rms_uncontrolled_m)
+    }
+}
+
 /// Decimated time series (the newest `capacity` samples) plus metrics.
 #[derive(Debug, Clone)]
 pub struct Recorder {
@@ -258,11 +275,7 @@ impl Recorder {
         };
         let rc = rms(self.sum_c, self.sum_sq_c);
         let ru = rms(self.sum_u, self.sum_sq_u);
-        let reduction_db = if rc > 0.0 && ru > 0.0 {
-            20.0 * (ru / rc).log10()
-        } else {
-            0.0
-        };
+        let reduction_db = rms_reduction_db(rc, ru);
         let duration_s = self.count as f64 * self.dt_s;
         let energy_j = self.energy_last_j - self.energy_base_j.unwrap_or(self.energy_last_j);
         let fraction = |k: u64| {
