@@ -655,6 +655,10 @@ impl BladeApp {
                 .map(|d| [d.achieved_hinf, d.achieved_h2])
                 .filter(|n| n.iter().all(|v| v.is_finite())),
             design_progress_iterations: crate::control::progress_iterations(),
+            design_gain_reduction_db: self
+                .model
+                .main_design()
+                .map(|d| d.gain_reduction_db.clone()),
             air_speed_m_s: self.settings.air_speed_m_s,
             sensor_position_m: self.settings.sensor_position_m,
             blade_model: match self.settings.blade_model {
@@ -692,8 +696,8 @@ impl BladeApp {
     }
 }
 
-/// `state().controller_source`: "none" | "velocity-feedback" | "shipped" | "live" | "pending"
-/// | "failed" (of the main run).
+/// `state().controller_source`: "none" | "velocity-feedback" | "custom" | "shipped" | "live" |
+/// "pending" | "failed" (of the main run).
 fn controller_source(model: &Model) -> String {
     use crate::model::ControllerState as S;
     match model.runs.first().map(|r| &r.controller) {
@@ -701,6 +705,7 @@ fn controller_source(model: &Model) -> String {
         Some(S::Design(d)) if d.method == sim_core::synthesis::DesignMethod::VelocityFeedback => {
             "velocity-feedback"
         }
+        Some(S::Design(d)) if d.method == sim_core::synthesis::DesignMethod::Custom => "custom",
         Some(S::Design(d)) => d.source.id(),
         Some(S::Pending { .. }) => "pending",
         Some(S::Failed(_)) => "failed",

@@ -23,7 +23,15 @@ pub fn with_settings_controller(sc: &Scenario, settings: &Settings) -> Scenario 
         design: settings.design,
         weights: settings.weights,
         lqg: settings.lqg_weights,
+        custom: settings.custom_controller.clone(),
     })
+}
+
+/// Checks the settings' custom controller on the main blade's plant (the design service's
+/// checks); the error says why it cannot run.
+pub fn check_custom(settings: &Settings) -> Result<(), String> {
+    let sc = crate::engine::scenario(settings, settings.blade)?;
+    design(&sc).map(|_| ()).map_err(|e| e.to_string())
 }
 
 /// Result of a design: the checked design (`None`: no controller) or a readable error.
@@ -172,6 +180,10 @@ pub fn source(d: &ControllerDesign) -> String {
         DesignSource::Shipped(n) => format!(
             "shipped design assets/controllers/{n}.json (solved in {} when made)",
             fmt_ms(d.solve_ms)
+        ),
+        DesignSource::Live if d.method == DesignMethod::Custom => format!(
+            "your controller ({} states), checked on the full-order plant",
+            d.discrete.nstates()
         ),
         DesignSource::Live => format!("designed live in {}", fmt_ms(d.solve_ms)),
     }

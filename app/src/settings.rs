@@ -6,7 +6,7 @@
 //! partial inputs load.
 
 use serde::{Deserialize, Serialize};
-use sim_core::synthesis::{LqgSpec, WeightSpec};
+use sim_core::synthesis::{CustomSystem, LqgSpec, WeightSpec};
 use sim_core::validate::check_range;
 
 /// Blade configuration (thesis chapters 3 and 5): sim-core's, with its CLI/scenario ids
@@ -61,6 +61,7 @@ impl MethodLabels for DesignMethod {
             Self::Hinf => "Hinf (Riccati)",
             Self::Lqg => "Switching LQG",
             Self::VelocityFeedback => "Velocity feedback (built-in)",
+            Self::Custom => "Your controller",
         }
     }
 
@@ -74,7 +75,7 @@ impl MethodLabels for DesignMethod {
 
 /// The choices of the controller radio buttons, in UI order: (method, weighting design).
 /// For `hinf` the design is the one currently set (None here).
-pub const CONTROLLER_UI: [(DesignMethod, Option<u8>); 7] = [
+pub const CONTROLLER_UI: [(DesignMethod, Option<u8>); 8] = [
     (DesignMethod::Off, None),
     (DesignMethod::Mixed, Some(1)),
     (DesignMethod::Mixed, Some(2)),
@@ -82,6 +83,7 @@ pub const CONTROLLER_UI: [(DesignMethod, Option<u8>); 7] = [
     (DesignMethod::Hinf, None),
     (DesignMethod::Lqg, None),
     (DesignMethod::VelocityFeedback, None),
+    (DesignMethod::Custom, None),
 ];
 
 /// The radio label of mixed H2/Hinf with weighting design `design`.
@@ -304,6 +306,10 @@ pub struct Settings {
     pub weights: Option<WeightSpec>,
     /// LQG weights as edited in the design panel (`None`: the defaults).
     pub lqg_weights: Option<LqgSpec>,
+    /// Your own controller, run when `controller` is `custom`: a SYS.json or a transfer
+    /// function `{"num", "den", "dt"}` of the sensor displacement, as `bladesim simulate
+    /// --controller` reads (sim-core's `CustomSystem`). Kept when another controller runs.
+    pub custom_controller: Option<CustomSystem>,
     /// Presentation mode (a projector): large fonts, the key numbers large, no side panel.
     pub presentation: bool,
     /// The guided lesson being followed (`crate::lessons`; empty: none).
@@ -338,6 +344,7 @@ impl Default for Settings {
             all_panels: false,
             weights: None,
             lqg_weights: None,
+            custom_controller: None,
             presentation: false,
             lesson: String::new(),
             lesson_step: 0,
@@ -395,6 +402,11 @@ impl Settings {
                 self.lesson_step
             ));
         }
+        if self.controller == DesignMethod::Custom {
+            // Checked now on this blade's plant, so a controller that cannot run is refused
+            // before it replaces the one running.
+            crate::control::check_custom(self)?;
+        }
         if self.compare.len() > 3 {
             return Err(format!(
                 "compare: {} configurations given, allowed 0 to 3",
@@ -417,6 +429,7 @@ impl Settings {
             presentation: self.presentation,
             lesson: self.lesson.clone(),
             lesson_step: self.lesson_step,
+            custom_controller: self.custom_controller.clone(),
             ..Self::default()
         };
         *self = keep;
@@ -479,6 +492,7 @@ impl Settings {
             design: 1,
             weights: None,
             lqg_weights: None,
+            custom_controller: None,
             presentation: false,
             lesson: String::new(),
             lesson_step: 0,
@@ -494,6 +508,8 @@ impl Settings {
             || self.design != other.design
             || self.weights != other.weights
             || self.lqg_weights != other.lqg_weights
+            || (other.controller == DesignMethod::Custom
+                && self.custom_controller != other.custom_controller)
     }
 
     /// `self` with the edited weights dropped when `before` had another weighting design and

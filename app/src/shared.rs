@@ -40,11 +40,12 @@ pub struct StateSnapshot {
     pub blade: String,
     /// Actuator (`electromagnet`, `PZT`, `none`).
     pub actuator: String,
-    /// Controller method id (`off`, `mixed`, `hinf`, `lqg`, `velocity-feedback`).
+    /// Controller method id (`off`, `mixed`, `hinf`, `lqg`, `velocity-feedback`, `custom`).
     pub controller: String,
     /// Weighting design 1-3 of `mixed` and `hinf`.
     pub design: u8,
-    /// Where the main run's controller comes from: `none`, `velocity-feedback`, `shipped`
+    /// Where the main run's controller comes from: `none`, `velocity-feedback`, `custom`
+    /// (your controller), `shipped`
     /// (assets/controllers), `live` (designed in this process), `pending` (designing on a
     /// worker thread), `failed` (then `error` says why and the run is without control).
     pub controller_source: String,
@@ -56,6 +57,9 @@ pub struct StateSnapshot {
     pub design_achieved_norms: Option<[f64; 2]>,
     /// Solver iterations so far of a mixed design running in the page's design worker.
     pub design_progress_iterations: Option<u32>,
+    /// Reduction of the disturbance-to-displacement peak at each mode of the full-order plant
+    /// with the running controller, dB: `bladesim design --json`'s `gain_reduction_db`.
+    pub design_gain_reduction_db: Option<Vec<f64>>,
     /// Air speed [m/s].
     pub air_speed_m_s: f64,
     /// Sensor position along the blade [m].

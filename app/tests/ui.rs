@@ -716,3 +716,98 @@ fn robustness_map_fills_in_over_frames_and_is_bladesim_sweeps_map() {
     assert_eq!(m.cells.len(), 42);
     assert!(m.cells.iter().any(|c| c.stable) && m.cells.iter().any(|c| !c.stable));
 }
+
+#[test]
+fn your_own_controller_runs_from_the_design_panel_and_a_refused_one_changes_nothing() {
+    use app::panels::design::labels as d;
+    let fixtures = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../sim-core/tests/fixtures/custom"
+    );
+    let lqg = std::fs::read_to_string(format!("{fixtures}/lqg-discrete.json")).unwrap();
+    let expected: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{fixtures}/lqg-expected.json")).unwrap(),
+    )
+    .unwrap();
+    // Tall enough that the design panel's last section is on screen for the clicks.
+    let mut h = harness([1280.0, 1600.0]);
+    let shared = h.state().shared().clone();
+    shared.set_json(r#"{"preset": "mr-patch-h2hinf"}"#).unwrap();
+    for n in h.state().panel_names() {
+        h.state_mut()
+            .set_panel_open(n, n == "Controller design" || n.starts_with("Bode"));
+    }
+    h.run_steps(2);
+    let running = h.state().model.main_design().unwrap().method;
+    let text = |h: &mut Harness<'static, BladeApp>, t: &str| {
+        let node =
+            h.get_by_role_and_label(egui::accesskit::Role::MultilineTextInput, d::CUSTOM_TEXT);
+        node.focus();
+        h.run_steps(1);
+        h.get_by_role_and_label(egui::accesskit::Role::MultilineTextInput, d::CUSTOM_TEXT)
+            .type_text(t);
+        h.run_steps(2);
+    };
+    // A loop gain of 10^4 is refused in the panel; the thesis's design keeps running.
+    text(&mut h, r#"{"num": [1e8], "den": [1]}"#);
+    h.get_by_label(d::RUN_CUSTOM).click();
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("Not run").is_some());
+    assert_eq!(h.state().settings.controller, running);
+    assert_eq!(h.state().model.main_design().unwrap().method, running);
+
+    // The python-control LQG runs, with python-control's per-mode reduction.
+    shared
+        .set_json(&serde_json::json!({"controller": "custom", "custom_controller": serde_json::from_str::<serde_json::Value>(&lqg).unwrap()}).to_string())
+        .unwrap();
+    h.run_steps(2);
+    let snap = h.state().shared().snapshot();
+    assert_eq!(snap.controller, "custom");
+    assert_eq!(snap.controller_source, "custom");
+    let ours = snap.design_gain_reduction_db.unwrap();
+    for (k, want) in expected["gain_reduction_db"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .enumerate()
+    {
+        let want = want.as_f64().unwrap();
+        assert!(
+            (ours[k] - want).abs() < 0.01,
+            "mode {}: {} vs {want}",
+            k + 1,
+            ours[k]
+        );
+    }
+    // The Bode panel shows it beside the thesis's design.
+    let bode = app::panels::bode::bode_data(&h.state().settings, &h.state().model).unwrap();
+    let (label, mag) = bode.reference.expect("the thesis's design beside yours");
+    assert!(label.starts_with("thesis H2/Hinf Design 1"), "{label}");
+    assert_eq!(mag.len(), bode.response.closed_mag_db.len());
+    assert_ne!(mag, bode.response.closed_mag_db);
+    // It is part of the share link.
+    let restored = Settings::from_fragment(&h.state().settings.to_fragment()).unwrap();
+    assert_eq!(
+        restored.custom_controller,
+        h.state().settings.custom_controller
+    );
+
+    // Through set(): a wrong size and an unstable loop are refused, naming why; nothing changes.
+    for (bad, why) in [
+        (
+            r#"{"a": [[-1]], "b": [[1, 1]], "c": [[1]], "d": [[0, 0]]}"#,
+            "1 input",
+        ),
+        (r#"{"num": [-1e8], "den": [1]}"#, "unstable"),
+        (
+            r#"{"num": [1], "den": [1], "dt": 0.01}"#,
+            "controller.system.dt",
+        ),
+    ] {
+        let patch = format!(r#"{{"custom_controller": {bad}}}"#);
+        let err = shared.set_json(&patch).unwrap_err();
+        assert!(err.contains(why), "{bad}: {err}");
+    }
+    h.run_steps(2);
+    assert_eq!(h.state().shared().snapshot().controller_source, "custom");
+}

@@ -673,12 +673,7 @@ fn mixed(
 ) -> Result<std::sync::Arc<crate::scenario::design::ControllerDesign>, String> {
     let sc = Scenario::preset(preset)
         .map_err(|e| e.to_string())?
-        .with_controller(&ControllerChoice {
-            method: DesignMethod::Mixed,
-            design: design_n,
-            weights: None,
-            lqg: None,
-        });
+        .with_controller(&ControllerChoice::of(DesignMethod::Mixed, design_n));
     design(&sc)
         .map_err(|e| e.to_string())?
         .ok_or_else(|| "no controller".to_owned())

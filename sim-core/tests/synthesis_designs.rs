@@ -23,12 +23,10 @@ fn scenario(name: &str, method: Option<DesignMethod>, design: Option<u8>) -> Sce
     if method.is_none() && design.is_none() {
         return sc;
     }
-    sc.with_controller(&ControllerChoice {
-        method: method.unwrap_or(sc.controller.method),
-        design: design.unwrap_or(sc.controller.design),
-        weights: None,
-        lqg: None,
-    })
+    sc.with_controller(&ControllerChoice::of(
+        method.unwrap_or(sc.controller.method),
+        design.unwrap_or(sc.controller.design),
+    ))
 }
 
 /// The design service's design of `sc` made now (no shipped file).

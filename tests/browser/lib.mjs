@@ -201,11 +201,17 @@ export async function imageStats(browser, pngA, pngB = null) {
   }
 }
 
-/** A minimal test runner: sequential, prints each result and `N passed, N failed` at the end. */
+/**
+ * A minimal test runner: sequential, prints each result and `N passed, N failed` at the end.
+ * $BLADESIM_BROWSER_ONLY=text runs only the tests whose name contains `text`, and the first
+ * (which loads the page), while developing.
+ */
 export function makeRunner() {
   const results = [];
+  const only = process.env.BLADESIM_BROWSER_ONLY;
   return {
     async test(name, fn) {
+      if (only && results.length > 0 && !name.includes(only)) return;
       const t0 = Date.now();
       try {
         const note = await fn();

@@ -138,23 +138,24 @@ const parseCsv = (text) => {
   return lines.map((l) => Object.fromEntries(l.split(",").map((v, i) => [cols[i], Number(v)])));
 };
 
-await test("the page and the CLI compute the same run (CSV samples within 1e-9 m)", async () => {
-  // One model, one design path: the page's run of a preset is `bladesim simulate --preset`.
-  const preset = "mr-filled-h2hinf";
-  const seed = 7;
-  const err = await set(page, { preset, seed, paused: false });
-  assert(err === "", `set preset -> ${err}`);
+/**
+ * Runs `patch` in the page from t = 0 and `bladesim simulate ...cliArgs --duration 20 --csv` in
+ * the CLI, and compares the samples of the page's first 3.2 s: the same columns and times, the
+ * tip, twin and sensor within 1e-9 m. Returns the state at the start and the comparison.
+ */
+const pageVsCli = async (patch, cliArgs, name) => {
+  const err = await set(page, { ...patch, paused: false });
+  assert(err === "", `set ${JSON.stringify(patch).slice(0, 80)} -> ${err}`);
   const s0 = await until(async () => {
     const t = await state(page);
-    return t.seed === seed && t.blade === "mr-filled" && t.controller_source !== "pending" && t.sim_time_s < 1.0 && t;
-  }, "the preset's run to restart");
-  assert(s0.controller_source === "shipped", `controller_source ${s0.controller_source} (${s0.error})`);
+    return t.seed === patch.seed && t.controller_source !== "pending" && t.sim_time_s < 1.0 && t;
+  }, "the run to restart");
   await until(async () => (await state(page)).sim_time_s >= 3.2, "3.2 simulated seconds", 60000);
   const pageCsv = await page.evaluate(() => window.bladesim.csv());
-  writeFileSync(artifact("page-run.csv"), pageCsv);
-  const cliPath = artifact("cli-run.csv");
+  writeFileSync(artifact(`${name}-page.csv`), pageCsv);
+  const cliPath = artifact(`${name}-cli.csv`);
   // $BLADESIM_CLI: the binary `cargo test` just built (tests/run-all.sh); else cargo builds it.
-  const args = ["simulate", "--preset", preset, "--seed", String(seed), "--duration", "20", "--csv", cliPath];
+  const args = ["simulate", ...cliArgs, "--seed", String(patch.seed), "--duration", "20", "--csv", cliPath];
   const [cmd, cmdArgs] = process.env.BLADESIM_CLI
     ? [process.env.BLADESIM_CLI, args]
     : ["cargo", ["run", "-q", "-p", "sim-core", "--bin", "bladesim", "--", ...args]];
@@ -177,7 +178,47 @@ await test("the page and the CLI compute the same run (CSV samples within 1e-9 m
   assert(pageRows.length >= 3000, `${pageRows.length} page samples (>= 3000 for 3 s at 1 kHz)`);
   assert(n === pageRows.length, `${n} of ${pageRows.length} page sample times are the CLI's`);
   assert(worst <= 1e-9, `largest page - CLI difference ${worst} m (<= 1e-9 m)`);
+  return { s0, n, worst };
+};
+
+await test("the page and the CLI compute the same run (CSV samples within 1e-9 m)", async () => {
+  // One model, one design path: the page's run of a preset is `bladesim simulate --preset`.
+  const preset = "mr-filled-h2hinf";
+  const { s0, n, worst } = await pageVsCli({ preset, seed: 7 }, ["--preset", preset], "preset");
+  assert(s0.blade === "mr-filled", `blade ${s0.blade}`);
+  assert(s0.controller_source === "shipped", `controller_source ${s0.controller_source} (${s0.error})`);
   return `${n} samples, largest difference ${worst.toExponential(2)} m`;
+});
+
+await test("a controller from python-control runs in the page as in the CLI; a bad one is refused", async () => {
+  // sim-core/tests/fixtures/custom: an LQG made by python-control on the MR patch's plant.
+  const dir = "sim-core/tests/fixtures/custom";
+  const lqg = JSON.parse(readFileSync(`${ROOT}/${dir}/lqg-discrete.json`, "utf8"));
+  const expected = JSON.parse(readFileSync(`${ROOT}/${dir}/lqg-expected.json`, "utf8"));
+  const preset = "mr-patch-h2hinf";
+  const { s0, n, worst } = await pageVsCli(
+    { preset, seed: 9, controller: "custom", custom_controller: lqg },
+    ["--preset", preset, "--controller", `${dir}/lqg-discrete.json`],
+    "custom",
+  );
+  assert(s0.controller === "custom" && s0.controller_source === "custom", `controller ${s0.controller} ${s0.controller_source} (${s0.error})`);
+  const ours = s0.design_gain_reduction_db;
+  expected.gain_reduction_db.forEach((want, k) => {
+    assert(Math.abs(ours[k] - want) < 0.01, `mode ${k + 1}: page ${ours[k]} vs python-control ${want}`);
+  });
+  // Refused with the reason; the blade keeps running the LQG.
+  for (const [bad, why] of [
+    [{ num: [1e8], den: [1] }, "unstable"],
+    [{ a: [[-1]], b: [[1, 1]], c: [[1]], d: [[0, 0]] }, "1 input"],
+    [{ num: [1], den: [1], dt: 0.01 }, "controller.system.dt"],
+  ]) {
+    const e = await set(page, { custom_controller: bad });
+    assert(e.includes(why), `${JSON.stringify(bad)} -> ${e}`);
+  }
+  const s1 = await state(page);
+  assert(s1.controller_source === "custom" && s1.sim_time_s > s0.sim_time_s, `after the refusals: ${s1.controller_source}`);
+  await set(page, { controller: "off" });
+  return `${n} samples, largest difference ${worst.toExponential(2)} m; mode 1/2 ${ours[0].toFixed(2)} / ${ours[1].toFixed(2)} dB (python-control ${expected.gain_reduction_db[0].toFixed(2)} / ${expected.gain_reduction_db[1].toFixed(2)})`;
 });
 
 await test("old snake_case ids are accepted as aliases of the kebab-case ids", async () => {

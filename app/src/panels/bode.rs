@@ -22,6 +22,28 @@ pub struct BodeData {
     pub controller_source: String,
     /// (4.8) for the design's robust-stability weight (`None`: no weighted design).
     pub cover: Option<DeltaMCheck>,
+    /// Beside your own controller: the thesis's design of this blade (its label and closed-loop
+    /// magnitude in dB on the same grid), when it is made without a long synthesis.
+    pub reference: Option<(String, Vec<f64>)>,
+}
+
+/// The closed loop of the thesis's H2/Hinf Design 1 on the scenario `sc` (shipped, checked on
+/// its plant); `None` when only a long synthesis would make it.
+fn thesis_reference(
+    sc: &sim_core::scenario::Scenario,
+    freqs: &[f64],
+) -> Option<(String, Vec<f64>)> {
+    use sim_core::scenario::design::{ControllerChoice, design_if_fast};
+    let sc = sc.with_controller(&ControllerChoice::of(
+        sim_core::synthesis::DesignMethod::Mixed,
+        1,
+    ));
+    let d = design_if_fast(&sc, false).ok()???;
+    let r = d.loop_response(freqs).ok()?;
+    Some((
+        format!("thesis {}", crate::control::title(&d)),
+        r.closed_mag_db,
+    ))
 }
 
 /// Bode panel. Recomputes when the blade, the plant settings or the controller change.
@@ -50,6 +72,9 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
                     crate::control::source(d)
                 ),
                 cover: d.delta_m_cover().ok().flatten(),
+                reference: (d.method == sim_core::synthesis::DesignMethod::Custom)
+                    .then(|| thesis_reference(&run.scenario, &freqs))
+                    .flatten(),
             });
         }
         ControllerState::None => "no controller: open loop only",
@@ -61,6 +86,7 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
             .map_err(|e| e.to_string())?,
         controller_source: why.to_owned(),
         cover: None,
+        reference: None,
     })
 }
 
@@ -136,8 +162,8 @@ impl Panel for BodePanel {
         let Some((_, _, result)) = &self.cache else {
             return;
         };
-        let (data, controller_source, cover) = match result {
-            Ok(d) => (&d.response, &d.controller_source, &d.cover),
+        let (data, controller_source, cover, reference) = match result {
+            Ok(d) => (&d.response, &d.controller_source, &d.cover, &d.reference),
             Err(e) => {
                 ui.colored_label(ui.visuals().warn_fg_color, format!("Not available: {e}"));
                 return;
@@ -187,6 +213,12 @@ impl Panel for BodePanel {
                         "closed loop",
                         log_points(&data.freq_hz, &data.closed_mag_db),
                     ));
+                }
+                if let Some((label, mag)) = reference {
+                    p.line(
+                        Line::new(label.as_str(), log_points(&data.freq_hz, mag))
+                            .style(egui_plot::LineStyle::dashed_loose()),
+                    );
                 }
                 if self.show_uncertainty {
                     p.line(Line::new(

@@ -122,7 +122,20 @@ impl Panel for ControlsPanel {
             for (c, design) in crate::settings::CONTROLLER_UI {
                 let selected = s.controller == c && design.is_none_or(|d| d == s.design);
                 let label = c.label_with_design(design.unwrap_or(s.design));
-                if ui.radio(selected, label).clicked() {
+                let r = ui.radio(selected, label);
+                if r.clicked() && c == DesignMethod::Custom && s.custom_controller.is_none() {
+                    // Nothing to run yet: the controller stays; the design panel takes one.
+                    *cx.message = Some(
+                        "Paste your controller in the Controller design panel first".to_owned(),
+                    );
+                } else if r.clicked() && c == DesignMethod::Custom {
+                    let mut next = s.clone();
+                    next.controller = c;
+                    match crate::control::check_custom(&next) {
+                        Ok(()) => s.controller = c,
+                        Err(e) => *cx.message = Some(format!("Your controller does not run: {e}")),
+                    }
+                } else if r.clicked() {
                     s.controller = c;
                     if let Some(d) = design {
                         s.design = d;

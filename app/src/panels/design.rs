@@ -6,7 +6,7 @@ use sim_core::synthesis::spec::{
     WEIGHT_OMEGA_RANGE_RAD_S, WEIGHT_SIGMA_RANGE,
 };
 use sim_core::synthesis::{
-    DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec, modal_weight,
+    CustomSystem, DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec, modal_weight,
 };
 
 use super::{Panel, PanelContext};
@@ -24,6 +24,12 @@ pub mod labels {
     pub const LQG_R: &str = "LQG R (input weight)";
     /// Gain of W1.
     pub const W1_GAIN: &str = "W1 gain";
+    /// The text box of your own controller.
+    pub const CUSTOM_TEXT: &str = "Your controller (SYS.json or transfer function)";
+    /// Runs the controller of the text box.
+    pub const RUN_CUSTOM: &str = "Run this controller";
+    /// Fills the text box with the running controller (discrete, as it runs).
+    pub const FROM_RUNNING: &str = "Start from the running controller";
 }
 
 /// Design panel: keeps the weights being edited until "redesign".
@@ -35,6 +41,73 @@ pub struct DesignPanel {
     loaded_at: Option<u64>,
     /// The settings' weights before the last redesign (what a cancel restores).
     before_redesign: Option<(Option<WeightSpec>, Option<LqgSpec>)>,
+    /// The text of your own controller being edited (`None`: not loaded yet).
+    custom_text: Option<String>,
+    /// Why the last "run this controller" was refused.
+    custom_error: Option<String>,
+}
+
+impl DesignPanel {
+    /// Your own controller: a pasted SYS.json or transfer function, checked on this blade's
+    /// plant before it replaces the running controller (a refused one changes nothing).
+    fn custom_ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
+        ui.strong("Your own controller");
+        ui.small(
+            "u = K y: input the sensor displacement [m], output the command (coil current \
+             about the bias [A], or PZT voltage [V]), positive feedback. A SYS.json {\"a\", \
+             \"b\", \"c\", \"d\", \"dt\"} (continuous with dt null, or discrete at the \
+             control rate) or a transfer function {\"num\": [..], \"den\": [..], \"dt\": \
+             null}, as `bladesim simulate --controller` reads; `bladesim design --json` gives \
+             the plant (`plant`) and the thesis's designs in this form.",
+        );
+        let text = self.custom_text.get_or_insert_with(|| {
+            cx.settings
+                .custom_controller
+                .as_ref()
+                .and_then(|c| serde_json::to_string_pretty(c).ok())
+                .unwrap_or_default()
+        });
+        let l = ui.label(labels::CUSTOM_TEXT);
+        ui.add(
+            egui::TextEdit::multiline(text)
+                .code_editor()
+                .desired_rows(4)
+                .desired_width(f32::INFINITY)
+                .hint_text(r#"{"num": [-20, 0], "den": [1, 260, 35000], "dt": null}"#),
+        )
+        .labelled_by(l.id);
+        ui.horizontal_wrapped(|ui| {
+            if ui.button(labels::RUN_CUSTOM).clicked() {
+                let next = CustomSystem::from_json_text(text).and_then(|sys| {
+                    let mut next = cx.settings.clone();
+                    next.controller = DesignMethod::Custom;
+                    next.custom_controller = Some(sys);
+                    next.preset = Preset::Custom;
+                    next.validate()?;
+                    Ok(next)
+                });
+                match next {
+                    Ok(next) => {
+                        *cx.settings = next;
+                        cx.model.set_controller(cx.settings);
+                        self.custom_error = None;
+                    }
+                    Err(e) => self.custom_error = Some(e),
+                }
+            }
+            if let Some(d) = cx.model.main_design()
+                && ui.button(labels::FROM_RUNNING).clicked()
+            {
+                *text = serde_json::to_string_pretty(&d.discrete.to_json()).unwrap_or_default();
+            }
+        });
+        if let Some(e) = &self.custom_error {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("Not run (the blade keeps its controller): {e}"),
+            );
+        }
+    }
 }
 
 fn number(ui: &mut egui::Ui, label: &str, v: &mut f64, (min, max): (f64, f64)) -> bool {
@@ -163,11 +236,19 @@ impl Panel for DesignPanel {
         let method = cx.settings.controller;
         match method {
             DesignMethod::Mixed | DesignMethod::Hinf | DesignMethod::Lqg => {}
+            DesignMethod::Custom => {
+                super::controls::design_status_ui(ui, cx.model);
+                ui.separator();
+                self.custom_ui(ui, cx);
+                return;
+            }
             DesignMethod::Off | DesignMethod::VelocityFeedback => {
                 ui.label(
                     "Choose a thesis controller (H2/Hinf Design 1-3, Hinf, switching LQG) to \
                      see and edit its design.",
                 );
+                ui.separator();
+                self.custom_ui(ui, cx);
                 return;
             }
         }
@@ -277,5 +358,7 @@ impl Panel for DesignPanel {
                  are kept across reloads; changing the weighting design drops them).",
             );
         }
+        ui.separator();
+        self.custom_ui(ui, cx);
     }
 }

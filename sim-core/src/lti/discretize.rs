@@ -106,9 +106,80 @@ pub fn c2d(
     Ok(out)
 }
 
+/// The continuous system whose Tustin discretisation ([`c2d`] with
+/// [`Discretization::Tustin`]) is the discrete `sys`: `A = 2/dt (I - 2E)`, `B = 2/dt E Bd`,
+/// `C = 2 Cd E`, `D = Dd - Cd E Bd` with `E = (Ad + I)^-1` (the inverse of scipy's bilinear
+/// convention), so `c2d(d2c_tustin(kd), dt) = kd` up to rounding.
+///
+/// Errors: the system is continuous, or it has a pole at `z = -1` (no continuous equivalent).
+pub fn d2c_tustin(sys: &StateSpace) -> Result<StateSpace, ControlError> {
+    let Some(dt_s) = sys.dt else {
+        return Err(ControlError::Domain(
+            "d2c: the system is already continuous".into(),
+        ));
+    };
+    let n = sys.nstates();
+    let eye = DMatrix::<f64>::identity(n, n);
+    let e = inverse(
+        &(&sys.a + &eye),
+        "d2c tustin: Ad + I (a pole at z = -1, the Nyquist frequency)",
+    )?;
+    let a = (&eye - &e * 2.0) * (2.0 / dt_s);
+    let b = &e * &sys.b * (2.0 / dt_s);
+    let c = &sys.c * &e * 2.0;
+    let d = &sys.d - &sys.c * &e * &sys.b;
+    let mut out = StateSpace::new(a, b, c, d, None)?;
+    out.input_names.clone_from(&sys.input_names);
+    out.output_names.clone_from(&sys.output_names);
+    out.state_names.clone_from(&sys.state_names);
+    Ok(out)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn d2c_tustin_inverts_c2d() {
+        // A lightly damped mode with a feedthrough: c2d then d2c gives the system back, and
+        // the first-order closed form a = 2/dt (ad - 1)/(ad + 1) holds.
+        let sys = StateSpace::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -4e4, -4.0]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 3.0]),
+            DMatrix::from_row_slice(1, 2, &[2.0, 0.5]),
+            DMatrix::from_element(1, 1, 0.25),
+            None,
+        )
+        .unwrap();
+        let dt = 5e-4;
+        let back = d2c_tustin(&c2d(&sys, dt, Discretization::Tustin).unwrap()).unwrap();
+        for (x, y) in [
+            (&back.a, &sys.a),
+            (&back.b, &sys.b),
+            (&back.c, &sys.c),
+            (&back.d, &sys.d),
+        ] {
+            assert!((x - y).amax() <= 1e-9 * y.amax().max(1.0), "{x} vs {y}");
+        }
+        assert_eq!(back.dt, None);
+        let ad = 0.9;
+        let one = StateSpace::new(
+            DMatrix::from_element(1, 1, ad),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::from_element(1, 1, 1.0),
+            DMatrix::zeros(1, 1),
+            Some(dt),
+        )
+        .unwrap();
+        let a = d2c_tustin(&one).unwrap().a[(0, 0)];
+        assert!((a - 2.0 / dt * (ad - 1.0) / (ad + 1.0)).abs() < 1e-9 * a.abs());
+        let nyquist = StateSpace {
+            a: DMatrix::from_element(1, 1, -1.0),
+            ..one
+        };
+        assert!(d2c_tustin(&nyquist).is_err());
+        assert!(d2c_tustin(&sys).is_err());
+    }
 
     #[test]
     fn first_order_zoh_closed_form() {

@@ -32,13 +32,13 @@ mod stability;
 mod statespace;
 
 pub use controller::{Controller, LimitedController, LtiController};
-pub use discretize::{Discretization, c2d};
+pub use discretize::{Discretization, c2d, d2c_tustin};
 pub use error::ControlError;
 pub use freq::{Bode, FrequencyEvaluator, bode, frequency_response, unwrap_deg};
 pub use lqr::{Kalman, dlqe, dlqr, lqe, lqr};
 pub use lyapunov::{dlyap, lyap};
 pub use norms::{h2_norm, hinf_norm, hinf_norm_tol};
-pub use realization::{balanced_realization, block};
+pub use realization::{balanced_realization, block, tf2ss};
 pub use riccati::{RiccatiSolution, care, care_g, dare};
 pub use stability::{eigenvalues, natural_frequencies_rad_s, spectral_abscissa, spectral_radius};
 pub use statespace::{StateSpace, SysJson};

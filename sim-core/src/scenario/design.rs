@@ -25,9 +25,9 @@ use super::{DesignError, Scenario};
 use crate::lti::{Controller, LimitedController, LtiController, StateSpace};
 use crate::plant::{DesignPlant, PlantModel, PlantSpec, SQUARE_LAW_DESIGN_CURRENT_A};
 use crate::synthesis::{
-    ControllerSpec, DeltaMCheck, DesignMethod, GeneralizedPlant, LoopResponse, LqgSpec,
-    SwitchingLqg, SynthesisError, WeightFrequencies, WeightSpec, check_loop, delta_m_cover,
-    design_controller, loop_response, resolved_weights, weight_ss,
+    ControllerSpec, CustomSystem, DeltaMCheck, DesignMethod, GeneralizedPlant, LoopResponse,
+    LqgSpec, SwitchingLqg, SynthesisError, WeightFrequencies, WeightSpec, check_loop,
+    delta_m_cover, design_controller, loop_response, resolved_weights, weight_ss,
 };
 
 /// Where a design came from.
@@ -505,7 +505,7 @@ fn make(
 
 /// The user's choice of controller on top of a scenario: method, weighting design and the
 /// weights edited in a design panel (the app and the CLI's `--method`/`--design` flags).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct ControllerChoice {
     /// How the controller is made.
     pub method: DesignMethod,
@@ -515,6 +515,22 @@ pub struct ControllerChoice {
     pub weights: Option<WeightSpec>,
     /// Edited LQG weights (`None`: the defaults).
     pub lqg: Option<LqgSpec>,
+    /// The user's controller of method `custom`.
+    pub custom: Option<CustomSystem>,
+}
+
+impl ControllerChoice {
+    /// The choice of `method` with weighting design `design`, default weights, no custom
+    /// controller.
+    pub fn of(method: DesignMethod, design: u8) -> Self {
+        Self {
+            method,
+            design,
+            weights: None,
+            lqg: None,
+            custom: None,
+        }
+    }
 }
 
 impl Scenario {
@@ -563,6 +579,11 @@ impl Scenario {
             spec.weights = Some(w);
             spec.shipped = None;
         }
+        if method == DesignMethod::Custom {
+            spec = ControllerSpec::new(DesignMethod::Custom);
+            spec.sample_rate_hz = self.rates.control_hz;
+            spec.system.clone_from(&choice.custom);
+        }
         // Off, or a bare blade without an actuator: no controller.
         if method == DesignMethod::Off
             || self.actuator_kind() == crate::actuator::ActuatorKind::None
@@ -572,5 +593,22 @@ impl Scenario {
         }
         sc.controller = spec;
         sc
+    }
+
+    /// This scenario running the user's controller `system` (method `custom`, at the
+    /// scenario's control rate), checked now: the design service's checks on the full-order
+    /// plant. The error names the field, or says which loop is unstable.
+    pub fn with_custom_controller(
+        &self,
+        system: CustomSystem,
+    ) -> Result<(Scenario, Arc<ControllerDesign>), super::ScenarioError> {
+        let mut choice = ControllerChoice::of(DesignMethod::Custom, 1);
+        choice.custom = Some(system);
+        let sc = self.with_controller(&choice);
+        let d = design(&sc)?.ok_or_else(|| DesignError::Plant {
+            method: "custom",
+            message: "this blade has no actuator to run a controller".into(),
+        })?;
+        Ok((sc, d))
     }
 }

@@ -17,7 +17,7 @@ use super::spec::{ControllerSpec, DesignMethod};
 use super::weights::resolved_weights;
 use crate::lti::{
     Controller, Discretization, LtiController, StateSpace, balanced_realization, block, c2d,
-    spectral_abscissa, spectral_radius,
+    d2c_tustin, spectral_abscissa, spectral_radius,
 };
 use crate::plant::DesignPlant;
 
@@ -145,6 +145,13 @@ pub fn design_controller(
             let k = unnormalise(&sol.controller, g0)?;
             (k, sol.gamma, f64::NAN, Some((g, sol.controller)), None)
         }
+        DesignMethod::Custom => {
+            // A discrete controller runs as given; its continuous equivalent (the inverse of
+            // the Tustin map) is what the checks and the Bode plot analyse, as for every design.
+            let k = spec.custom_system()?;
+            let k = if k.is_discrete() { d2c_tustin(&k)? } else { k };
+            (k, f64::NAN, f64::NAN, None, None)
+        }
         DesignMethod::Mixed => {
             let (g, g0) = generalized_for(plant, spec)?;
             let request = super::lmi_job::LmiRequest::new(
@@ -189,8 +196,24 @@ pub fn design_controller(
     } else {
         Discretization::Tustin
     };
-    let kd = c2d(&k, dt, how)?;
-    let check = check_loop(plant, &k, &kd)?;
+    let (kd, check) = if spec.method == DesignMethod::Custom {
+        let given = spec.custom_system()?;
+        let kd = if given.is_discrete() {
+            StateSpace {
+                dt: Some(dt),
+                ..given
+            }
+        } else {
+            c2d(&k, dt, how)?
+        };
+        // Not designed on the reduced model: checked on the full-order plant only.
+        let check = check_loop_full_order(plant, &k, &kd)?;
+        (kd, check)
+    } else {
+        let kd = c2d(&k, dt, how)?;
+        let check = check_loop(plant, &k, &kd)?;
+        (kd, check)
+    };
     let objective = spec.alpha * achieved_hinf.powi(2) + spec.beta * achieved_h2.powi(2);
     let lqg = lqg.map(|mut l| {
         l.set_dt(dt);
@@ -235,14 +258,30 @@ pub fn check_loop(
     k: &StateSpace,
     kd: &StateSpace,
 ) -> Result<LoopCheck, SynthesisError> {
-    for (name, p) in [("reduced", &plant.reduced), ("full-order", &plant.full)] {
-        let cl = close_loop(p, k)?;
-        if spectral_abscissa(&cl.a) >= 0.0 {
-            return Err(SynthesisError::Unstable(format!(
-                "continuous closed loop with the {name} plant is unstable"
-            )));
-        }
+    continuous_stable("reduced", &plant.reduced, k)?;
+    check_loop_full_order(plant, k, kd)
+}
+
+fn continuous_stable(name: &str, p: &StateSpace, k: &StateSpace) -> Result<(), SynthesisError> {
+    let cl = close_loop(p, k)?;
+    let abscissa = spectral_abscissa(&cl.a);
+    if abscissa.is_nan() || abscissa >= 0.0 {
+        return Err(SynthesisError::Unstable(format!(
+            "continuous closed loop with the {name} plant is unstable (largest real part of a \
+             pole {abscissa:.4} 1/s)"
+        )));
     }
+    Ok(())
+}
+
+/// [`check_loop`] without the reduced plant: the checks of a controller not designed on the
+/// reduced model (method `custom`).
+pub fn check_loop_full_order(
+    plant: &DesignPlant,
+    k: &StateSpace,
+    kd: &StateSpace,
+) -> Result<LoopCheck, SynthesisError> {
+    continuous_stable("full-order", &plant.full, k)?;
     let dt = kd.dt.ok_or_else(|| {
         SynthesisError::IllPosed("the run-time controller must be discrete".into())
     })?;

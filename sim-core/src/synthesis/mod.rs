@@ -27,14 +27,17 @@ pub use analysis::{
     gain_reduction, log_frequencies_hz, loop_response, static_gain,
 };
 pub use design::{
-    Design, LoopCheck, check_loop, design_controller, generalized_for, riccati_form,
-    velocity_feedback,
+    Design, LoopCheck, check_loop, check_loop_full_order, design_controller, generalized_for,
+    riccati_form, velocity_feedback,
 };
 pub use genplant::{
     GeneralizedPlant, GeneralizedPlantJson, achieved_h2_norm, build_generalized, weight_ss,
 };
 pub use lqg::{DEFAULT_LQG, SwitchingLqg};
-pub use spec::{ControllerSpec, DesignMethod, LqgSpec, WeightFilter, WeightSpec};
+pub use spec::{
+    ControllerSpec, CustomSystem, DesignMethod, LqgSpec, TransferFunctionJson, WeightFilter,
+    WeightSpec,
+};
 pub use weights::{
     WeightFrequencies, WeightSet, default_weights, low_pass_weight, modal_weight, resolved_weights,
     weight_frequencies,
@@ -60,6 +63,9 @@ pub enum SynthesisError {
     /// A numerical step failed (Riccati, reconstruction, ...).
     #[error("numerical failure: {0}")]
     Numerical(String),
+    /// A user's controller (method `custom`) that cannot run: the message names the field.
+    #[error("{0}")]
+    BadController(String),
     /// A controller or closed loop turned out unstable.
     #[error("unstable: {0}")]
     Unstable(String),

@@ -18,28 +18,33 @@ pub enum DesignMethod {
     /// controller of a flexible structure, kept as a cheap reference).
     #[serde(alias = "velocity_feedback")]
     VelocityFeedback,
+    /// The user's own controller `u = K y` ([`ControllerSpec::system`]), designed elsewhere
+    /// (python-control, MATLAB) and checked here like the thesis's designs.
+    Custom,
     /// No control.
     Off,
 }
 
 impl DesignMethod {
     /// Every method, in the order the app lists them.
-    pub const ALL: [Self; 5] = [
+    pub const ALL: [Self; 6] = [
         Self::Off,
         Self::Mixed,
         Self::Hinf,
         Self::Lqg,
         Self::VelocityFeedback,
+        Self::Custom,
     ];
 
     /// The id used in files, on the command line and in the JS API (`mixed`, `hinf`, `lqg`,
-    /// `velocity-feedback`, `off`).
+    /// `velocity-feedback`, `custom`, `off`).
     pub fn id(self) -> &'static str {
         match self {
             Self::Mixed => "mixed",
             Self::Hinf => "hinf",
             Self::Lqg => "lqg",
             Self::VelocityFeedback => "velocity-feedback",
+            Self::Custom => "custom",
             Self::Off => "off",
         }
     }
@@ -218,6 +223,102 @@ pub struct ControllerSpec {
     /// `None` = [`DEFAULT_VF_FILTER_HZ`].
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub filter_hz: Option<f64>,
+    /// The controller of method `custom`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub system: Option<CustomSystem>,
+}
+
+/// Largest state count of a custom controller (a guard against pasted nonsense; any
+/// observer-based controller of the full-order plant has far fewer).
+pub const CUSTOM_MAX_STATES: usize = 200;
+
+/// A user's controller `u = K y`: input the sensor displacement (m), output the command (A of
+/// coil current about the bias, or V on the PZT), positive feedback, as `bladesim design
+/// --json` exports the thesis's designs (`controller`, `controller_discrete`). Continuous, or
+/// discrete at the run's control rate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged, try_from = "serde_json::Value")]
+pub enum CustomSystem {
+    /// State space in `bladesim lti`'s SYS.json form.
+    StateSpace(crate::lti::SysJson),
+    /// A transfer function `num / den` of `s` (or of `z` with `dt`), coefficients in
+    /// descending powers.
+    TransferFunction(TransferFunctionJson),
+}
+
+/// `{"num": [..], "den": [..], "dt": null}`: a SISO transfer function.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TransferFunctionJson {
+    /// Numerator coefficients, descending powers.
+    pub num: Vec<f64>,
+    /// Denominator coefficients, descending powers.
+    pub den: Vec<f64>,
+    /// Sample time, s (`null`: continuous).
+    #[serde(default)]
+    pub dt: Option<f64>,
+}
+
+impl TryFrom<serde_json::Value> for CustomSystem {
+    type Error = String;
+
+    /// A transfer function when the object has `num`, else SYS.json: the error is that form's.
+    fn try_from(v: serde_json::Value) -> Result<Self, String> {
+        if v.get("num").is_some() || v.get("den").is_some() {
+            serde_json::from_value(v)
+                .map(Self::TransferFunction)
+                .map_err(|e| format!("transfer function {{\"num\", \"den\", \"dt\"}}: {e}"))
+        } else {
+            serde_json::from_value(v)
+                .map(Self::StateSpace)
+                .map_err(|e| format!("SYS.json {{\"a\", \"b\", \"c\", \"d\", \"dt\"}}: {e}"))
+        }
+    }
+}
+
+impl CustomSystem {
+    /// Parses the JSON text of a SYS.json or a transfer function (a file, a pasted text).
+    pub fn from_json_text(text: &str) -> Result<Self, String> {
+        let v: serde_json::Value =
+            serde_json::from_str(text).map_err(|e| format!("controller JSON: {e}"))?;
+        Self::try_from(v)
+    }
+
+    /// The controller as state space, checked as a controller of a run at `sample_rate_hz`:
+    /// one input and one output, finite entries, at most [`CUSTOM_MAX_STATES`] states, and a
+    /// discrete one sampled at the run's rate. Errors name the field (`controller.system`).
+    pub fn to_state_space(&self, sample_rate_hz: f64) -> Result<crate::lti::StateSpace, String> {
+        let field = "controller.system";
+        let ss = match self {
+            Self::StateSpace(s) => s.to_state_space(),
+            Self::TransferFunction(t) => crate::lti::tf2ss(&t.num, &t.den, t.dt),
+        }
+        .map_err(|e| format!("{field}: {e}"))?;
+        if ss.ninputs() != 1 || ss.noutputs() != 1 {
+            return Err(format!(
+                "{field}: {} input(s) and {} output(s); a controller u = K y has 1 input (the \
+                 sensor displacement, m) and 1 output (the command, A or V)",
+                ss.ninputs(),
+                ss.noutputs()
+            ));
+        }
+        if ss.nstates() > CUSTOM_MAX_STATES {
+            return Err(format!(
+                "{field}: {} states, allowed 0 to {CUSTOM_MAX_STATES}",
+                ss.nstates()
+            ));
+        }
+        if let Some(dt) = ss.dt
+            && (dt * sample_rate_hz - 1.0).abs() > 1e-6
+        {
+            return Err(format!(
+                "{field}.dt = {dt} s: a discrete controller runs at the control rate, allowed \
+                 dt = {} s (1 / {sample_rate_hz} Hz), or null for a continuous one",
+                1.0 / sample_rate_hz
+            ));
+        }
+        Ok(ss)
+    }
 }
 
 /// Allowed range of a weight's gain (wide enough for any sensible weight, narrow enough to
@@ -364,6 +465,7 @@ impl ControllerSpec {
             designed_on: None,
             added_damping_ratio: None,
             filter_hz: None,
+            system: None,
         }
     }
 
@@ -373,6 +475,20 @@ impl ControllerSpec {
             self.added_damping_ratio.unwrap_or(DEFAULT_VF_ADDED_DAMPING),
             self.filter_hz.unwrap_or(DEFAULT_VF_FILTER_HZ),
         )
+    }
+
+    /// The controller of method `custom` as state space, checked by
+    /// [`CustomSystem::to_state_space`] at the spec's rate.
+    pub fn custom_system(&self) -> Result<crate::lti::StateSpace, super::SynthesisError> {
+        let sys = self.system.as_ref().ok_or_else(|| {
+            super::SynthesisError::BadController(
+                "controller.system: method \"custom\" needs a system (SYS.json or \
+                 {\"num\", \"den\", \"dt\"})"
+                    .into(),
+            )
+        })?;
+        sys.to_state_space(self.sample_rate_hz)
+            .map_err(super::SynthesisError::BadController)
     }
 
     /// Checks the ranges of every field (errors name field, value and range).

@@ -39,12 +39,10 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             Some(m) => DesignMethod::from_id(m).with_context(|| format!("--method {m}"))?,
             None => sc.controller.method,
         };
-        sc = sc.with_controller(&ControllerChoice {
+        sc = sc.with_controller(&ControllerChoice::of(
             method,
-            design: args.design.unwrap_or(sc.controller.design),
-            weights: None,
-            lqg: None,
-        });
+            args.design.unwrap_or(sc.controller.design),
+        ));
     }
     if args.live {
         sc.controller.shipped = None;
@@ -112,17 +110,26 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         Some(n) => format!("shipped {n}"),
         None => "designed now".to_owned(),
     };
-    let mut text = format!(
-        "{} ({}, design {}, {source}): gamma bound {:.4}, achieved Hinf {:.4}, H2 bound {:.4}, achieved H2 {:.4}, solve {:.1} ms\n",
-        sc.name,
-        d.method.id(),
-        d.design,
-        d.gamma_bound,
-        d.achieved_hinf,
-        d.h2_bound,
-        d.achieved_h2,
-        d.solve_ms
-    );
+    let mut text = if d.method == DesignMethod::Custom {
+        format!(
+            "{} (your controller, {} states): checked on the full-order plant, discrete spectral radius {:.6}\n",
+            sc.name,
+            d.discrete.nstates(),
+            d.discrete_spectral_radius
+        )
+    } else {
+        format!(
+            "{} ({}, design {}, {source}): gamma bound {:.4}, achieved Hinf {:.4}, H2 bound {:.4}, achieved H2 {:.4}, solve {:.1} ms\n",
+            sc.name,
+            d.method.id(),
+            d.design,
+            d.gamma_bound,
+            d.achieved_hinf,
+            d.h2_bound,
+            d.achieved_h2,
+            d.solve_ms
+        )
+    };
     if let Some(n) = &d.note {
         text.push_str(&format!("note: {n}\n"));
     }

@@ -33,6 +33,13 @@ pub struct ScenarioArgs {
     /// Override the sensor position along the blade, m (the thesis gives none; presets 0.7 m).
     #[arg(long)]
     pub sensor_position_m: Option<f64>,
+    /// Run your own controller u = K y instead of the scenario's: a SYS.json of `bladesim lti`
+    /// (input the sensor displacement in m, output the command in A about the bias or V;
+    /// continuous, or discrete at the run's control rate) or a transfer function {"num": [..],
+    /// "den": [..], "dt": null}. `bladesim design --json` exports the thesis's designs in this
+    /// form (`controller`, `controller_discrete`).
+    #[arg(long, value_name = "SYS.json")]
+    pub controller: Option<std::path::PathBuf>,
 }
 
 impl ScenarioArgs {
@@ -54,6 +61,16 @@ impl ScenarioArgs {
             sc = sc
                 .with_sensor_position_m(x)
                 .with_context(|| format!("--sensor-position-m {x}"))?;
+        }
+        if let Some(path) = &self.controller {
+            let text = std::fs::read_to_string(path)
+                .with_context(|| format!("reading controller file {}", path.display()))?;
+            let system = sim_core::synthesis::CustomSystem::from_json_text(&text)
+                .map_err(|e| anyhow::anyhow!("--controller {}: {e}", path.display()))?;
+            sc = sc
+                .with_custom_controller(system)
+                .with_context(|| format!("--controller {}", path.display()))?
+                .0;
         }
         Ok(sc)
     }
