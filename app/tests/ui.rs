@@ -811,3 +811,59 @@ fn your_own_controller_runs_from_the_design_panel_and_a_refused_one_changes_noth
     h.run_steps(2);
     assert_eq!(h.state().shared().snapshot().controller_source, "custom");
 }
+
+#[test]
+fn every_control_on_screen_is_reachable_by_the_tab_key() {
+    use egui::accesskit::Role;
+    use egui_kittest::kittest::NodeT;
+    // The side panel's controls, the top bar and the open panels' controls: each takes the
+    // keyboard focus by Tab alone, in some order, and has a label. Every panel is open.
+    let mut h = harness([1600.0, 4000.0]);
+    for n in h.state().panel_names() {
+        h.state_mut().set_panel_open(n, true);
+    }
+    h.run_steps(2);
+    let interactive = [
+        Role::Button,
+        Role::RadioButton,
+        Role::CheckBox,
+        Role::Slider,
+        Role::SpinButton,
+        Role::ComboBox,
+        Role::TextInput,
+        Role::MultilineTextInput,
+        Role::Link,
+    ];
+    let controls: Vec<(String, String)> = h
+        .query_all_by(|n| interactive.contains(&n.role()) && !n.is_disabled() && !n.is_hidden())
+        .map(|n| {
+            let a = n.accesskit_node();
+            (
+                format!("{:?}", a.id()),
+                a.label().unwrap_or_else(|| format!("{:?}", a.role())),
+            )
+        })
+        .collect();
+    assert!(controls.len() > 20, "{} controls", controls.len());
+    let mut reached = std::collections::HashSet::new();
+    for _ in 0..3 * controls.len() {
+        h.key_press(egui::Key::Tab);
+        h.run_steps(1);
+        if let Some(n) = h.query_by(|n| n.is_focused()) {
+            reached.insert(format!("{:?}", n.accesskit_node().id()));
+        }
+    }
+    let missed: Vec<&String> = controls
+        .iter()
+        .filter(|(id, _)| !reached.contains(id))
+        .map(|(_, l)| l)
+        .collect();
+    assert!(missed.is_empty(), "not reachable by Tab: {missed:?}");
+    // Each has a name for a screen reader (AccessKit): none is known by its role alone.
+    let unnamed: Vec<&String> = controls
+        .iter()
+        .map(|(_, l)| l)
+        .filter(|l| interactive.iter().any(|r| **l == format!("{r:?}")))
+        .collect();
+    assert!(unnamed.is_empty(), "controls without a label: {unnamed:?}");
+}

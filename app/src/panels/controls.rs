@@ -75,7 +75,7 @@ impl Panel for ControlsPanel {
             }
         });
 
-        ui.label("Preset (thesis experiment)");
+        let preset_label = ui.label("Preset (thesis experiment)");
         egui::ComboBox::from_id_salt("preset")
             .selected_text(s.preset.label())
             .show_ui(ui, |ui| {
@@ -86,7 +86,9 @@ impl Panel for ControlsPanel {
                         s.apply_preset(p);
                     }
                 }
-            });
+            })
+            .response
+            .labelled_by(preset_label.id);
 
         ui.separator();
         ui.strong("Blade");
@@ -197,8 +199,8 @@ impl Panel for ControlsPanel {
                 .text(labels::EXAGGERATION),
         );
         ui.horizontal(|ui| {
-            ui.label("Seed");
-            ui.add(egui::DragValue::new(&mut s.seed));
+            let l = ui.label("Seed");
+            ui.add(egui::DragValue::new(&mut s.seed)).labelled_by(l.id);
         });
         ui.checkbox(&mut s.debug_overlay, "Debug overlay (frame time)");
         ui.checkbox(&mut s.sound, labels::SOUND).on_hover_text(

@@ -70,7 +70,9 @@ impl DesignPanel {
         let l = ui.label(labels::CUSTOM_TEXT);
         ui.add(
             egui::TextEdit::multiline(text)
-                .code_editor()
+                .font(egui::TextStyle::Monospace)
+                // Tab leaves the box (keyboard reach), it does not insert a tab.
+                .lock_focus(false)
                 .desired_rows(4)
                 .desired_width(f32::INFINITY)
                 .hint_text(r#"{"num": [-20, 0], "den": [1, 260, 35000], "dt": null}"#),
