@@ -659,6 +659,10 @@ impl BladeApp {
                 .model
                 .main_design()
                 .map(|d| d.gain_reduction_db.clone()),
+            robustness_map: self.model.robustness.axes.is_some().then(|| {
+                let (done, total) = self.model.robustness.progress();
+                [done as f64, total as f64, self.model.robustness.compute_ms]
+            }),
             air_speed_m_s: self.settings.air_speed_m_s,
             sensor_position_m: self.settings.sensor_position_m,
             blade_model: match self.settings.blade_model {

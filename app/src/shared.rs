@@ -60,6 +60,9 @@ pub struct StateSnapshot {
     /// Reduction of the disturbance-to-displacement peak at each mode of the full-order plant
     /// with the running controller, dB: `bladesim design --json`'s `gain_reduction_db`.
     pub design_gain_reduction_db: Option<Vec<f64>>,
+    /// The robustness map's progress while its panel is open: `[cells done, cells in all,
+    /// compute time so far in ms]` (`null` before the panel first draws).
+    pub robustness_map: Option<[f64; 3]>,
     /// Air speed [m/s].
     pub air_speed_m_s: f64,
     /// Sensor position along the blade [m].

@@ -87,10 +87,14 @@ def main():
     ap.add_argument("--iterations", type=int, default=300)
     ap.add_argument("--start", type=float, nargs=len(NAMES), metavar="X", default=START,
                     help="start point, in the order " + " ".join(NAMES))
+    ap.add_argument("--sensor-position-m", type=float,
+                    help="move the sensor (the thesis gives no position; presets 0.7 m)")
     args = ap.parse_args()
     with open(os.path.join(ROOT, "assets", "presets", args.preset + ".json")) as f:
         base = json.load(f)
     base["controller"].pop("shipped", None)
+    if args.sensor_position_m is not None:
+        base["sensor"]["position_m"] = args.sensor_position_m
     target = THESIS_DB[args.preset]
     first = design(base)
     if first is None:

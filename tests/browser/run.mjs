@@ -221,6 +221,25 @@ await test("a controller from python-control runs in the page as in the CLI; a b
   return `${n} samples, largest difference ${worst.toExponential(2)} m; mode 1/2 ${ours[0].toFixed(2)} / ${ours[1].toFixed(2)} dB (python-control ${expected.gain_reduction_db[0].toFixed(2)} / ${expected.gain_reduction_db[1].toFixed(2)})`;
 });
 
+await test("the robustness map fills in while the page keeps drawing", async () => {
+  // The map's cells are computed on the main thread, 4 ms per frame (app/src/robustness.rs).
+  const err = await set(page, { preset: "mr-patch-h2hinf", seed: 11, all_panels: true });
+  assert(err === "", `set -> ${err}`);
+  const t0 = Date.now();
+  const f0 = (await state(page)).frames;
+  const s = await until(async () => {
+    const t = await state(page);
+    const m = t.robustness_map;
+    return m && m[1] > 0 && m[0] === m[1] && t.seed === 11 && t;
+  }, "the map to fill in", 60000, 100);
+  const wallS = (Date.now() - t0) / 1e3;
+  await set(page, { all_panels: false });
+  const [done, total, ms] = s.robustness_map;
+  assert(total === 42, `${total} cells`);
+  assert(s.frames - f0 >= 2, `${s.frames - f0} frames while it filled in`);
+  return `${done} of ${total} cells in ${ms.toFixed(0)} ms of compute, ${wallS.toFixed(2)} s of wall time, ${s.frames - f0} frames meanwhile`;
+});
+
 await test("old snake_case ids are accepted as aliases of the kebab-case ids", async () => {
   const s = await state(page);
   assert(s.blades.includes("mr-patch") && s.controllers.includes("velocity-feedback"), `ids ${s.blades} ${s.controllers}`);
