@@ -717,6 +717,20 @@ fn robustness_map_fills_in_over_frames_and_is_bladesim_sweeps_map() {
     assert!(m.cells.iter().any(|c| c.stable) && m.cells.iter().any(|c| !c.stable));
 }
 
+/// A file dropped on the window, as eframe hands it to the app natively.
+#[derive(Debug)]
+struct FileOnDisk(std::path::PathBuf);
+
+impl egui::DroppedFile for FileOnDisk {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
 #[test]
 fn your_own_controller_runs_from_the_design_panel_and_a_refused_one_changes_nothing() {
     use app::panels::design::labels as d;
@@ -755,6 +769,19 @@ fn your_own_controller_runs_from_the_design_panel_and_a_refused_one_changes_noth
     assert!(h.query_by_label_contains("Not run").is_some());
     assert_eq!(h.state().settings.controller, running);
     assert_eq!(h.state().model.main_design().unwrap().method, running);
+
+    // A file dropped on the window fills the box.
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(FileOnDisk(
+            format!("{fixtures}/lqg-discrete.json").into(),
+        )));
+    h.run_steps(2);
+    let boxed = h
+        .get_by_role_and_label(egui::accesskit::Role::MultilineTextInput, d::CUSTOM_TEXT)
+        .value()
+        .unwrap_or_default();
+    assert_eq!(boxed, lqg);
 
     // The python-control LQG runs, with python-control's per-mode reduction.
     shared

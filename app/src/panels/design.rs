@@ -9,6 +9,8 @@ use sim_core::synthesis::{
     CustomSystem, DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec, modal_weight,
 };
 
+use std::sync::{Arc, Mutex};
+
 use super::{Panel, PanelContext};
 use crate::settings::Preset;
 
@@ -45,6 +47,29 @@ pub struct DesignPanel {
     custom_text: Option<String>,
     /// Why the last "run this controller" was refused.
     custom_error: Option<String>,
+    /// The text of a dropped file, once read.
+    dropped: Arc<Mutex<Option<String>>>,
+}
+
+/// Reads a dropped file's text into `into`: at once natively, when the browser has read it on
+/// the web (its file API is asynchronous).
+fn read_dropped(f: egui::DroppedFileHandle, into: Arc<Mutex<Option<String>>>) {
+    let name = f.path().display().to_string();
+    let text = move |r: Result<Vec<u8>, String>| match r {
+        Ok(bytes) => String::from_utf8_lossy(&bytes).into_owned(),
+        Err(e) => format!("could not read {name}: {e}"),
+    };
+    #[cfg(not(target_arch = "wasm32"))]
+    if let Ok(mut slot) = into.lock() {
+        *slot = Some(text(f.bytes()));
+    }
+    #[cfg(target_arch = "wasm32")]
+    wasm_bindgen_futures::spawn_local(async move {
+        let t = text(f.bytes_async().await);
+        if let Ok(mut slot) = into.lock() {
+            *slot = Some(t);
+        }
+    });
 }
 
 impl DesignPanel {
@@ -60,6 +85,13 @@ impl DesignPanel {
              null}, as `bladesim simulate --controller` reads; `bladesim design --json` gives \
              the plant (`plant`) and the thesis's designs in this form.",
         );
+        // A dropped .json file (the window natively, the page's canvas on the web) fills the box.
+        if let Some(dropped) = ui.ctx().input(|i| i.raw.dropped_files.first().cloned()) {
+            read_dropped(dropped, self.dropped.clone());
+        }
+        if let Some(t) = self.dropped.lock().ok().and_then(|mut d| d.take()) {
+            self.custom_text = Some(t);
+        }
         let text = self.custom_text.get_or_insert_with(|| {
             cx.settings
                 .custom_controller
@@ -67,6 +99,7 @@ impl DesignPanel {
                 .and_then(|c| serde_json::to_string_pretty(c).ok())
                 .unwrap_or_default()
         });
+        ui.small("Paste it below, or drop a .json file on the window.");
         let l = ui.label(labels::CUSTOM_TEXT);
         ui.add(
             egui::TextEdit::multiline(text)
