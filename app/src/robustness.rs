@@ -23,8 +23,8 @@ pub fn default_axes(air_speed_m_s: f64) -> SweepAxes {
 /// A map being computed or done.
 #[derive(Debug, Default)]
 pub struct RobustnessMap {
-    /// What it is a map of (the scenario and design it was started for).
-    key: String,
+    /// What it is a map of (the plant, the design and the axes it was started for).
+    key: Option<(sim_core::plant::PlantSpec, usize, SweepAxes)>,
     scenario: Option<Scenario>,
     nominal: Option<Arc<ControllerDesign>>,
     todo: Vec<(f64, f64, f64)>,
@@ -41,11 +41,7 @@ pub struct RobustnessMap {
 impl RobustnessMap {
     /// Starts (or keeps) the map of `design` on `sc`.
     pub fn ensure(&mut self, sc: &Scenario, design: &Arc<ControllerDesign>, axes: SweepAxes) {
-        let key = format!(
-            "{}|{:p}|{axes:?}",
-            serde_json::to_string(&sc.plant_spec()).unwrap_or_default(),
-            Arc::as_ptr(design)
-        );
+        let key = Some((sc.plant_spec(), Arc::as_ptr(design) as usize, axes.clone()));
         if key == self.key {
             return;
         }

@@ -15,7 +15,10 @@ const MODES: usize = 4;
 pub struct ModeShapesPanel {
     mode: usize,
     without_magnet: bool,
-    cache: Option<(String, Result<sim_core::plant::LinearModes, String>)>,
+    cache: Option<(
+        (sim_core::plant::PlantSpec, bool),
+        Result<sim_core::plant::LinearModes, String>,
+    )>,
 }
 
 impl Panel for ModeShapesPanel {
@@ -52,10 +55,7 @@ impl Panel for ModeShapesPanel {
             }
         });
         let with_magnet = has_magnet && !self.without_magnet;
-        let key = format!(
-            "{}|{with_magnet}",
-            serde_json::to_string(&run.scenario.plant_spec()).unwrap_or_default()
-        );
+        let key = (run.scenario.plant_spec(), with_magnet);
         if self.cache.as_ref().is_none_or(|(k, _)| *k != key) {
             let modes = run
                 .scenario
