@@ -44,7 +44,7 @@ pub struct Lesson {
     pub steps: Vec<LessonStep>,
 }
 
-const FILES: [(&str, &str); 7] = [
+const FILES: [(&str, &str); 8] = [
     ("1-modes", include_str!("../../assets/lessons/1-modes.json")),
     (
         "2-electromagnet",
@@ -64,6 +64,10 @@ const FILES: [(&str, &str); 7] = [
         include_str!("../../assets/lessons/6-switching-lqg.json"),
     ),
     ("7-power", include_str!("../../assets/lessons/7-power.json")),
+    (
+        "8-your-controller",
+        include_str!("../../assets/lessons/8-your-controller.json"),
+    ),
 ];
 
 /// Every lesson, in order (a file that does not parse is left out; a test checks all parse).

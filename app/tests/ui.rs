@@ -542,7 +542,7 @@ fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
     let mut h = harness([1280.0, 720.0]);
     let shared = h.state().shared().clone();
     let lessons = app::lessons::all();
-    assert_eq!(lessons.len(), 7);
+    assert_eq!(lessons.len(), 8);
     for l in lessons {
         for (i, step) in l.steps.iter().enumerate() {
             let k = i + 1;
@@ -580,7 +580,7 @@ fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
     // The lesson bar's buttons: back one step, then leave.
     h.get_by_label("< Previous").click();
     h.run_steps(2);
-    assert_eq!(h.state().settings.lesson_step, lessons[6].steps.len() - 1);
+    assert_eq!(h.state().settings.lesson_step, lessons[7].steps.len() - 1);
     h.get_by_label("Leave the lesson").click();
     h.run_steps(2);
     assert_eq!(
@@ -893,4 +893,36 @@ fn every_control_on_screen_is_reachable_by_the_tab_key() {
         .filter(|l| interactive.iter().any(|r| **l == format!("{r:?}")))
         .collect();
     assert!(unnamed.is_empty(), "controls without a label: {unnamed:?}");
+}
+
+#[test]
+fn the_your_controller_lessons_numbers_are_the_models() {
+    // Lesson 8's text quotes the reductions and the unstable poles; they are computed here.
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    let reduction = |h: &mut Harness<'static, BladeApp>, patch: &str| {
+        shared.set_json(patch).unwrap();
+        h.run_steps(3);
+        h.state()
+            .shared()
+            .snapshot()
+            .design_gain_reduction_db
+            .unwrap()
+    };
+    let r = reduction(&mut h, r#"{"lesson": "your-controller", "lesson_step": 1}"#);
+    assert!(
+        (r[0] - 19.18).abs() < 0.005 && (r[1] - 4.45).abs() < 0.005,
+        "{r:?}"
+    );
+    let r = reduction(&mut h, r#"{"lesson": "your-controller", "lesson_step": 2}"#);
+    assert!(
+        (r[0] - 38.08).abs() < 0.005 && (r[1] - 17.77).abs() < 0.005,
+        "{r:?}"
+    );
+    for (num, pole) in [("-18000000", "152.9"), ("180000", "3.72")] {
+        let patch =
+            format!(r#"{{"custom_controller": {{"num": [{num}, 0], "den": [1, 264, 35530]}}}}"#);
+        let e = shared.set_json(&patch).unwrap_err();
+        assert!(e.contains("unstable") && e.contains(pole), "{num}: {e}");
+    }
 }
