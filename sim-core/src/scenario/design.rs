@@ -6,11 +6,13 @@
 //! - The design plant is the linearisation of the scenario's [`PlantModel`], the model the
 //!   engine steps ([`DesignPlant::of_model`]).
 //! - `off`: no controller. `velocity-feedback`, `hinf`, `lqg`: designed now (milliseconds).
+//!   `custom`: the user's controller, checked now (docs/model.md §6).
 //!   `mixed`: the shipped design the spec names (`assets/controllers/`) when it passes the
-//!   checks on this plant, else the LMI (seconds; natively only: the web has no LMI solver
-//!   yet, so there a mixed design without a usable shipped one is an error).
+//!   checks on this plant, else the LMI (seconds; the page's build has no solver and hands
+//!   the LMI to its design worker, [`SynthesisError::SolveElsewhere`]).
 //! - Every controller passes [`check_loop`] (continuous and discrete closed-loop stability on
-//!   the full-order plant) before it runs; a failure is an error, never run.
+//!   the full-order plant; a custom one without the reduced plant) before it runs; a failure
+//!   is an error, never run.
 //! - The command limits and estimators of the run are part of the design: the driver's
 //!   coil-current range, and for the switching LQG the square-law
 //!   output with its gap estimate.
