@@ -668,6 +668,10 @@ impl Settings {
         let mut out = vec![format!("v={FRAGMENT_VERSION}")];
         if let Ok(serde_json::Value::Object(obj)) = serde_json::to_value(self) {
             for (k, v) in obj {
+                // A custom controller that does not run is kept in storage, not in links.
+                if k == "custom_controller" && self.controller != DesignMethod::Custom {
+                    continue;
+                }
                 let text = match v {
                     // Absent keys take their defaults; only the unset options are null.
                     serde_json::Value::Null => continue,

@@ -2,6 +2,37 @@
 
 use wasm_bindgen::prelude::*;
 
+/// The page's fonts: egui's Ubuntu-Light for all text, with egui's icons. The page leaves out
+/// egui's Hack monospace font (0.31 MB of wasm, against the bundle budget of docs/web.md); its
+/// few monospace texts are set in Ubuntu-Light.
+fn fonts() -> egui::FontDefinitions {
+    use std::sync::Arc;
+
+    use egui::{FontData, FontDefinitions, FontFamily, FontTweak};
+    let mut f = FontDefinitions::empty();
+    f.font_data.insert(
+        "Ubuntu-Light".to_owned(),
+        Arc::new(FontData::from_static(epaint_default_fonts::UBUNTU_LIGHT)),
+    );
+    // egui's own tweak of its icon font.
+    f.font_data.insert(
+        "egui-icons".to_owned(),
+        Arc::new(
+            FontData::from_static(epaint_default_fonts::EGUI_ICONS).tweak(FontTweak {
+                scale: 0.90,
+                ..Default::default()
+            }),
+        ),
+    );
+    for family in [FontFamily::Proportional, FontFamily::Monospace] {
+        f.families.insert(
+            family,
+            vec!["Ubuntu-Light".to_owned(), "egui-icons".to_owned()],
+        );
+    }
+    f
+}
+
 /// Handle to the app running in a canvas, for JavaScript.
 #[wasm_bindgen]
 pub struct WebHandle {
@@ -46,7 +77,10 @@ impl WebHandle {
             .start(
                 canvas,
                 options,
-                Box::new(|cc| Ok(Box::new(crate::BladeApp::new(cc)))),
+                Box::new(|cc| {
+                    cc.egui_ctx.set_fonts(fonts());
+                    Ok(Box::new(crate::BladeApp::new(cc)))
+                }),
             )
             .await
     }

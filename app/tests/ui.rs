@@ -812,12 +812,15 @@ fn your_own_controller_runs_from_the_design_panel_and_a_refused_one_changes_noth
     assert!(label.starts_with("thesis H2/Hinf Design 1"), "{label}");
     assert_eq!(mag.len(), bode.response.closed_mag_db.len());
     assert_ne!(mag, bode.response.closed_mag_db);
-    // It is part of the share link.
+    // It is part of the share link while it runs.
     let restored = Settings::from_fragment(&h.state().settings.to_fragment()).unwrap();
     assert_eq!(
         restored.custom_controller,
         h.state().settings.custom_controller
     );
+    let mut off = h.state().settings.clone();
+    off.controller = DesignMethod::Off;
+    assert!(!off.to_fragment().contains("custom_controller"));
 
     // Through set(): a wrong size and an unstable loop are refused, naming why; nothing changes.
     for (bad, why) in [
