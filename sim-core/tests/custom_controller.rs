@@ -168,6 +168,13 @@ fn a_controller_that_cannot_run_is_refused_with_its_reason() {
         e.contains("controller.system") && e.contains("finite"),
         "{e}"
     );
+    // Too many states (refused before any matrix is built).
+    let e = refused(CustomSystem::TransferFunction(TransferFunctionJson {
+        num: vec![1.0],
+        den: vec![1.0; 1_000_001],
+        dt: None,
+    }));
+    assert!(e.contains("1000000 states, allowed 0 to 200"), "{e}");
     // Sampled at another rate than the loop's 2 kHz.
     let e = refused(gain(1.0, Some(1e-3)));
     assert!(

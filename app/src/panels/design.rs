@@ -1,5 +1,7 @@
-//! Controller design: where the design comes from, its norms, the weights (editable) and a
-//! live redesign.
+//! Controller design: where the design comes from, its norms, the weights (editable), a live
+//! redesign, and your own controller (pasted or dropped as a file).
+
+use std::sync::{Arc, Mutex};
 
 use sim_core::synthesis::spec::{
     EPSILON_RANGE, LQG_POSITIVE_RANGE, LQG_WEIGHT_RANGE, WEIGHT_DAMPING_RANGE, WEIGHT_GAIN_RANGE,
@@ -8,8 +10,6 @@ use sim_core::synthesis::spec::{
 use sim_core::synthesis::{
     CustomSystem, DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec, modal_weight,
 };
-
-use std::sync::{Arc, Mutex};
 
 use super::{Panel, PanelContext};
 use crate::settings::Preset;
@@ -108,7 +108,7 @@ impl DesignPanel {
                 .lock_focus(false)
                 .desired_rows(4)
                 .desired_width(f32::INFINITY)
-                .hint_text(r#"{"num": [-20, 0], "den": [1, 260, 35000], "dt": null}"#),
+                .hint_text(r#"{"num": [-180000, 0], "den": [1, 264, 35530], "dt": null}"#),
         )
         .labelled_by(l.id);
         ui.horizontal_wrapped(|ui| {

@@ -289,6 +289,16 @@ impl CustomSystem {
     /// discrete one sampled at the run's rate. Errors name the field (`controller.system`).
     pub fn to_state_space(&self, sample_rate_hz: f64) -> Result<crate::lti::StateSpace, String> {
         let field = "controller.system";
+        // The size first: a long denominator would allocate its companion matrix.
+        let order = match self {
+            Self::StateSpace(s) => s.a.len(),
+            Self::TransferFunction(t) => t.den.len().saturating_sub(1),
+        };
+        if order > CUSTOM_MAX_STATES {
+            return Err(format!(
+                "{field}: {order} states, allowed 0 to {CUSTOM_MAX_STATES}"
+            ));
+        }
         let ss = match self {
             Self::StateSpace(s) => s.to_state_space(),
             Self::TransferFunction(t) => crate::lti::tf2ss(&t.num, &t.den, t.dt),
@@ -300,12 +310,6 @@ impl CustomSystem {
                  sensor displacement, m) and 1 output (the command, A or V)",
                 ss.ninputs(),
                 ss.noutputs()
-            ));
-        }
-        if ss.nstates() > CUSTOM_MAX_STATES {
-            return Err(format!(
-                "{field}: {} states, allowed 0 to {CUSTOM_MAX_STATES}",
-                ss.nstates()
             ));
         }
         if let Some(dt) = ss.dt
