@@ -248,6 +248,23 @@ fn the_cli_runs_a_custom_controller_and_names_the_flag_when_it_cannot() {
         "--json",
     ]);
     assert!(s["reduction_db"].as_f64().unwrap() > 5.0, "{s}");
+    // The robustness map of your controller: its nominal cell is the design's reduction.
+    let m = common::json(&[
+        "sweep",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--controller",
+        &k,
+        "--added-mass-pct",
+        "0:12:2",
+        "--air-speed",
+        "10:10:1",
+        "--json",
+    ]);
+    let cells = m["cells"].as_array().unwrap();
+    assert_eq!(cells.len(), 2);
+    let nominal = cells[0]["reduction_db"][0].as_f64().unwrap();
+    assert!((nominal - theirs).abs() < 0.01, "{nominal} vs {theirs}");
     let bad = std::env::temp_dir().join(format!("bladesim-custom-{}.json", std::process::id()));
     std::fs::write(&bad, r#"{"num": [1e8], "den": [1]}"#).unwrap();
     let (ok, _, err) = common::run(&[
