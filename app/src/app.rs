@@ -11,6 +11,10 @@ use crate::shared::{Command, Shared, StateSnapshot};
 pub const APP_KEY: &str = "bladesim-settings";
 /// Wall-clock budget for the simulation steps of one frame [s] (half of a 60 fps frame).
 pub const SIM_BUDGET_S: f64 = 0.008;
+/// Share of a slow frame's interval the steps may use instead [`SIM_BUDGET_S`] (docs/web.md):
+/// a page drawing 6 frames per second on a loaded machine keeps real time with 40 ms of steps
+/// in a 160 ms frame, which the 8 ms budget alone cut short.
+pub const SIM_BUDGET_FRAME_SHARE: f64 = 0.25;
 /// Zoom of presentation mode (text about 22 points, readable from the back of a room).
 pub const PRESENTATION_ZOOM: f32 = 1.6;
 /// Width below which the layout switches to the phone layout [points].
@@ -374,8 +378,11 @@ impl BladeApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
         }
         if !self.settings.paused {
+            let budget_s = self
+                .sim_budget_s
+                .max(SIM_BUDGET_FRAME_SHARE * frame_dt_s.min(crate::model::MAX_FRAME_DT_S));
             self.model
-                .advance(frame_dt_s, self.settings.sim_speed, self.sim_budget_s);
+                .advance(frame_dt_s, self.settings.sim_speed, budget_s);
         } else {
             self.model.steps_last_frame = 0;
             self.model.sim_advance_last_frame_s = 0.0;
