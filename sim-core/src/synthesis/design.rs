@@ -112,6 +112,8 @@ pub fn design_controller(
     // The LMI's own time, when it ran elsewhere (the page's design worker).
     let mut lmi_ms = f64::NAN;
     let dt = 1.0 / spec.sample_rate_hz;
+    // A custom controller given in discrete time (it runs as given).
+    let mut given_discrete = None;
     let (k, gamma_bound, h2_bound, generalized, lqg) = match spec.method {
         DesignMethod::Off => {
             return Err(SynthesisError::IllPosed(
@@ -149,7 +151,13 @@ pub fn design_controller(
             // A discrete controller runs as given; its continuous equivalent (the inverse of
             // the Tustin map) is what the checks and the Bode plot analyse, as for every design.
             let k = spec.custom_system()?;
-            let k = if k.is_discrete() { d2c_tustin(&k)? } else { k };
+            let k = if k.is_discrete() {
+                let kc = d2c_tustin(&k)?;
+                given_discrete = Some(k);
+                kc
+            } else {
+                k
+            };
             (k, f64::NAN, f64::NAN, None, None)
         }
         DesignMethod::Mixed => {
@@ -196,23 +204,18 @@ pub fn design_controller(
     } else {
         Discretization::Tustin
     };
-    let (kd, check) = if spec.method == DesignMethod::Custom {
-        let given = spec.custom_system()?;
-        let kd = if given.is_discrete() {
-            StateSpace {
-                dt: Some(dt),
-                ..given
-            }
-        } else {
-            c2d(&k, dt, how)?
-        };
+    let kd = match given_discrete {
+        Some(given) => StateSpace {
+            dt: Some(dt),
+            ..given
+        },
+        None => c2d(&k, dt, how)?,
+    };
+    let check = if spec.method == DesignMethod::Custom {
         // Not designed on the reduced model: checked on the full-order plant only.
-        let check = check_loop_full_order(plant, &k, &kd)?;
-        (kd, check)
+        check_loop_full_order(plant, &k, &kd)?
     } else {
-        let kd = c2d(&k, dt, how)?;
-        let check = check_loop(plant, &k, &kd)?;
-        (kd, check)
+        check_loop(plant, &k, &kd)?
     };
     let objective = spec.alpha * achieved_hinf.powi(2) + spec.beta * achieved_h2.powi(2);
     let lqg = lqg.map(|mut l| {
