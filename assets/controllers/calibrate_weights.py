@@ -11,7 +11,8 @@ band. Nelder-Mead (scipy) on the logarithms of the six parameters, from the thes
 defaults. The result is printed as the preset's `controller.weights` JSON (docs/model.md §6).
 
     cargo build --release -p sim-core --bin bladesim
-    python3 assets/controllers/calibrate_weights.py mr-patch-h2hinf --iterations 300
+    python3 assets/controllers/calibrate_weights.py mr-patch-h2hinf --iterations 300 \
+        --cover-margin 1.1
 """
 
 import argparse
@@ -40,13 +41,14 @@ NAMES = ("we_gain", "we_corner_over_w1", "w12_gain", "zeta_num", "zeta_den", "ep
 START = (0.5, 2.0, 0.5, 0.5, 0.015, 0.05)
 
 
-def weights_json(p, w1_rad_s):
+def weights_json(p, w1_rad_s, cover_margin=None):
     ke, corner, g, zn, zd, eps = p
     modal = {"kind": "modal", "gain": g, "zeta_num": zn, "zeta_den": zd}
     omega = corner * w1_rad_s
+    w1 = dict(modal, cover_margin=cover_margin) if cover_margin else modal
     return {
         "epsilon": eps,
-        "w1": modal,
+        "w1": w1,
         "w2": modal,
         "we": {"kind": "lowpass", "gain": ke, "sigma": omega, "omega_rad_s": omega},
     }
@@ -68,14 +70,16 @@ def design(scenario):
     return json.loads(out.stdout)
 
 
-def score(d, target):
+def score(d, target, full_band=False):
     """Distance to the thesis (dB^2) plus penalties: spillover, the (4.8) cover, failure."""
     if d is None:
         return 1e4
     r = d["gain_reduction_db"]
     cost = (r[0] - target[0]) ** 2 + (r[1] - target[1]) ** 2
     cost += 100.0 * sum(max(0.0, -x) ** 2 for x in r[2:])
-    cover = (d.get("delta_m_cover") or {}).get("design_band") or {}
+    # (4.8) over the full-order band when the weight has its cover peaks, else the design band.
+    bands = d.get("delta_m_cover") or {}
+    cover = bands.get("full_band" if full_band else "design_band") or {}
     ratio = cover.get("worst_ratio", 1.0)
     cost += 100.0 * max(0.0, ratio - 1.0) ** 2
     return cost
@@ -87,6 +91,8 @@ def main():
     ap.add_argument("--iterations", type=int, default=300)
     ap.add_argument("--start", type=float, nargs=len(NAMES), metavar="X", default=START,
                     help="start point, in the order " + " ".join(NAMES))
+    ap.add_argument("--cover-margin", type=float,
+                    help="give W1 the (4.8) cover peaks at the neglected modes with this margin")
     ap.add_argument("--sensor-position-m", type=float,
                     help="move the sensor (the thesis gives no position; presets 0.7 m)")
     args = ap.parse_args()
@@ -105,9 +111,9 @@ def main():
     def f(logp):
         p = np.exp(logp)
         sc = json.loads(json.dumps(base))
-        sc["controller"]["weights"] = weights_json(p, w1_rad_s)
+        sc["controller"]["weights"] = weights_json(p, w1_rad_s, args.cover_margin)
         d = design(sc)
-        c = score(d, target)
+        c = score(d, target, args.cover_margin is not None)
         if c < best["cost"]:
             best.update(cost=c, p=p, red=d and d["gain_reduction_db"][:4])
             print(f"cost {c:9.4f}  reduction {best['red']}  "
@@ -116,7 +122,7 @@ def main():
 
     minimize(f, np.log(args.start), method="Nelder-Mead",
              options={"maxfev": args.iterations, "xatol": 1e-3, "fatol": 1e-3})
-    print(json.dumps(weights_json(best["p"], w1_rad_s), indent=2))
+    print(json.dumps(weights_json(best["p"], w1_rad_s, args.cover_margin), indent=2))
 
 
 if __name__ == "__main__":

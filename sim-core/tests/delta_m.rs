@@ -1,5 +1,5 @@
-//! (4.8) `|Delta_m(jw)| <= |W1(jw)|`: the check itself, and the default weights of the presets
-//! over the design band.
+//! (4.8) `|Delta_m(jw)| <= |W1(jw)|`: the check itself, the presets' calibrated weights over the
+//! design band, and the thesis's forms with the cover peaks over the full-order model's band.
 
 #![allow(clippy::unwrap_used)] // test helpers
 
@@ -51,6 +51,48 @@ fn the_default_weights_cover_delta_m_over_the_design_band() {
             c.design_band.holds,
             "{name}: |Delta_m| / |W1| = {:.3} at {:.1} Hz",
             c.design_band.worst_ratio, c.design_band.worst_at_hz
+        );
+    }
+}
+
+#[test]
+fn the_thesis_weights_cover_delta_m_over_the_full_band_with_their_peaks() {
+    use sim_core::synthesis::{
+        ControllerSpec, DesignMethod, WeightFilter, resolved_weights,
+        weights::DEFAULT_COVER_MARGIN, weights_state_space, with_cover,
+    };
+    for name in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
+        let plant = design_plant(&Scenario::preset(name).unwrap()).unwrap();
+        let spec = ControllerSpec::new(DesignMethod::Mixed);
+        let (mut w, f) = resolved_weights(&plant, &spec).unwrap();
+        w.w1 = with_cover(w.w1, DEFAULT_COVER_MARGIN);
+        assert!(matches!(
+            w.w1,
+            WeightFilter::Modal {
+                cover_margin: Some(_),
+                ..
+            }
+        ));
+        let [w1, ..] = weights_state_space(&plant, &w, &f).unwrap();
+        let c = delta_m_cover(&plant, &w1).unwrap();
+        assert!(
+            c.full_band.holds && c.design_band.holds,
+            "{name}: full band {:?}",
+            c.full_band
+        );
+        // Without its peaks the same weight leaves the neglected modes uncovered.
+        let bare =
+            sim_core::synthesis::genplant::weight_ss(&w.w1, f.last_rad_s, f.next_rad_s).unwrap();
+        let b = delta_m_cover(&plant, &bare).unwrap();
+        assert!(
+            !b.full_band.holds && b.full_band.worst_ratio > 50.0,
+            "{name}: {b:?}"
+        );
+        // Two states per covered mode: the modes above 1.5 times the first neglected one.
+        assert!(
+            w1.nstates() >= bare.nstates() + 4,
+            "{name}: {}",
+            w1.nstates()
         );
     }
 }

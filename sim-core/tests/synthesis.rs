@@ -65,6 +65,7 @@ fn design1(alpha: f64, beta: f64) -> GeneralizedPlant {
             omega_num_rad_s: None,
             omega_den_rad_s: None,
             rolloff_rad_s: None,
+            cover_margin: None,
         },
         3.0,
         8.0,

@@ -410,3 +410,34 @@ fn square_law_lqg_realises_the_linear_force_and_respects_its_limit() {
     }
     assert!(pulled > 0, "the limit was never reached");
 }
+
+#[test]
+fn mr_patch_design1_with_w1_covering_delta_m_over_the_full_band() {
+    // The calibrated weights with W1's (4.8) peaks at the neglected modes (docs/model.md §6):
+    // (4.8) then holds over the full-order band, and Table 5.1 is still met within 3 dB.
+    use sim_core::synthesis::{weights::DEFAULT_COVER_MARGIN, with_cover};
+    let name = "mr-patch-h2hinf";
+    let mut sc = Scenario::preset(name).unwrap();
+    let w = sc.controller.weights.as_mut().unwrap();
+    w.w1 = with_cover(w.w1, DEFAULT_COVER_MARGIN);
+    let d = live(sc);
+    let c = d.delta_m_cover().unwrap().unwrap();
+    assert!(c.full_band.holds && c.design_band.holds, "{c:?}");
+    // W1 grew by two states per covered mode (modes 4 to 6 of the MR patch).
+    let w1 = &d.weights_state_space().unwrap()[0];
+    assert_eq!(w1.nstates(), 8);
+    let r = &d.gain_reduction_db;
+    let t = thesis_reduction(name).unwrap().reduction_db;
+    eprintln!("{name} with the (4.8) peaks: {r:?}, {:.0} ms", d.solve_ms);
+    assert!(
+        (r[0] - t[0]).abs() < 3.0 && (r[1] - t[1]).abs() < 3.0,
+        "{r:?}"
+    );
+    assert!(r[2..].iter().all(|x| x.abs() < 1.0), "spillover: {r:?}");
+    assert!(d.discrete_spectral_radius < 1.0);
+    let heavy = design_plant(&Scenario::preset(&format!("{name}-added-mass")).unwrap()).unwrap();
+    let rh = check_loop(&heavy, &d.continuous, &d.discrete)
+        .unwrap()
+        .gain_reduction_db;
+    assert!(rh[0] > 6.0 && rh[1] > 3.0, "{rh:?}");
+}

@@ -4,11 +4,12 @@
 use std::sync::{Arc, Mutex};
 
 use sim_core::synthesis::spec::{
-    EPSILON_RANGE, LQG_POSITIVE_RANGE, LQG_WEIGHT_RANGE, WEIGHT_DAMPING_RANGE, WEIGHT_GAIN_RANGE,
-    WEIGHT_OMEGA_RANGE_RAD_S, WEIGHT_SIGMA_RANGE,
+    COVER_MARGIN_RANGE, EPSILON_RANGE, LQG_POSITIVE_RANGE, LQG_WEIGHT_RANGE, WEIGHT_DAMPING_RANGE,
+    WEIGHT_GAIN_RANGE, WEIGHT_OMEGA_RANGE_RAD_S, WEIGHT_SIGMA_RANGE,
 };
 use sim_core::synthesis::{
     CustomSystem, DEFAULT_LQG, DesignMethod, LqgSpec, WeightFilter, WeightSpec, modal_weight,
+    weights::DEFAULT_COVER_MARGIN,
 };
 
 use super::{Panel, PanelContext};
@@ -190,6 +191,7 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
             omega_num_rad_s,
             omega_den_rad_s,
             rolloff_rad_s,
+            cover_margin,
         } => {
             number(ui, &format!("{name} gain"), gain, WEIGHT_GAIN_RANGE);
             number(
@@ -232,6 +234,21 @@ fn filter_ui(ui: &mut egui::Ui, name: &str, f: &mut WeightFilter, w_last: f64, w
                 }
                 (true, None) => *rolloff_rad_s = Some(w_next),
                 (false, _) => *rolloff_rad_s = None,
+            }
+            // The (4.8) peaks at the neglected modes (synthesis::weights::cover_peaks).
+            let mut cover = cover_margin.is_some();
+            ui.checkbox(&mut cover, format!("{name} covers Delta_m (4.8)"))
+                .on_hover_text(
+                    "A peak at every neglected mode above the design band, as high as the \
+                     margin times |Delta_m| there",
+                );
+            ui.end_row();
+            match (cover, cover_margin.as_mut()) {
+                (true, Some(m)) => {
+                    number(ui, &format!("{name} cover margin"), m, COVER_MARGIN_RANGE);
+                }
+                (true, None) => *cover_margin = Some(DEFAULT_COVER_MARGIN),
+                (false, _) => *cover_margin = None,
             }
         }
         WeightFilter::LowPass {

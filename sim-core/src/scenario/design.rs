@@ -29,7 +29,7 @@ use crate::plant::{DesignPlant, PlantModel, PlantSpec, SQUARE_LAW_DESIGN_CURRENT
 use crate::synthesis::{
     ControllerSpec, CustomSystem, DeltaMCheck, DesignMethod, GeneralizedPlant, LoopResponse,
     LqgSpec, SwitchingLqg, SynthesisError, WeightFrequencies, WeightSpec, check_loop,
-    delta_m_cover, design_controller, loop_response, resolved_weights, weight_ss,
+    delta_m_cover, design_controller, loop_response, resolved_weights, weights_state_space,
 };
 
 /// Where a design came from.
@@ -98,6 +98,9 @@ pub struct ControllerDesign {
     pub weights: Option<WeightSpec>,
     /// Where the weights sit (mixed and Hinf).
     pub weight_frequencies: Option<WeightFrequencies>,
+    /// The weights as state space on the design plant, `[w1, w2, we]`
+    /// (`synthesis::weights_state_space`; mixed and Hinf).
+    pub weight_systems: Option<[StateSpace; 3]>,
     /// The LQG weights used (LQG only).
     pub lqg: Option<LqgSpec>,
     /// LQG with the positive-current switching (5.24 to 5.29).
@@ -127,34 +130,32 @@ impl ControllerDesign {
 
     /// The frequency responses of the closed loop (Bode, Delta_m, |W1|) at `freqs_hz`.
     pub fn loop_response(&self, freqs_hz: &[f64]) -> Result<LoopResponse, SynthesisError> {
-        let w1 = robust_weight_of(
-            self.design,
-            self.weights.as_ref(),
-            self.weight_frequencies.as_ref(),
-        )?;
-        loop_response(&self.plant, Some(&self.continuous), w1.as_ref(), freqs_hz)
+        loop_response(
+            &self.plant,
+            Some(&self.continuous),
+            self.robust_weight(),
+            freqs_hz,
+        )
+    }
+
+    /// The robust-stability weight ([`WeightSpec::robust_index`]) as state space.
+    fn robust_weight(&self) -> Option<&StateSpace> {
+        let w = self.weight_systems.as_ref()?;
+        Some(&w[WeightSpec::robust_index(self.design)])
     }
 
     /// The weights as state space (`w1`, `w2`, `we`; mixed and Hinf designs), in the form of
     /// `bladesim lti`'s SYS.json.
-    pub fn weights_state_space(&self) -> Result<Option<[StateSpace; 3]>, SynthesisError> {
-        let (Some(w), Some(f)) = (&self.weights, &self.weight_frequencies) else {
-            return Ok(None);
-        };
-        let ss = |x| weight_ss(x, f.last_rad_s, f.next_rad_s);
-        Ok(Some([ss(&w.w1)?, ss(&w.w2)?, ss(&w.we)?]))
+    pub fn weights_state_space(&self) -> Option<&[StateSpace; 3]> {
+        self.weight_systems.as_ref()
     }
 
     /// (4.8) for the design's robust-stability weight ([`WeightSpec::robust_weight`]) over the
     /// design band and the full-order model's band; `None` without weights.
     pub fn delta_m_cover(&self) -> Result<Option<DeltaMCheck>, SynthesisError> {
-        robust_weight_of(
-            self.design,
-            self.weights.as_ref(),
-            self.weight_frequencies.as_ref(),
-        )?
-        .map(|w| delta_m_cover(&self.plant, &w))
-        .transpose()
+        self.robust_weight()
+            .map(|w| delta_m_cover(&self.plant, w))
+            .transpose()
     }
 
     /// This design (made on another plant) checked and evaluated on `model`'s plant: the
@@ -183,22 +184,6 @@ impl ControllerDesign {
     }
 }
 
-/// The robust-stability weight of weighting design `design` as state space.
-fn robust_weight_of(
-    design: u8,
-    w: Option<&WeightSpec>,
-    f: Option<&WeightFrequencies>,
-) -> Result<Option<StateSpace>, SynthesisError> {
-    Ok(match (w, f) {
-        (Some(w), Some(f)) => Some(weight_ss(
-            w.robust_weight(design),
-            f.last_rad_s,
-            f.next_rad_s,
-        )?),
-        _ => None,
-    })
-}
-
 /// The open-loop responses of a scenario's plant (no controller) with `|W1|` of the default
 /// weights of weighting design `design`.
 pub fn open_loop_response(
@@ -207,14 +192,14 @@ pub fn open_loop_response(
     freqs_hz: &[f64],
 ) -> Result<LoopResponse, super::ScenarioError> {
     let plant = design_plant(sc)?;
-    let mut spec = ControllerSpec::new(DesignMethod::Hinf);
+    let mut spec = ControllerSpec::new(DesignMethod::Mixed);
     spec.design = design.clamp(1, 3);
     let w1 = resolved_weights(&plant, &spec)
         .ok()
-        .map(|(w, f)| robust_weight_of(spec.design, Some(&w), Some(&f)))
+        .map(|(w, f)| weights_state_space(&plant, &w, &f))
         .transpose()
         .map_err(|e| synthesis_error(&spec, e, None))?
-        .flatten();
+        .map(|w| w[WeightSpec::robust_index(spec.design)].clone());
     Ok(loop_response(&plant, None, w1.as_ref(), freqs_hz)
         .map_err(|e| synthesis_error(&spec, e, None))?)
 }
@@ -375,11 +360,12 @@ fn make(
         method,
         message: e.to_string(),
     })?;
-    let (weights, weight_frequencies) = if spec.method.uses_weights() {
+    let (weights, weight_frequencies, weight_systems) = if spec.method.uses_weights() {
         let (w, f) = resolved_weights(&plant, spec).map_err(|e| synthesis_error(spec, e, None))?;
-        (Some(w), Some(f))
+        let ss = weights_state_space(&plant, &w, &f).map_err(|e| synthesis_error(spec, e, None))?;
+        (Some(w), Some(f), Some(ss))
     } else {
-        (None, None)
+        (None, None, None)
     };
     let drive = model.actuator.magnet();
     let bias_a = drive.map(|d| d.bias_current_a);
@@ -410,6 +396,7 @@ fn make(
         plant: plant.clone(),
         weights,
         weight_frequencies,
+        weight_systems,
         lqg: (spec.method == DesignMethod::Lqg)
             .then(|| spec.lqg.unwrap_or(crate::synthesis::DEFAULT_LQG)),
         positive_current: spec.method == DesignMethod::Lqg

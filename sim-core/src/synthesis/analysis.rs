@@ -203,7 +203,12 @@ pub fn delta_m_cover(plant: &DesignPlant, w: &StateSpace) -> Result<DeltaMCheck,
     };
     let f_next = modes_hz.get(n_reduced).copied().unwrap_or(fmax);
     Ok(DeltaMCheck {
-        design_band: cover_on(plant, w, [0.1 * f1, 1.5 * f_next], &modes_hz)?,
+        design_band: cover_on(
+            plant,
+            w,
+            [0.1 * f1, super::weights::DESIGN_BAND_OVER_NEXT * f_next],
+            &modes_hz,
+        )?,
         full_band: cover_on(plant, w, [0.1 * f1, 1.2 * fmax], &modes_hz)?,
     })
 }

@@ -10,11 +10,11 @@ use nalgebra::DMatrix;
 
 use super::SynthesisError;
 use super::analysis::{close_loop, gain_reduction, static_gain};
-use super::genplant::{GeneralizedPlant, build_generalized, weight_ss};
+use super::genplant::{GeneralizedPlant, build_generalized};
 use super::hinf_riccati::hinf_riccati;
 use super::lqg::{SwitchingLqg, lqg_design};
 use super::spec::{ControllerSpec, DesignMethod};
-use super::weights::resolved_weights;
+use super::weights::{resolved_weights, weights_state_space};
 use crate::lti::{
     Controller, Discretization, LtiController, StateSpace, balanced_realization, block, c2d,
     d2c_tustin, spectral_abscissa, spectral_radius,
@@ -86,9 +86,7 @@ pub fn generalized_for(
     let g0 = static_gain(&plant.reduced)?;
     let pr = balanced_realization(&siso_u(&plant.reduced, g0)?);
     let (ws, f) = resolved_weights(plant, spec)?;
-    let w1 = weight_ss(&ws.w1, f.last_rad_s, f.next_rad_s)?;
-    let w2 = weight_ss(&ws.w2, f.last_rad_s, f.next_rad_s)?;
-    let we = weight_ss(&ws.we, f.last_rad_s, f.next_rad_s)?;
+    let [w1, w2, we] = weights_state_space(plant, &ws, &f)?;
     let g = build_generalized(
         spec.design,
         &pr,

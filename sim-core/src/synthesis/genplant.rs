@@ -229,7 +229,9 @@ impl GeneralizedPlant {
     }
 }
 
-/// State-space realisation of a weighting filter (SISO), with states scaled to order one.
+/// State-space realisation of a weighting filter (SISO), with states scaled to order one; a
+/// modal filter's `cover_margin` needs the plant and is applied by
+/// [`super::weights::weights_state_space`].
 pub fn weight_ss(
     w: &WeightFilter,
     omega_num_default: f64,
@@ -243,6 +245,7 @@ pub fn weight_ss(
             omega_num_rad_s,
             omega_den_rad_s,
             rolloff_rad_s,
+            ..
         } => {
             let wn = omega_num_rad_s.unwrap_or(omega_num_default);
             let wd = omega_den_rad_s.unwrap_or(omega_den_default);

@@ -40,7 +40,7 @@ pub use spec::{
 };
 pub use weights::{
     WeightFrequencies, WeightSet, default_weights, low_pass_weight, modal_weight, resolved_weights,
-    weight_frequencies,
+    weight_frequencies, weights_state_space, with_cover,
 };
 
 use thiserror::Error;

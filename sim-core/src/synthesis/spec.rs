@@ -99,6 +99,11 @@ pub enum WeightFilter {
         /// feedthrough from the noise (D11 = 0).
         #[serde(default)]
         rolloff_rad_s: Option<f64>,
+        /// (4.8) over the full-order model's band (`null` = off): times a second-order peak
+        /// at every full-order mode above the design band, as high as `cover_margin` times
+        /// `|Delta_m| / |W|` there and damped as the mode ([`super::weights::weights_state_space`]).
+        #[serde(default)]
+        cover_margin: Option<f64>,
     },
     /// `gain sigma / (s + omega)`.
     LowPass {
@@ -332,6 +337,8 @@ pub const WEIGHT_GAIN_RANGE: (f64, f64) = (0.0, 1e6);
 pub const WEIGHT_DAMPING_RANGE: (f64, f64) = (1e-4, 10.0);
 /// Allowed range of a weight's frequencies, rad/s.
 pub const WEIGHT_OMEGA_RANGE_RAD_S: (f64, f64) = (1e-2, 1e7);
+/// Allowed range of a modal weight's (4.8) cover margin.
+pub const COVER_MARGIN_RANGE: (f64, f64) = (0.1, 100.0);
 /// Allowed range of a low-pass weight's numerator constant sigma.
 pub const WEIGHT_SIGMA_RANGE: (f64, f64) = (0.0, 1e7);
 /// Allowed range of the noise scaling epsilon of (4.4).
@@ -363,8 +370,12 @@ impl WeightFilter {
                 omega_num_rad_s,
                 omega_den_rad_s,
                 rolloff_rad_s,
+                cover_margin,
             } => {
                 check_in(format!("{field}.gain"), gain, WEIGHT_GAIN_RANGE, "")?;
+                if let Some(m) = cover_margin {
+                    check_in(format!("{field}.cover_margin"), m, COVER_MARGIN_RANGE, "")?;
+                }
                 check_in(
                     format!("{field}.zeta_num"),
                     zeta_num,
@@ -415,7 +426,12 @@ impl WeightSpec {
     /// The robust-stability weight of weighting design `design`, the one (4.8) asks to cover
     /// Delta_m: W1 in Designs 1 and 3, We (on the control signal) in Design-2.
     pub fn robust_weight(&self, design: u8) -> &WeightFilter {
-        if design == 2 { &self.we } else { &self.w1 }
+        [&self.w1, &self.w2, &self.we][Self::robust_index(design)]
+    }
+
+    /// Which of `[w1, w2, we]` is the robust-stability weight of weighting design `design`.
+    pub fn robust_index(design: u8) -> usize {
+        if design == 2 { 2 } else { 0 }
     }
 
     /// Checks epsilon ([`EPSILON_RANGE`]) and the three filters; errors are prefixed with

@@ -2,9 +2,18 @@
 //! the defaults sit (first and last controlled mode, first neglected mode) and what they are.
 
 use super::SynthesisError;
+use super::genplant::weight_ss;
 use super::spec::{ControllerSpec, WeightFilter, WeightSpec};
-use crate::lti::natural_frequencies_rad_s;
+use crate::lti::{FrequencyEvaluator, StateSpace, eigenvalues, natural_frequencies_rad_s};
 use crate::plant::DesignPlant;
+
+/// Top of the design band relative to the first neglected mode: the reduced model and its
+/// first error live below 1.5 times it ((4.8) is checked there and over the full band).
+pub const DESIGN_BAND_OVER_NEXT: f64 = 1.5;
+
+/// Margin of the (4.8) cover peaks ([`with_cover`]): each peak is 1.1 times `|Delta_m|` at its
+/// mode (assumed; 0.8 dB, so round-off cannot tip the check).
+pub const DEFAULT_COVER_MARGIN: f64 = 1.1;
 
 /// The modal frequencies the weights are placed at, rad/s (section 4.2: numerator at the last
 /// controlled mode, denominator at the first neglected one).
@@ -60,6 +69,100 @@ pub fn resolved_weights(
     Ok((w, f))
 }
 
+/// The weights of `ws` as state space (SISO, `[w1, w2, we]`) on `plant`, placed at `f`: each
+/// filter's [`weight_ss`], times the (4.8) cover peaks ([`cover_peaks`]) where a modal
+/// filter has a `cover_margin`. The synthesis, `design --json`, the (4.8) check and the Bode
+/// panel all take a design's weights from here.
+pub fn weights_state_space(
+    plant: &DesignPlant,
+    ws: &WeightSpec,
+    f: &WeightFrequencies,
+) -> Result<[StateSpace; 3], SynthesisError> {
+    let one = |w: &WeightFilter| -> Result<StateSpace, SynthesisError> {
+        let base = weight_ss(w, f.last_rad_s, f.next_rad_s)?;
+        match *w {
+            WeightFilter::Modal {
+                cover_margin: Some(m),
+                ..
+            } => cover_peaks(plant, &base, m, f),
+            _ => Ok(base),
+        }
+    };
+    Ok([one(&ws.w1)?, one(&ws.w2)?, one(&ws.we)?])
+}
+
+/// `base` times `(s^2 + 2 h zeta w_k s + w_k^2) / (s^2 + 2 zeta w_k s + w_k^2)` at every
+/// full-order mode `w_k` (damping `zeta`) above the design band where
+/// `h = margin |Delta_m(j w_k)| / |base(j w_k)|` exceeds 1. The peak has the mode's shape,
+/// so the weight follows `|Delta_m|` (4.7) over the modes the reduced model leaves out, which
+/// a modal weight placed at the first neglected mode does not reach ((4.8), docs/model.md §6).
+pub fn cover_peaks(
+    plant: &DesignPlant,
+    base: &StateSpace,
+    margin: f64,
+    f: &WeightFrequencies,
+) -> Result<StateSpace, SynthesisError> {
+    let band_top_rad_s = DESIGN_BAND_OVER_NEXT * f.next_rad_s;
+    let mut modes: Vec<(f64, f64)> = eigenvalues(&plant.full.a)?
+        .iter()
+        .filter(|l| l.im > 0.0 && l.norm() > band_top_rad_s)
+        .map(|l| (l.norm(), -l.re / l.norm()))
+        .collect();
+    modes.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let freqs_hz: Vec<f64> = modes
+        .iter()
+        .map(|(w, _)| w / std::f64::consts::TAU)
+        .collect();
+    let u_full = plant.full.subsystem(&[0], &[0])?;
+    let u_reduced = plant.reduced.subsystem(&[0], &[0])?;
+    let dm = crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, &freqs_hz)
+        .map_err(|e| SynthesisError::Numerical(format!("Delta_m: {e}")))?;
+    let eval = FrequencyEvaluator::new(base)?;
+    let mut w = base.clone();
+    for (&(wk, zeta), d) in modes.iter().zip(dm) {
+        let h = margin * d / eval.response_siso(wk, 0, 0).norm();
+        if !(h > 1.0 && h.is_finite() && zeta > 0.0) {
+            continue;
+        }
+        let peak = WeightFilter::Modal {
+            gain: 1.0,
+            zeta_num: h * zeta,
+            zeta_den: zeta,
+            omega_num_rad_s: Some(wk),
+            omega_den_rad_s: Some(wk),
+            rolloff_rad_s: None,
+            cover_margin: None,
+        };
+        w = w.series(&weight_ss(&peak, wk, wk)?)?;
+    }
+    Ok(w)
+}
+
+/// `w` with the (4.8) cover peaks of margin `margin` when it is a modal filter (unchanged
+/// otherwise).
+pub fn with_cover(w: WeightFilter, margin: f64) -> WeightFilter {
+    match w {
+        WeightFilter::Modal {
+            gain,
+            zeta_num,
+            zeta_den,
+            omega_num_rad_s,
+            omega_den_rad_s,
+            rolloff_rad_s,
+            ..
+        } => WeightFilter::Modal {
+            gain,
+            zeta_num,
+            zeta_den,
+            omega_num_rad_s,
+            omega_den_rad_s,
+            rolloff_rad_s,
+            cover_margin: Some(margin),
+        },
+        other => other,
+    }
+}
+
 /// The modal (second-order) weight of section 4.2 with gain `gain`: numerator at the last
 /// controlled mode `w_last` (damping 0.5), denominator at the first neglected one `w_next`
 /// (damping 0.015), rad/s; dampings assumed (the thesis gives none).
@@ -71,6 +174,7 @@ pub fn modal_weight(gain: f64, w_last: f64, w_next: f64) -> WeightFilter {
         omega_num_rad_s: Some(w_last),
         omega_den_rad_s: Some(w_next),
         rolloff_rad_s: None,
+        cover_margin: None,
     }
 }
 
@@ -154,7 +258,9 @@ pub fn low_pass_weight(gain: f64, omega_rad_s: f64) -> WeightFilter {
 /// (the thesis gives no numbers).
 ///
 /// - Design-1 (4.6): W1, W2 the modal shape from Delta_m, We first order with its corner at
-///   [`DEFAULT_WE_CORNER_OVER_W1`] `w_first` and DC gain [`DEFAULT_WE_GAIN`].
+///   [`DEFAULT_WE_CORNER_OVER_W1`] `w_first` and DC gain [`DEFAULT_WE_GAIN`]. W1 has no (4.8)
+///   peaks ([`with_cover`] adds them): with them mode 2 is lost on the PZT and MR-filled
+///   plants (docs/model.md §6).
 /// - Design-2 (4.12): We on u second order (the modal Delta_m shape, gain 1); W1 on y_p and W2
 ///   on y: the thesis's low-pass form gave unstable controllers, so they keep the
 ///   second-order performance shape of [`second_order_we_weights`] (a departure, docs/model.md
@@ -205,6 +311,7 @@ pub fn second_order_we_weights(design: u8, w_first: f64, w_last: f64, w_next: f6
         omega_num_rad_s: Some(2.0 * w_first),
         omega_den_rad_s: Some(w_last),
         rolloff_rad_s: rolloff.then_some(w_next),
+        cover_margin: None,
     };
     match design {
         // Design-2 (4.11, Figure 4.3): We on u is the robust-stability / effort weight from
@@ -237,6 +344,7 @@ pub fn second_order_we_weights(design: u8, w_first: f64, w_last: f64, w_next: f6
                 omega_num_rad_s: Some(w_last),
                 omega_den_rad_s: Some(w_next),
                 rolloff_rad_s: Some(3.0 * w_next),
+                cover_margin: None,
             },
             w2: modal(0.5),
             we: performance(0.5, true),

@@ -71,7 +71,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         DesignSource::Shipped(n) => Some(n.clone()),
         DesignSource::Live => None,
     };
-    let weights = d.weights_state_space()?.map(|[w1, w2, we]| {
+    let weights = d.weights_state_space().map(|[w1, w2, we]| {
         json!({"w1": w1.to_json(), "w2": w2.to_json(), "we": we.to_json(), "spec": d.weights})
     });
     let cover = d.delta_m_cover()?;
