@@ -1,5 +1,5 @@
 //! (4.8) `|Delta_m(jw)| <= |W1(jw)|`: the check itself, the presets' calibrated weights over the
-//! design band, and the thesis's forms with the cover peaks over the full-order model's band.
+//! design band, and with the cover peaks over the full-order model's band.
 
 #![allow(clippy::unwrap_used)] // test helpers
 
@@ -56,15 +56,15 @@ fn the_default_weights_cover_delta_m_over_the_design_band() {
 }
 
 #[test]
-fn the_thesis_weights_cover_delta_m_over_the_full_band_with_their_peaks() {
+fn the_presets_weights_with_their_peaks_cover_delta_m_over_the_full_band() {
     use sim_core::synthesis::{
-        ControllerSpec, DesignMethod, WeightFilter, resolved_weights,
-        weights::DEFAULT_COVER_MARGIN, weights_state_space, with_cover,
+        WeightFilter, resolved_weights, weights::DEFAULT_COVER_MARGIN, weights_state_space,
+        with_cover,
     };
     for name in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
-        let plant = design_plant(&Scenario::preset(name).unwrap()).unwrap();
-        let spec = ControllerSpec::new(DesignMethod::Mixed);
-        let (mut w, f) = resolved_weights(&plant, &spec).unwrap();
+        let sc = Scenario::preset(name).unwrap();
+        let plant = design_plant(&sc).unwrap();
+        let (mut w, f) = resolved_weights(&plant, &sc.controller).unwrap();
         w.w1 = with_cover(w.w1, DEFAULT_COVER_MARGIN);
         assert!(matches!(
             w.w1,

@@ -11,9 +11,9 @@ use crate::plant::DesignPlant;
 /// first error live below 1.5 times it ((4.8) is checked there and over the full band).
 pub const DESIGN_BAND_OVER_NEXT: f64 = 1.5;
 
-/// Margin of the (4.8) cover peaks ([`with_cover`]): each peak is 1.1 times `|Delta_m|` at its
-/// mode (assumed; 0.8 dB, so round-off cannot tip the check).
-pub const DEFAULT_COVER_MARGIN: f64 = 1.1;
+/// Margin of the (4.8) cover peaks ([`with_cover`]): each peak is 1.3 times `|Delta_m|` at its
+/// mode (assumed: 2.3 dB, so the skirts between the modes hold too).
+pub const DEFAULT_COVER_MARGIN: f64 = 1.3;
 
 /// The modal frequencies the weights are placed at, rad/s (section 4.2: numerator at the last
 /// controlled mode, denominator at the first neglected one).
@@ -91,11 +91,18 @@ pub fn weights_state_space(
     Ok([one(&ws.w1)?, one(&ws.w2)?, one(&ws.we)?])
 }
 
-/// `base` times `(s^2 + 2 h zeta w_k s + w_k^2) / (s^2 + 2 zeta w_k s + w_k^2)` at every
-/// full-order mode `w_k` (damping `zeta`) above the design band where
-/// `h = margin |Delta_m(j w_k)| / |base(j w_k)|` exceeds 1. The peak has the mode's shape,
-/// so the weight follows `|Delta_m|` (4.7) over the modes the reduced model leaves out, which
-/// a modal weight placed at the first neglected mode does not reach ((4.8), docs/model.md §6).
+/// `base` times a peak at every full-order mode `w_k` (damping `zeta`) above the design band,
+/// lowest first: `(a s^2 + 2 zeta_n w_k s + w_k^2) / (s^2 + 2 zeta w_k s + w_k^2)`, as high as
+/// `H = margin |Delta_m(j w_k)| / |W(j w_k)|` at `w_k` (`W` the weight so far; none where
+/// `H <= 1`). Its denominator is the mode's, so the weight follows `|Delta_m|` (4.7) over the
+/// mode's skirts, which a modal weight placed at the first neglected mode does not reach
+/// ((4.8), docs/model.md §6).
+///
+/// The height comes from the high-frequency gain `a` where it can (`zeta_n = sqrt(a) / 2`,
+/// zeros damped 0.5, `a^2 - a + 1 = (2 zeta H)^2`), not from a large `zeta_n`, whose shoulder
+/// would lift the weight over the controlled modes: a peak 50 dB high lifts mode 2 by
+/// about 0.05 dB instead of 1 to 2 dB. Below `2 zeta H = 1` it is the plain `a = 1`,
+/// `zeta_n = zeta H`.
 pub fn cover_peaks(
     plant: &DesignPlant,
     base: &StateSpace,
@@ -117,18 +124,25 @@ pub fn cover_peaks(
     let u_reduced = plant.reduced.subsystem(&[0], &[0])?;
     let dm = crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, &freqs_hz)
         .map_err(|e| SynthesisError::Numerical(format!("Delta_m: {e}")))?;
-    let eval = FrequencyEvaluator::new(base)?;
     let mut w = base.clone();
     for (&(wk, zeta), d) in modes.iter().zip(dm) {
-        let h = margin * d / eval.response_siso(wk, 0, 0).norm();
+        let h = margin * d / FrequencyEvaluator::new(&w)?.response_siso(wk, 0, 0).norm();
         if !(h > 1.0 && h.is_finite() && zeta > 0.0) {
             continue;
         }
+        let q = (2.0 * zeta * h).powi(2);
+        let (a, zeta_n) = if q > 1.0 {
+            let a = 0.5 * (1.0 + (4.0 * q - 3.0).sqrt());
+            (a, 0.5 * a.sqrt())
+        } else {
+            (1.0, zeta * h)
+        };
+        // a (s^2 + 2 (zeta_n / sqrt a) (w_k / sqrt a) s + w_k^2 / a) over the mode's own poles.
         let peak = WeightFilter::Modal {
-            gain: 1.0,
-            zeta_num: h * zeta,
+            gain: a,
+            zeta_num: zeta_n / a.sqrt(),
             zeta_den: zeta,
-            omega_num_rad_s: Some(wk),
+            omega_num_rad_s: Some(wk / a.sqrt()),
             omega_den_rad_s: Some(wk),
             rolloff_rad_s: None,
             cover_margin: None,
