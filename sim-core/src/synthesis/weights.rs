@@ -154,27 +154,11 @@ pub fn cover_peaks(
 
 /// `w` with the (4.8) cover peaks of margin `margin` when it is a modal filter (unchanged
 /// otherwise).
-pub fn with_cover(w: WeightFilter, margin: f64) -> WeightFilter {
-    match w {
-        WeightFilter::Modal {
-            gain,
-            zeta_num,
-            zeta_den,
-            omega_num_rad_s,
-            omega_den_rad_s,
-            rolloff_rad_s,
-            ..
-        } => WeightFilter::Modal {
-            gain,
-            zeta_num,
-            zeta_den,
-            omega_num_rad_s,
-            omega_den_rad_s,
-            rolloff_rad_s,
-            cover_margin: Some(margin),
-        },
-        other => other,
+pub fn with_cover(mut w: WeightFilter, margin: f64) -> WeightFilter {
+    if let WeightFilter::Modal { cover_margin, .. } = &mut w {
+        *cover_margin = Some(margin);
     }
+    w
 }
 
 /// The modal (second-order) weight of section 4.2 with gain `gain`: numerator at the last
