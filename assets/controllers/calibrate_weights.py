@@ -12,7 +12,7 @@ defaults. The result is printed as the preset's `controller.weights` JSON (docs/
 
     cargo build --release -p sim-core --bin bladesim
     python3 assets/controllers/calibrate_weights.py mr-patch-h2hinf --iterations 300 \
-        --cover-margin 1.1
+        --cover-margin 1.3
 """
 
 import argparse
