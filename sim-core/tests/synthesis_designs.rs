@@ -441,3 +441,28 @@ fn mr_patch_design1_with_w1_covering_delta_m_over_the_full_band() {
         .gain_reduction_db;
     assert!(rh[0] > 6.0 && rh[1] > 3.0, "{rh:?}");
 }
+
+#[test]
+fn the_lumped_mr_patch_with_the_peaks_designs_in_a_rescaled_time() {
+    // With W1's (4.8) peaks the lumped plant's LMI fails as built (Clarabel NumericalError)
+    // and solves in a rescaled time (synthesis::lmi, docs/model.md §6).
+    use sim_core::scenario::StructuralModel;
+    use sim_core::synthesis::{weights::DEFAULT_COVER_MARGIN, with_cover};
+    let mut sc = Scenario::preset("mr-patch-h2hinf").unwrap();
+    sc.blade.model = StructuralModel::Lumped;
+    sc.blade.elements = 7;
+    let w = sc.controller.weights.as_mut().unwrap();
+    w.w1 = with_cover(w.w1, DEFAULT_COVER_MARGIN);
+    let d = live(sc);
+    assert!(d.delta_m_cover().unwrap().unwrap().full_band.holds);
+    assert!(d.achieved_hinf <= d.gamma_bound * 1.001);
+    assert!(d.achieved_h2 <= d.h2_bound * 1.001);
+    let r = &d.gain_reduction_db;
+    eprintln!(
+        "lumped MR patch with the peaks: {r:?}, {:.0} ms",
+        d.solve_ms
+    );
+    assert!(r[0] > 30.0 && r[1] > 5.0, "{r:?}");
+    assert!(r[2..].iter().all(|x| x.abs() < 1.0), "spillover: {r:?}");
+    assert!(d.discrete_spectral_radius < 1.0);
+}

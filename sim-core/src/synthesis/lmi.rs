@@ -279,8 +279,8 @@ fn value(a: &Aff, x: &[f64]) -> DMatrix<f64> {
 /// Mixed H2/Hinf synthesis on the generalised plant `g` (alpha, beta taken from `g`; alpha = 0
 /// drops the Hinf constraint, beta = 0 the H2 constraints). When Clarabel stops with a numerical
 /// error or the reconstruction is ill-conditioned, retries with other strictness margins and
-/// variable bounds (the lightly damped blade problems are badly conditioned); infeasibility is
-/// reported at once.
+/// variable bounds, and last in a rescaled time (the lightly damped blade problems are badly
+/// conditioned); infeasibility is reported at once.
 pub fn mixed_h2_hinf(
     g: &GeneralizedPlant,
     opts: &LmiOptions,
@@ -311,7 +311,57 @@ pub fn mixed_h2_hinf(
             Err(e) => return Err(e),
         }
     }
+    // Last, time rescaled: on a plant spanning two decades of lightly damped poles (a W1 with
+    // the (4.8) peaks) Clarabel can fail unscaled (docs/model.md §6); on the blade problems as
+    // built scaling is worse, so it comes last.
+    for w0 in frequency_scales(&g.a) {
+        match mixed_once(&time_scaled(g, w0), opts) {
+            Ok(s) => return Ok(unscaled(s, w0)),
+            Err(e @ (SynthesisError::Solver(_) | SynthesisError::Numerical(_))) => last = Some(e),
+            Err(e) => return Err(e),
+        }
+    }
     Err(last.unwrap_or_else(|| SynthesisError::Solver("no attempt made".into())))
+}
+
+/// The time scales tried after the plant as built fails, rad/s: 15 % and 30 % of the way from
+/// the slowest to the fastest pole on a log scale (on the lumped MR patch with the peaks,
+/// 100 rad/s solves where 300 and 1000 do not).
+fn frequency_scales(a: &DMatrix<f64>) -> Vec<f64> {
+    let mags: Vec<f64> = crate::lti::eigenvalues(a)
+        .map(|e| e.iter().map(|l| l.norm()).filter(|m| *m > 0.0).collect())
+        .unwrap_or_default();
+    let (lo, hi) = mags.iter().fold((f64::INFINITY, 0.0_f64), |(lo, hi), m| {
+        (lo.min(*m), hi.max(*m))
+    });
+    if !(lo.is_finite() && hi > lo * 10.0) {
+        return Vec::new();
+    }
+    [0.15, 0.3]
+        .iter()
+        .map(|k| lo * (hi / lo).powf(*k))
+        .collect()
+}
+
+/// `g` in the time scale `s' = s / w0`: `A, B1, B2` divided by `w0`, and `beta` times `w0` so
+/// the objective (4.2) is the same (`||T_2||^2` scales by `1 / w0`, `||T_inf||` not at all).
+fn time_scaled(g: &GeneralizedPlant, w0: f64) -> GeneralizedPlant {
+    GeneralizedPlant {
+        a: &g.a / w0,
+        b1: &g.b1 / w0,
+        b2: &g.b2 / w0,
+        beta: g.beta * w0,
+        ..g.clone()
+    }
+}
+
+/// The solution of [`time_scaled`]`(g, w0)` back in the original time: the controller's `A, B`
+/// times `w0`, the H2 bound times `sqrt(w0)`.
+fn unscaled(mut s: LmiSolution, w0: f64) -> LmiSolution {
+    s.controller.a *= w0;
+    s.controller.b *= w0;
+    s.h2_bound *= w0.sqrt();
+    s
 }
 
 fn mixed_once(g: &GeneralizedPlant, opts: &LmiOptions) -> Result<LmiSolution, SynthesisError> {
@@ -664,5 +714,81 @@ impl Reconstruction {
             qval,
             cond,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #![allow(clippy::unwrap_used)] // test helpers
+
+    use super::*;
+    use crate::lti::FrequencyEvaluator;
+    use crate::synthesis::genplant::{build_generalized, weight_ss};
+    use crate::synthesis::spec::WeightFilter;
+
+    /// Design-1 on a one-mode plant (1 rad/s, damping 0.02) with a modal W1 and a low-pass We.
+    fn one_mode() -> GeneralizedPlant {
+        let p = StateSpace::new(
+            DMatrix::from_row_slice(2, 2, &[0.0, 1.0, -1.0, -0.04]),
+            DMatrix::from_row_slice(2, 1, &[0.0, 1.0]),
+            DMatrix::from_row_slice(1, 2, &[1.0, 0.0]),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        let modal = WeightFilter::Modal {
+            gain: 0.3,
+            zeta_num: 0.5,
+            zeta_den: 0.1,
+            omega_num_rad_s: None,
+            omega_den_rad_s: None,
+            rolloff_rad_s: None,
+            cover_margin: None,
+        };
+        let low = WeightFilter::LowPass {
+            gain: 2.0,
+            sigma: 2.0,
+            omega_rad_s: 2.0,
+        };
+        let w1 = weight_ss(&modal, 1.5, 4.0).unwrap();
+        let we = weight_ss(&low, 1.5, 4.0).unwrap();
+        build_generalized(1, &p, &w1, &w1, &we, 0.1, 1.0, 0.01).unwrap()
+    }
+
+    #[test]
+    fn a_time_scaled_solve_gives_the_same_design_back() {
+        // The LMIs of g and of g in the time s / 7 are the same problem (4.2): the unscaled
+        // solution has the objective, the bounds and the controller of the direct one.
+        let g = one_mode();
+        let opts = LmiOptions::default();
+        let direct = mixed_once(&g, &opts).unwrap();
+        let back = unscaled(mixed_once(&time_scaled(&g, 7.0), &opts).unwrap(), 7.0);
+        let rel = |a: f64, b: f64| (a - b).abs() / b.abs();
+        assert!(
+            rel(back.objective, direct.objective) < 1e-3,
+            "{} {}",
+            back.objective,
+            direct.objective
+        );
+        assert!(rel(back.gamma_bound, direct.gamma_bound) < 1e-3);
+        assert!(rel(back.h2_bound, direct.h2_bound) < 1e-2);
+        let (kd, kb) = (
+            FrequencyEvaluator::new(&direct.controller).unwrap(),
+            FrequencyEvaluator::new(&back.controller).unwrap(),
+        );
+        for w in [0.3, 1.0, 3.0] {
+            let (a, b) = (kd.response_siso(w, 0, 0), kb.response_siso(w, 0, 0));
+            assert!((a - b).norm() < 1e-2 * a.norm(), "at {w} rad/s: {a} vs {b}");
+        }
+        // No rescaled retry for poles within a decade (1 to 4 rad/s here); for poles at 1 and
+        // 1000 rad/s, 15 % and 30 % of the way on a log scale.
+        assert!(frequency_scales(&g.a).is_empty());
+        let s = frequency_scales(&DMatrix::from_diagonal(&nalgebra::DVector::from_vec(vec![
+            -1.0, -1000.0,
+        ])));
+        assert_eq!(s.len(), 2);
+        assert!(
+            (s[0] - 1000f64.powf(0.15)).abs() < 1e-9 && (s[1] - 1000f64.powf(0.3)).abs() < 1e-9
+        );
     }
 }
