@@ -736,15 +736,7 @@ mod tests {
             None,
         )
         .unwrap();
-        let modal = WeightFilter::Modal {
-            gain: 0.3,
-            zeta_num: 0.5,
-            zeta_den: 0.1,
-            omega_num_rad_s: None,
-            omega_den_rad_s: None,
-            rolloff_rad_s: None,
-            cover_margin: None,
-        };
+        let modal = crate::synthesis::weights::modal_weight(0.3, 1.5, 4.0);
         let low = WeightFilter::LowPass {
             gain: 2.0,
             sigma: 2.0,
