@@ -56,6 +56,48 @@ fn the_default_weights_cover_delta_m_over_the_design_band() {
 }
 
 #[test]
+fn the_thesis_form_defaults_of_every_design_cover_delta_m_over_the_design_band() {
+    // A scenario without weights gets the thesis-form defaults with the robust weight raised
+    // to 1.1 |Delta_m| where its fixed gain falls short, and left alone where it covers.
+    use sim_core::synthesis::weights::{DEFAULT_DESIGN_BAND_MARGIN, thesis_weights};
+    use sim_core::synthesis::{WeightSpec, resolved_weights, weights_state_space};
+    let mut raised = 0;
+    for name in ["mr-patch-h2hinf", "pzt-patch-h2hinf", "mr-filled-h2hinf"] {
+        let plant = design_plant(&Scenario::preset(name).unwrap()).unwrap();
+        for design in 1..=3u8 {
+            let mut spec = Scenario::preset(name).unwrap().controller;
+            spec.weights = None;
+            spec.design = design;
+            let (w, f) = resolved_weights(&plant, &spec).unwrap();
+            let i = WeightSpec::robust_index(design);
+            let ratio = |w: &WeightSpec| {
+                let ss = weights_state_space(&plant, w, &f).unwrap();
+                delta_m_cover(&plant, &ss[i])
+                    .unwrap()
+                    .design_band
+                    .worst_ratio
+            };
+            let fixed = thesis_weights(design, f.first_rad_s, f.last_rad_s, f.next_rad_s);
+            let (before, after) = (ratio(&fixed), ratio(&w));
+            if before * DEFAULT_DESIGN_BAND_MARGIN > 1.0 {
+                raised += 1;
+                assert!(
+                    (after * DEFAULT_DESIGN_BAND_MARGIN - 1.0).abs() < 1e-9,
+                    "{name} design {design}: {before} -> {after}"
+                );
+            } else {
+                assert_eq!(
+                    w, fixed,
+                    "{name} design {design}: a covering weight changed"
+                );
+            }
+        }
+    }
+    // The fixed gains miss (4.8) on some blades (the PZT patch's Design-2 by 2.1 times).
+    assert!(raised >= 3, "only {raised} defaults raised");
+}
+
+#[test]
 fn the_presets_weights_with_their_peaks_cover_delta_m_over_the_full_band() {
     use sim_core::synthesis::{
         WeightFilter, resolved_weights, weights::DEFAULT_COVER_MARGIN, weights_state_space,

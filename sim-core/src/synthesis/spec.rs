@@ -429,6 +429,15 @@ impl WeightSpec {
         [&self.w1, &self.w2, &self.we][Self::robust_index(design)]
     }
 
+    /// The robust-stability weight of weighting design `design`, to change.
+    pub fn robust_weight_mut(&mut self, design: u8) -> &mut WeightFilter {
+        match Self::robust_index(design) {
+            0 => &mut self.w1,
+            1 => &mut self.w2,
+            _ => &mut self.we,
+        }
+    }
+
     /// Which of `[w1, w2, we]` is the robust-stability weight of weighting design `design`.
     pub fn robust_index(design: u8) -> usize {
         if design == 2 { 2 } else { 0 }

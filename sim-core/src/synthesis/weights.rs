@@ -50,23 +50,55 @@ pub fn weight_frequencies(plant: &DesignPlant) -> Result<WeightFrequencies, Synt
 }
 
 /// The weights a design of `spec` on `plant` uses: the spec's own, else the defaults of its
-/// weighting design placed at the plant's modes ([`default_weights`]).
+/// weighting design placed at the plant's modes ([`default_weights`]); the thesis-form
+/// defaults with their robust-stability weight raised to cover Delta_m ([`covering_delta_m`]).
 pub fn resolved_weights(
     plant: &DesignPlant,
     spec: &ControllerSpec,
 ) -> Result<(WeightSpec, WeightFrequencies), SynthesisError> {
     let f = weight_frequencies(plant)?;
-    let w = spec.weights.unwrap_or_else(|| {
-        default_weights(
-            spec.weight_set
-                .unwrap_or(WeightSet::default_for(spec.method)),
-            spec.design,
-            f.first_rad_s,
-            f.last_rad_s,
-            f.next_rad_s,
-        )
-    });
+    let w = match spec.weights {
+        Some(w) => w,
+        None => {
+            let set = spec
+                .weight_set
+                .unwrap_or(WeightSet::default_for(spec.method));
+            let w = default_weights(set, spec.design, f.first_rad_s, f.last_rad_s, f.next_rad_s);
+            if set == WeightSet::Thesis {
+                covering_delta_m(plant, w, spec.design, &f)?
+            } else {
+                w
+            }
+        }
+    };
     Ok((w, f))
+}
+
+/// Margin of the thesis-form defaults over `|Delta_m|` in the design band ([`covering_delta_m`]):
+/// 1.1 (assumed: 0.8 dB, so (4.8) still holds on a plant a little off the design one).
+pub const DEFAULT_DESIGN_BAND_MARGIN: f64 = 1.1;
+
+/// `ws` with the gain of design `design`'s robust-stability weight raised, where it falls short,
+/// so that `|W| >= 1.1 |Delta_m|` over the design band: (4.8) is how the thesis chooses W1
+/// (section 4.2), and fixed default gains miss it on some blades (PZT patch Design-2 by 2.1
+/// times, which lifted mode 4 by 2.3 dB; docs/model.md §6).
+pub fn covering_delta_m(
+    plant: &DesignPlant,
+    mut ws: WeightSpec,
+    design: u8,
+    f: &WeightFrequencies,
+) -> Result<WeightSpec, SynthesisError> {
+    let w = weights_state_space(plant, &ws, f)?;
+    let ratio = super::analysis::delta_m_cover(plant, &w[WeightSpec::robust_index(design)])?
+        .design_band
+        .worst_ratio;
+    let k = DEFAULT_DESIGN_BAND_MARGIN * ratio;
+    if k > 1.0 && k.is_finite() {
+        match ws.robust_weight_mut(design) {
+            WeightFilter::Modal { gain, .. } | WeightFilter::LowPass { gain, .. } => *gain *= k,
+        }
+    }
+    Ok(ws)
 }
 
 /// The weights of `ws` as state space (SISO, `[w1, w2, we]`) on `plant`, placed at `f`: each
