@@ -220,6 +220,27 @@ fn every_mixed_preset_runs_a_checked_shipped_design() {
 }
 
 #[test]
+fn a_controller_switched_to_a_shipped_design_reports_the_weights_it_was_made_with() {
+    // From another method to mixed Design d a blade runs its shipped design: its weights are
+    // then the ones in the file (the preset's calibrated ones for Design-1, the defaults for 2
+    // and 3), not defaults beside a calibrated controller.
+    for preset in BLADES {
+        let other = scenario(preset, Some(DesignMethod::Hinf), None);
+        for d in 1..=3u8 {
+            let sc = other.with_controller(&ControllerChoice::of(DesignMethod::Mixed, d));
+            let name = shipped_mixed_name(preset, d);
+            assert_eq!(sc.controller.shipped.as_deref(), Some(name.as_str()));
+            let design = design(&sc).unwrap().unwrap();
+            assert_eq!(design.source, DesignSource::Shipped(name.clone()));
+            let (file, _) = shipped(&name);
+            let stored: sim_core::synthesis::WeightSpec =
+                serde_json::from_value(file.rest["weights"]["spec"].clone()).unwrap();
+            assert_eq!(design.weights, Some(stored), "{name}");
+        }
+    }
+}
+
+#[test]
 fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
     // The web app runs mixed Designs 2 and 3 from these files (no LMI solver on wasm32).
     // Recomputed here on the full-order plant, independently of the numbers in the file.

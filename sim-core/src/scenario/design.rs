@@ -555,8 +555,18 @@ impl Scenario {
         };
         spec.design = design;
         if method == DesignMethod::Mixed && spec.shipped.is_none() {
-            spec.shipped =
-                ShippedDesign::mixed_for(super::base_preset(self.blade_config()), design);
+            let base = super::base_preset(self.blade_config());
+            spec.shipped = ShippedDesign::mixed_for(base, design);
+            // With the weights it was made with (the preset's own for its design, else the
+            // defaults), so the weights reported are the running controller's.
+            if spec.shipped.is_some()
+                && spec.weights.is_none()
+                && let Ok(p) = Scenario::preset(base)
+                && p.controller.method == method
+                && p.controller.design == design
+            {
+                spec.weights = p.controller.weights;
+            }
         }
         if method == DesignMethod::Lqg {
             if let Some(l) = choice.lqg {
