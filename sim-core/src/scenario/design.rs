@@ -445,6 +445,8 @@ fn make(
     }
     let mut live = spec.clone();
     live.positive_current = base.positive_current;
+    // The weights resolved above, so the synthesis does not place and size the defaults again.
+    live.weights = base.weights;
     let d =
         design_controller(&plant, &live).map_err(|e| synthesis_error(spec, e, note.as_deref()))?;
     let runtime = match (&d.lqg, drive) {
