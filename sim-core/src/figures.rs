@@ -577,8 +577,11 @@ fn force_curves() -> Result<Made, ScenarioError> {
     ))
 }
 
-/// Recorded samples of a run, decimated to about `points` per series.
+/// Recorded samples of a run. The thesis's time histories switch control on from a zero
+/// controller state, so the figures do too (not bumpless).
 fn samples_of(sc: &Scenario) -> Result<(Vec<StepOutput>, Simulation), ScenarioError> {
+    let mut sc = sc.clone();
+    sc.bumpless_switch = false;
     let run = sc.run(Recording::Full)?;
     Ok((run.recorder.samples().copied().collect(), run.sim))
 }

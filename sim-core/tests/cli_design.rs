@@ -198,3 +198,43 @@ fn design_and_bode_take_every_preset_and_a_scenario_file_like_simulate() {
     let (ok, _, err) = bladesim(&["design", "--preset", "reference", "--scenario", &file]);
     assert!(!ok && err.contains("--scenario"), "{err}");
 }
+
+#[test]
+fn the_order_of_the_flags_never_picks_a_design_made_for_another_sensor() {
+    // The sensor at 0.6 m with or without the controller flags: one live design for 0.6 m,
+    // never the shipped one made for 0.7 m.
+    let base = [
+        "design",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--sensor-position-m",
+        "0.6",
+        "--json",
+    ];
+    let mut runs = Vec::new();
+    for extra in [&[][..], &["--design", "1"], &["--method", "mixed"]] {
+        let mut args = base.to_vec();
+        args.extend_from_slice(extra);
+        let v = common::json(&args);
+        assert_eq!(v["source"], "live", "{extra:?}: {v}");
+        runs.push(v["gain_reduction_db"].clone());
+    }
+    assert!(runs.iter().all(|r| *r == runs[0]), "{runs:?}");
+    let r1 = runs[0][0].as_f64().unwrap();
+    let r2 = runs[0][1].as_f64().unwrap();
+    // The live design for 0.6 m (issue 25): 38.52 / -3.19 dB.
+    assert!(
+        (r1 - 38.52).abs() < 0.05 && (r2 + 3.19).abs() < 0.05,
+        "{r1} {r2}"
+    );
+    // At the preset's own 0.7 m the shipped design runs.
+    let v = common::json(&[
+        "design",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--design",
+        "1",
+        "--json",
+    ]);
+    assert_eq!(v["source"], "shipped", "{v}");
+}

@@ -48,3 +48,41 @@ fn full_pzt_plant_and_bad_input() {
     let (ok, out, _) = run(&["plant", "--actuator", "mr-patch"]);
     assert!(ok && out.contains("critical bias current"), "{out}");
 }
+
+#[test]
+fn a_bias_above_the_critical_current_is_refused_as_simulate_refuses_it() {
+    // Above it the linearisation would be about a spurious equilibrium (issue 28).
+    for (blade, bias) in [
+        ("mr-filled", "17"),
+        ("mr-filled", "4.2"),
+        ("mr-patch", "4.5"),
+    ] {
+        let out = run(&[
+            "plant",
+            "--blade",
+            blade,
+            "--actuator",
+            blade,
+            "--bias-current",
+            bias,
+        ]);
+        let (ok, _, err) = out;
+        assert!(!ok, "{blade} at {bias} A");
+        assert!(
+            err.contains("--bias-current") && err.contains("critical bias current"),
+            "{err}"
+        );
+    }
+    // Just below it the plant is given.
+    let v = json(&[
+        "--json",
+        "plant",
+        "--blade",
+        "mr-patch",
+        "--actuator",
+        "mr-patch",
+        "--bias-current",
+        "3.9",
+    ]);
+    assert!(v["a"].is_array(), "{v}");
+}

@@ -224,13 +224,16 @@ fn contact_with_the_magnet_is_a_reported_outcome() {
         "30",
         "--duration",
         "2",
+        "--settle-s",
+        "0.5",
         "--json",
     ]);
 
+    // Over the metrics window (from 1.5 s).
     let fraction = v["contact_fraction"].as_f64().unwrap();
     assert!(fraction > 0.5 && fraction <= 1.0, "{v}");
     let first = v["first_contact_s"].as_f64().unwrap();
-    assert!(first > 0.0 && first < 1.0, "{v}");
+    assert!((1.5..2.0).contains(&first), "{v}");
     assert_eq!(v["ends_in_contact"], true, "{v}");
     let saturated = v["saturated_fraction"].as_f64().unwrap();
     assert!((0.0..=1.0).contains(&saturated), "{v}");
@@ -262,6 +265,81 @@ fn contact_with_the_magnet_is_a_reported_outcome() {
         v["outcome"].as_str().map(|s| s.starts_with("stable;")),
         Some(true)
     );
+}
+
+/// The MR patch's Design-1 preset at `air_speed` m/s as a scenario file, switched on from a
+/// zero controller state (`bumpless_switch: false`, the thesis's form) or bumpless.
+fn mr_patch_at(air_speed: f64, bumpless: bool, tag: &str) -> std::path::PathBuf {
+    let text = include_str!("../../assets/presets/mr-patch-h2hinf.json");
+    let mut v: serde_json::Value = serde_json::from_str(text).unwrap();
+    v["load"]["air_speed_m_s"] = serde_json::json!(air_speed);
+    v["bumpless_switch"] = serde_json::json!(bumpless);
+    v["duration_s"] = serde_json::json!(3.0);
+    v["settle_s"] = serde_json::json!(0.5);
+    let path = std::env::temp_dir().join(format!(
+        "bladesim-{tag}-{}-{air_speed}-{bumpless}.json",
+        std::process::id()
+    ));
+    std::fs::write(&path, v.to_string()).unwrap();
+    path
+}
+
+#[test]
+fn a_run_bouncing_on_the_magnet_is_never_stable_whatever_its_last_step() {
+    // Switched on from a zero state at 20 m/s the MR patch's Design-1 pulls the blade onto the
+    // magnet and it keeps bouncing there; `stable` once came from the last plant step alone.
+    let file = mr_patch_at(20.0, false, "bounce");
+    let args = ["simulate", "--scenario", file.to_str().unwrap(), "--json"];
+    let v = common::json(&args);
+    assert!(v["contact_fraction"].as_f64().unwrap() > 0.0, "{v}");
+    assert_eq!(v["stable"], false, "{v}");
+    assert_ne!(v["verdict"], "stable", "{v}");
+    assert!(v["contact_s"].as_f64().unwrap() > 0.0, "{v}");
+    assert!(
+        v["outcome"].as_str().unwrap().starts_with("NOT STABLE"),
+        "{v}"
+    );
+    // The same rule over seeds.
+    let mut seeds = args.to_vec();
+    seeds.extend(["--seeds", "2"]);
+    let v = common::json(&seeds);
+    assert_eq!(v["seed_statistics"]["all_stable"], false, "{v}");
+    std::fs::remove_file(file).ok();
+}
+
+#[test]
+fn a_bumpless_switch_on_does_not_kick_the_blade_onto_the_magnet() {
+    // Bumpless (the default): in the second after the switch-on at 1 s the controlled tip's
+    // peak stays within 1.2 times the twin's, and the loop is stable where the cold start
+    // pulled the blade in (18 to 30 m/s).
+    for speed in [10.0, 20.0, 30.0] {
+        let file = mr_patch_at(speed, true, "bumpless");
+        let csv = file.with_extension("csv");
+        let v = common::json(&[
+            "simulate",
+            "--scenario",
+            file.to_str().unwrap(),
+            "--csv",
+            csv.to_str().unwrap(),
+            "--json",
+        ]);
+        assert_eq!(v["stable"], true, "{speed} m/s: {v}");
+        let text = std::fs::read_to_string(&csv).unwrap();
+        let (mut peak, mut twin) = (0.0f64, 0.0f64);
+        for line in text.lines().skip(1) {
+            let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+            if (1.0..2.0).contains(&f[0]) {
+                peak = peak.max(f[1].abs());
+                twin = twin.max(f[3].abs());
+            }
+        }
+        assert!(
+            peak <= 1.2 * twin,
+            "{speed} m/s: peak {peak} against twin {twin}"
+        );
+        std::fs::remove_file(file).ok();
+        std::fs::remove_file(csv).ok();
+    }
 }
 
 #[test]

@@ -42,6 +42,7 @@ fn pzt_idle_config(omega: Vec<f64>, zeta: Vec<f64>) -> SimConfig {
         schedule: Schedule::Off,
         settle_s: 0.0,
         seed: 0,
+        bumpless: false,
     }
 }
 
@@ -195,6 +196,7 @@ fn magnet_touching_the_blade_is_held_in_contact() {
         schedule: sc.schedule,
         settle_s: sc.settle_s,
         seed: sc.seed,
+        bumpless: sc.bumpless_switch,
     };
     let config = SimConfig::new(&model, sc.load_params(), Polar::default_polar(), timing);
     let sim = Simulation::new(config).unwrap();

@@ -265,15 +265,21 @@ fn ids_are_kebab_case_and_old_snake_case_ids_still_read() {
 fn moving_the_sensor_designs_for_the_new_position_and_refuses_a_place_off_the_blade() {
     let sc = Scenario::preset("mr-patch-h2hinf").unwrap();
     assert_eq!(sc.sensor.position_m, 0.7);
-    // The same place (a slider's 0.70): the shipped design, made for 0.7 m, stays.
+    // The same place (a slider's 0.70): the shipped design, made for 0.7 m, runs.
     let same = sc.with_sensor_position_m(0.7000000000000001).unwrap();
-    assert_eq!(same.controller.shipped, sc.controller.shipped);
-    assert!(same.controller.shipped.is_some());
-    // Another place: the shipped design is dropped, the controller designed for it.
+    assert_eq!(same, sc);
+    let fast = |s: &Scenario| sim_core::scenario::design::design_if_fast(s, false).unwrap();
+    assert!(matches!(
+        fast(&same),
+        Some(Some(d)) if matches!(d.source, sim_core::scenario::design::DesignSource::Shipped(_))
+    ));
+    // Another place: the design service designs for it (an LMI), whatever the scenario's
+    // `shipped` names.
     let moved = sc.with_sensor_position_m(0.6).unwrap();
-    assert_eq!(
-        (moved.sensor.position_m, moved.controller.shipped.as_deref()),
-        (0.6, None)
+    assert_eq!(moved.sensor.position_m, 0.6);
+    assert!(
+        fast(&moved).is_none(),
+        "the shipped design is not made for 0.6 m"
     );
     // Off the blade: an error naming the field and its range.
     let err = sc.with_sensor_position_m(0.95).unwrap_err().to_string();

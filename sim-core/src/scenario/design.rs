@@ -185,7 +185,8 @@ impl ControllerDesign {
 }
 
 /// The open-loop responses of a scenario's plant (no controller) with `|W1|` of the default
-/// weights of weighting design `design`.
+/// weights of weighting design `design` where such a design exists: a blade without an
+/// actuator, or a plant whose Delta_m is unbounded, gets the open loop alone.
 pub fn open_loop_response(
     sc: &Scenario,
     design: u8,
@@ -194,14 +195,17 @@ pub fn open_loop_response(
     let plant = design_plant(sc)?;
     let mut spec = ControllerSpec::new(DesignMethod::Mixed);
     spec.design = design.clamp(1, 3);
-    let w1 = resolved_weights(&plant, &spec)
-        .ok()
-        .map(|(w, f)| weights_state_space(&plant, &w, &f))
-        .transpose()
-        .map_err(|e| synthesis_error(&spec, e, None))?
+    let w1 = (sc.actuator_kind() != crate::actuator::ActuatorKind::None)
+        .then(|| resolved_weights(&plant, &spec).ok())
+        .flatten()
+        .and_then(|(w, f)| weights_state_space(&plant, &w, &f).ok())
         .map(|w| w[WeightSpec::robust_index(spec.design)].clone());
-    Ok(loop_response(&plant, None, w1.as_ref(), freqs_hz)
-        .map_err(|e| synthesis_error(&spec, e, None))?)
+    match loop_response(&plant, None, w1.as_ref(), freqs_hz) {
+        Ok(r) => Ok(r),
+        Err(_) if w1.is_some() => Ok(loop_response(&plant, None, None, freqs_hz)
+            .map_err(|e| synthesis_error(&spec, e, None))?),
+        Err(e) => Err(synthesis_error(&spec, e, None).into()),
+    }
 }
 
 /// The design plant of a scenario: the reduced and full-order linearisations of its model.
@@ -290,6 +294,47 @@ pub fn design_if_fast(
         c.insert(k, r.clone());
     }
     Ok(Some(Some(r?)))
+}
+
+/// Whether the shipped design `name` was made for this exact plant and this controller
+/// section (weights, alpha, beta, reduced modes, rate): its preset with its method and design
+/// chosen, as `assets/controllers/generate.sh` made it. The one rule that decides shipped or
+/// live, whatever order a user's choices came in ([`Scenario::with_choices`]).
+fn made_for(name: &str, model: &PlantModel, spec: &ControllerSpec) -> Result<(), String> {
+    let d = ShippedDesign::load(name).map_err(|e| e.to_string())?;
+    let made = Scenario::preset(&d.preset)
+        .map_err(|e| e.to_string())?
+        .with_controller(&ControllerChoice::of(d.method, d.design));
+    let quiet = |p: &PlantSpec| {
+        let mut p = p.clone();
+        p.sensor.noise_rms_m = 0.0;
+        p.sensor.seed = 0;
+        p
+    };
+    let (ours, theirs) = (quiet(&model.spec), quiet(&made.plant_spec()));
+    if ours != theirs {
+        let what = if ours.sensor.position_m != theirs.sensor.position_m {
+            format!("the sensor at {} m", theirs.sensor.position_m)
+        } else if ours.bias_current_a != theirs.bias_current_a {
+            format!("a {} A bias", theirs.bias_current_a)
+        } else if ours.blade != theirs.blade {
+            "another blade (mass, model or parameters)".to_owned()
+        } else {
+            "another plant".to_owned()
+        };
+        return Err(format!("shipped design `{name}` was made for {what}"));
+    }
+    let bare = |s: &ControllerSpec| ControllerSpec {
+        shipped: None,
+        designed_on: None,
+        ..s.clone()
+    };
+    if bare(spec) != bare(&made.controller) {
+        return Err(format!(
+            "shipped design `{name}` was made with other weights or controller settings"
+        ));
+    }
+    Ok(())
 }
 
 /// The shipped design `name` checked on `plant` at the spec's rate.
@@ -417,7 +462,7 @@ fn make(
         if let Err(error @ ShippedError::Unknown(_)) = ShippedDesign::load(name) {
             return Err(DesignError::Shipped { method, error });
         }
-        match shipped_on(name, &plant, spec) {
+        match made_for(name, model, spec).and_then(|()| shipped_on(name, &plant, spec)) {
             Ok((d, k, kd, check)) => {
                 let num = |v: Option<f64>| v.unwrap_or(f64::NAN);
                 return Ok(Some(ControllerDesign {
@@ -579,6 +624,10 @@ impl Scenario {
         {
             spec.weights = Some(w);
             spec.shipped = None;
+        }
+        if method != DesignMethod::Custom {
+            // Your controller's system belongs to method `custom` only.
+            spec.system = None;
         }
         if method == DesignMethod::Custom {
             spec = ControllerSpec::new(DesignMethod::Custom);

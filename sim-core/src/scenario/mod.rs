@@ -10,6 +10,7 @@
 //!
 //! Layer: the top of the crate (above `sim`, `synthesis` and `plant`).
 
+mod choices;
 pub mod design;
 mod error;
 pub mod measure;
@@ -29,6 +30,7 @@ use crate::sim::{RunTiming, Schedule, SimConfig};
 use crate::synthesis::{ControllerSpec, DesignMethod};
 use crate::validate::check_range;
 
+pub use choices::Choices;
 pub use error::{DesignError, ScenarioError};
 pub use presets::{base_preset, preset_names};
 pub use run::{Recording, Run};
@@ -236,6 +238,15 @@ pub struct Scenario {
     /// Seed of the load and sensor-noise streams.
     #[serde(default)]
     pub seed: u64,
+    /// Switch control on without a kick (the controller follows the loop while off,
+    /// [`crate::sim::SimConfig::bumpless`]); `false` starts it from zero state as the thesis's
+    /// time histories do (docs/model.md §7).
+    #[serde(default = "yes")]
+    pub bumpless_switch: bool,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn default_settle_s() -> f64 {
@@ -292,17 +303,13 @@ impl Scenario {
     }
 
     /// The scenario with its sensor at `position_m`, validated (a rejected position leaves
-    /// `self` as it was). A shipped design was made for the preset's sensor, so moving the
-    /// sensor drops it and the controller is designed for the new position.
+    /// `self` as it was). The design service uses a shipped design only on the plant it was
+    /// made for, so a moved sensor gets a controller designed for its position.
     pub fn with_sensor_position_m(&self, position_m: f64) -> Result<Self, ScenarioError> {
-        let mut s = self.clone();
-        // A micrometre is the same place (a slider's 0.70 may be 0.7000000000000001).
-        if (position_m - s.sensor.position_m).abs() > 1e-6 {
-            s.controller.shipped = None;
-        }
-        s.sensor.position_m = position_m;
-        s.validate()?;
-        Ok(s)
+        self.with_choices(&Choices {
+            sensor_position_m: Some(position_m),
+            ..Choices::default()
+        })
     }
 
     /// Pretty JSON of the scenario.
@@ -585,6 +592,7 @@ impl Scenario {
                 schedule: self.schedule,
                 settle_s: self.settle_s,
                 seed: self.seed,
+                bumpless: self.bumpless_switch,
             },
         )
     }

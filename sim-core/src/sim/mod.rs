@@ -42,7 +42,7 @@ mod recorder;
 pub mod spectrum;
 
 pub use modal::ModeStep;
-pub use recorder::{Metrics, Recorder, WindowStats};
+pub use recorder::{ENDS_IN_CONTACT_S, Metrics, Recorder, Verdict, WORSE_DB, WindowStats};
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -156,7 +156,16 @@ pub struct SimConfig {
     pub settle_s: f64,
     /// Seed of the load and sensor-noise streams.
     pub seed: u64,
+    /// Bumpless switch-on: while control is off the controller follows the noise-free sensor
+    /// signal (its command unused), so at switch-on its state is the running loop's and the
+    /// blade gets no kick; `false` starts it from zero state, as the thesis's time histories.
+    pub bumpless: bool,
 }
+
+/// Time over which a bumpless switch-on fades the command in, s (assumed: about two periods
+/// of mode 1 of the blades, 6 to 10 Hz, long enough that the first swings under control do
+/// not pull the blade past the magnet's pull-in point, docs/model.md §7).
+pub const BUMPLESS_RAMP_S: f64 = 0.25;
 
 /// Rates and timing of a run (the scenario's `rates`, `schedule`, `settle_s`, `seed`).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -171,6 +180,8 @@ pub struct RunTiming {
     pub settle_s: f64,
     /// Seed of the load and sensor-noise streams.
     pub seed: u64,
+    /// Bumpless switch-on ([`SimConfig::bumpless`]).
+    pub bumpless: bool,
 }
 
 impl SimConfig {
@@ -189,6 +200,7 @@ impl SimConfig {
             schedule: timing.schedule,
             settle_s: timing.settle_s,
             seed: timing.seed,
+            bumpless: timing.bumpless,
         }
     }
 }
@@ -732,7 +744,9 @@ impl Simulation {
         let scheduled = state.override_on.unwrap_or_else(|| cfg.schedule.is_on(t0));
         let on = scheduled && state.controller.is_some();
         if on && !state.was_on {
-            if let Some(c) = state.controller.as_mut() {
+            if !cfg.bumpless
+                && let Some(c) = state.controller.as_mut()
+            {
                 c.reset();
             }
             state.on_since_s = t0;
@@ -753,6 +767,12 @@ impl Simulation {
             if let Some(c) = state.controller.as_mut() {
                 let u = c.step(y);
                 state.command = if u.is_finite() { u } else { 0.0 };
+            }
+        } else if !on && cfg.bumpless && state.control_phase == 0 {
+            // Tracking while off: the noise-free signal, so the noise stream is the same as
+            // a run without tracking.
+            if let Some(c) = state.controller.as_mut() {
+                c.step(state.controlled.points.sensor_m);
             }
         }
 
@@ -776,7 +796,12 @@ impl Simulation {
             },
             ..StepOutput::default()
         };
-        let command = if on { state.command } else { 0.0 };
+        let command = match (on, cfg.bumpless) {
+            (false, _) => 0.0,
+            // The command fades in over BUMPLESS_RAMP_S after a switch-on.
+            (true, true) => state.command * ((t0 - state.on_since_s) / BUMPLESS_RAMP_S).min(1.0),
+            (true, false) => state.command,
+        };
         let a = self.advance_plants(&mut state.controlled, &mut state.twin, command, fluct_n);
         out.coil_current_a = a.current_a;
         out.voltage_v = a.voltage_v;

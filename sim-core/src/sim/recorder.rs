@@ -42,21 +42,35 @@ pub struct Metrics {
     /// much of the gap the vibration used (docs/model.md §3, the load's target).
     #[serde(default)]
     pub min_gap_m: f64,
-    /// The run neither diverged nor ended with the blade on the magnet: `!diverged &&
-    /// !ends_in_contact`. A run resting on the magnet is not reported stable.
+    /// The one verdict of the run over its metrics window ([`Verdict`]): diverged, ended on the
+    /// magnet, touched it, or stable.
+    #[serde(default)]
+    pub verdict: Verdict,
+    /// `verdict == Stable`: the run neither diverged nor touched the magnet in its metrics
+    /// window nor ended on it. A run bouncing on the magnet is never reported stable.
     pub stable: bool,
     /// The run diverged (displacement beyond 0.5 m or not finite) and stopped there.
     pub diverged: bool,
-    /// The last plant step was in contact with the magnet (the blade rests on it at the end).
+    /// The blade was in contact with the magnet within the last [`ENDS_IN_CONTACT_S`] of the
+    /// run (it rests or bounces on it at the end).
     pub ends_in_contact: bool,
-    /// Fraction of the plant steps in contact with the magnet (0 to 1; 0 for a PZT).
+    /// Fraction of the metrics window's plant steps in contact with the magnet (0 to 1; 0 for a
+    /// PZT).
     pub contact_fraction: f64,
-    /// End time of the first plant step in contact with the magnet, s (`None`: never touched).
+    /// Time in contact with the magnet within the metrics window, s.
+    #[serde(default)]
+    pub contact_s: f64,
+    /// End time of the first plant step of the metrics window in contact with the magnet, s
+    /// (`None`: never touched there).
     pub first_contact_s: Option<f64>,
-    /// Fraction of the plant steps at which the driver sits at a limit (its command clipped:
-    /// coil current at 0 A or at the driver's maximum, 17 A; PZT voltage at -100 V or
-    /// +400 V), 0 to 1.
+    /// Fraction of the metrics window's plant steps at which the driver sits at a limit (its
+    /// command clipped: coil current at 0 A or at the driver's maximum, 17 A; PZT voltage at
+    /// -100 V or +400 V), 0 to 1.
     pub saturated_fraction: f64,
+    /// Control made the vibration worse: the controlled RMS over the metrics window is more
+    /// than [`WORSE_DB`] above the twin's (`reduction_db < -WORSE_DB`).
+    #[serde(default)]
+    pub control_made_worse: bool,
     /// Plant steps taken.
     pub steps: u64,
     /// Simulated time, s.
@@ -65,28 +79,72 @@ pub struct Metrics {
     pub window_steps: u64,
 }
 
+/// A run's outcome over its metrics window, worst first: the one rule behind `stable`,
+/// `all_stable`, the page's metrics and its notices.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Verdict {
+    /// Displacement beyond 0.5 m or not finite: the run stopped.
+    Diverged,
+    /// In contact with the magnet within the run's last [`ENDS_IN_CONTACT_S`].
+    EndsOnMagnet,
+    /// In contact with the magnet somewhere in the metrics window, off it at the end.
+    TouchedMagnet,
+    /// None of the above.
+    #[default]
+    Stable,
+}
+
+/// The span at the end of a run in which a contact means the run ends on the magnet, s: one
+/// period of the lowest mode of every blade (above 6 Hz, Table 2.1), so a blade bouncing on
+/// the magnet is caught whichever phase the run stops at.
+pub const ENDS_IN_CONTACT_S: f64 = 0.17;
+
+/// How far the controlled RMS may exceed the twin's before control is said to make the
+/// vibration worse, dB (assumed: above the spread of a zero-gain loop's estimate over seeds).
+pub const WORSE_DB: f64 = 0.5;
+
+impl Verdict {
+    /// The verdict of a run from what its recorder saw.
+    pub fn of(diverged: bool, ends_in_contact: bool, touched_in_window: bool) -> Self {
+        if diverged {
+            Self::Diverged
+        } else if ends_in_contact {
+            Self::EndsOnMagnet
+        } else if touched_in_window {
+            Self::TouchedMagnet
+        } else {
+            Self::Stable
+        }
+    }
+}
+
 impl Metrics {
     /// A one-line verdict for people: whether the run diverged, ended on the magnet or touched
-    /// it, with the contact and saturation fractions.
+    /// it, with the contact and saturation fractions of the metrics window and a word when
+    /// control made the vibration worse.
     pub fn outcome(&self) -> String {
         let contact = match self.first_contact_s {
             Some(t) => format!(
-                "in contact with the magnet {:.1} % of the steps (first at {t:.4} s)",
-                100.0 * self.contact_fraction
+                "in contact with the magnet {:.1} % of the metrics window ({:.3} s, first at {t:.4} s)",
+                100.0 * self.contact_fraction,
+                self.contact_s
             ),
-            None => "never in contact with the magnet".to_owned(),
+            None => "never in contact with the magnet in the metrics window".to_owned(),
         };
-        let head = if self.diverged {
-            "DIVERGED (stopped)"
-        } else if self.ends_in_contact {
-            "NOT STABLE: the blade ends on the magnet"
-        } else if self.first_contact_s.is_some() {
-            "stable, but the blade touched the magnet"
+        let head = match self.verdict {
+            Verdict::Diverged => "DIVERGED (stopped)",
+            Verdict::EndsOnMagnet => "NOT STABLE: the blade ends on the magnet",
+            Verdict::TouchedMagnet => "NOT STABLE: the blade touched the magnet",
+            Verdict::Stable => "stable",
+        };
+        let worse = if self.control_made_worse {
+            format!("; CONTROL MADE IT WORSE ({:+.1} dB)", self.reduction_db)
         } else {
-            "stable"
+            String::new()
         };
         format!(
-            "{head}; {contact}; driver at a limit {:.1} % of the steps",
+            "{head}; {contact}; driver at a limit {:.1} % of the window{worse}",
             100.0 * self.saturated_fraction
         )
     }
@@ -149,10 +207,13 @@ pub struct Recorder {
     max_voltage_v: f64,
     min_gap_m: f64,
     stable: bool,
+    /// Contact and driver-at-a-limit steps inside the metrics window.
     contact_steps: u64,
     saturated_steps: u64,
     first_contact_s: Option<f64>,
-    last_in_contact: bool,
+    /// End time of the last step in contact anywhere in the run, s.
+    last_contact_s: Option<f64>,
+    last_t_s: f64,
 }
 
 impl Recorder {
@@ -187,7 +248,8 @@ impl Recorder {
             contact_steps: 0,
             saturated_steps: 0,
             first_contact_s: None,
-            last_in_contact: false,
+            last_contact_s: None,
+            last_t_s: 0.0,
         }
     }
 
@@ -222,11 +284,16 @@ impl Recorder {
         self.max_voltage_v = self.max_voltage_v.max(out.voltage_v.abs());
         self.min_gap_m = self.min_gap_m.min(out.gap_m);
         if out.in_contact {
-            self.contact_steps += 1;
-            self.first_contact_s.get_or_insert(out.t_s);
+            self.last_contact_s = Some(out.t_s);
         }
-        self.last_in_contact = out.in_contact;
-        self.saturated_steps += u64::from(out.saturated);
+        if out.in_metrics_window {
+            if out.in_contact {
+                self.contact_steps += 1;
+                self.first_contact_s.get_or_insert(out.t_s);
+            }
+            self.saturated_steps += u64::from(out.saturated);
+        }
+        self.last_t_s = out.t_s;
     }
 
     /// Marks the run as unstable (call when the engine's state says so).
@@ -254,8 +321,7 @@ impl Recorder {
         self.every
     }
 
-    /// A one-line verdict of the run for people: "stable", "DIVERGED ..." or "ON THE MAGNET ..."
-    /// with the contact fraction and the time of the first contact.
+    /// A one-line verdict of the run for people ([`Metrics::outcome`]).
     pub fn outcome(&self) -> String {
         self.metrics().outcome()
     }
@@ -279,12 +345,17 @@ impl Recorder {
         let duration_s = self.count as f64 * self.dt_s;
         let energy_j = self.energy_last_j - self.energy_base_j.unwrap_or(self.energy_last_j);
         let fraction = |k: u64| {
-            if self.count > 0 {
-                k as f64 / self.count as f64
+            if self.window > 0 {
+                k as f64 / self.window as f64
             } else {
                 0.0
             }
         };
+        let diverged = !self.stable;
+        let ends_in_contact = self
+            .last_contact_s
+            .is_some_and(|t| self.last_t_s - t < ENDS_IN_CONTACT_S);
+        let verdict = Verdict::of(diverged, ends_in_contact, self.contact_steps > 0);
         Metrics {
             rms_uncontrolled_m: ru,
             rms_controlled_m: rc,
@@ -306,12 +377,15 @@ impl Recorder {
             } else {
                 0.0
             },
-            stable: self.stable && !self.last_in_contact,
-            diverged: !self.stable,
-            ends_in_contact: self.last_in_contact,
+            verdict,
+            stable: verdict == Verdict::Stable,
+            diverged,
+            ends_in_contact,
             contact_fraction: fraction(self.contact_steps),
+            contact_s: self.contact_steps as f64 * self.dt_s,
             first_contact_s: self.first_contact_s,
             saturated_fraction: fraction(self.saturated_steps),
+            control_made_worse: self.window > 0 && reduction_db < -WORSE_DB,
             steps: self.count,
             duration_s,
             window_steps: self.window,
@@ -443,6 +517,76 @@ mod tests {
         assert_eq!(
             Recorder::new(dt, 1000.0, 10).recent(1.0),
             WindowStats::default()
+        );
+    }
+
+    /// Pushes `n` steps of 0.1 ms from `t0`, in the metrics window from `window_from_s`, in
+    /// contact where `contact(t)` says.
+    fn run(n: u64, window_from_s: f64, contact: impl Fn(f64) -> bool) -> Metrics {
+        let dt = 1e-4;
+        let mut r = Recorder::new(dt, 1000.0, 10);
+        for k in 1..=n {
+            let t = k as f64 * dt;
+            let s = (std::f64::consts::TAU * 10.0 * t).sin();
+            r.push(&StepOutput {
+                t_s: t,
+                tip_m: 1e-4 * s,
+                tip_uncontrolled_m: 2e-4 * s,
+                in_metrics_window: t > window_from_s,
+                in_contact: contact(t),
+                ..StepOutput::default()
+            });
+        }
+        r.metrics()
+    }
+
+    #[test]
+    fn the_verdict_is_over_the_metrics_window_and_any_contact_there_is_not_stable() {
+        // Never touched: stable, and the controller halved the RMS (not worse).
+        let m = run(20_000, 0.5, |_| false);
+        assert_eq!(m.verdict, Verdict::Stable);
+        assert!(
+            m.stable && !m.control_made_worse && m.reduction_db > 5.0,
+            "{m:?}"
+        );
+        // A bounce in the middle of the window, off the magnet at the end: not stable.
+        let m = run(20_000, 0.5, |t| (1.0..1.01).contains(&t));
+        assert_eq!(m.verdict, Verdict::TouchedMagnet);
+        assert!(!m.stable && !m.ends_in_contact, "{m:?}");
+        assert!((m.contact_s - 0.01).abs() < 2e-4, "{m:?}");
+        assert!((m.contact_fraction - 0.01 / 1.5).abs() < 1e-3, "{m:?}");
+        assert!(m.first_contact_s.is_some_and(|t| (t - 1.0).abs() < 2e-4));
+        // Bouncing at the end, off the magnet at the very last step: ends on the magnet.
+        let m = run(20_000, 0.5, |t| (1.9..1.95).contains(&t));
+        assert_eq!(m.verdict, Verdict::EndsOnMagnet);
+        assert!(!m.stable && m.ends_in_contact, "{m:?}");
+        // A contact before the window (a switch-on transient left out) is not the window's.
+        let m = run(20_000, 0.5, |t| t < 0.2);
+        assert_eq!(m.verdict, Verdict::Stable);
+        assert_eq!(m.first_contact_s, None);
+        assert!(m.outcome().starts_with("stable;"), "{}", m.outcome());
+    }
+
+    #[test]
+    fn control_that_raises_the_rms_is_said_to_make_it_worse() {
+        let dt = 1e-4;
+        let mut r = Recorder::new(dt, 1000.0, 10);
+        for k in 1..=10_000u64 {
+            let s = (std::f64::consts::TAU * 10.0 * k as f64 * dt).sin();
+            r.push(&StepOutput {
+                t_s: k as f64 * dt,
+                tip_m: 3e-4 * s,
+                tip_uncontrolled_m: 2e-4 * s,
+                in_metrics_window: true,
+                ..StepOutput::default()
+            });
+        }
+        let m = r.metrics();
+        assert!(m.control_made_worse && m.reduction_db < -3.0, "{m:?}");
+        assert!(
+            m.outcome().contains("CONTROL MADE IT WORSE"),
+            "{}",
+            m.outcome()
         );
     }
 }

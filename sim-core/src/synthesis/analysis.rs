@@ -93,7 +93,8 @@ pub struct LoopResponse {
     pub closed_phase_deg: Vec<f64>,
     /// Natural frequencies of the full-order plant within the grid, Hz.
     pub modes_hz: Vec<f64>,
-    /// |Delta_m| = |(G_full - G_red) / G_red| (4.7) of the command channel, dB.
+    /// |Delta_m| = |(G_full - G_red) / G_red| (4.7) of the command channel, dB (empty for an
+    /// open loop whose command channel has none, a blade without an actuator).
     pub delta_m_db: Vec<f64>,
     /// |W1| of the design's weights, dB (empty when none is given).
     pub w1_db: Vec<f64>,
@@ -138,8 +139,13 @@ pub fn loop_response(
     let f_max = freqs_hz.iter().copied().fold(0.0, f64::max);
     let u_full = plant.full.subsystem(&[0], &[0])?;
     let u_reduced = plant.reduced.subsystem(&[0], &[0])?;
-    let delta_m = crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, freqs_hz)
-        .map_err(|e| SynthesisError::Numerical(format!("Delta_m: {e}")))?;
+    // The open loop alone of a plant without a usable command channel (a blade without an
+    // actuator) has no Delta_m: it is left empty instead of failing the response.
+    let delta_m = match crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, freqs_hz) {
+        Ok(d) => d,
+        Err(_) if k.is_none() && w1.is_none() => Vec::new(),
+        Err(e) => return Err(SynthesisError::Numerical(format!("Delta_m: {e}"))),
+    };
     Ok(LoopResponse {
         freq_hz: freqs_hz.to_vec(),
         open_mag_db: open.iter().map(|z| db(z.norm())).collect(),

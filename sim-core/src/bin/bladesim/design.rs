@@ -4,6 +4,7 @@
 
 use anyhow::Context;
 use serde_json::json;
+use sim_core::scenario::Choices;
 use sim_core::scenario::design::{ControllerChoice, DesignSource, design, design_plant};
 use sim_core::scenario::presets::thesis_reduction;
 use sim_core::synthesis::{DesignMethod, generalized_for};
@@ -33,17 +34,19 @@ pub struct Args {
 
 /// Runs `bladesim design`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
-    let mut sc = args.scenario.load()?;
+    let mut choices = Choices::default();
     if args.method.is_some() || args.design.is_some() {
+        let own = args.scenario.load()?.controller;
         let method = match &args.method {
             Some(m) => DesignMethod::from_id(m).with_context(|| format!("--method {m}"))?,
-            None => sc.controller.method,
+            None => own.method,
         };
-        sc = sc.with_controller(&ControllerChoice::of(
+        choices.controller = Some(ControllerChoice::of(
             method,
-            args.design.unwrap_or(sc.controller.design),
+            args.design.unwrap_or(own.design),
         ));
     }
+    let mut sc = args.scenario.load_with(choices, &[])?;
     if args.live {
         sc.controller.shipped = None;
     }

@@ -43,11 +43,22 @@ pub struct ScenarioArgs {
 }
 
 impl ScenarioArgs {
-    /// The scenario: the preset, or the file parsed and validated.
+    /// The scenario: the preset, or the file parsed and validated, with `--sensor-position-m`.
     pub fn load(&self) -> anyhow::Result<sim_core::scenario::Scenario> {
+        self.load_with(sim_core::scenario::Choices::default(), &[])
+    }
+
+    /// The scenario with a command's own choices and this struct's flags applied through the
+    /// one rule ([`sim_core::scenario::Scenario::with_choices`]), then `--controller`. A range
+    /// error names the flag the user wrote: `flags` pairs fields with the command's flags.
+    pub fn load_with(
+        &self,
+        mut choices: sim_core::scenario::Choices,
+        flags: &[(&str, &str)],
+    ) -> anyhow::Result<sim_core::scenario::Scenario> {
         use anyhow::Context as _;
         use sim_core::scenario::Scenario;
-        let mut sc = match (&self.preset, &self.scenario) {
+        let sc = match (&self.preset, &self.scenario) {
             (Some(p), None) => Scenario::preset(p)?,
             (None, Some(path)) => {
                 let text = std::fs::read_to_string(path)
@@ -57,11 +68,12 @@ impl ScenarioArgs {
             }
             _ => anyhow::bail!("give exactly one of --preset NAME or --scenario FILE"),
         };
-        if let Some(x) = self.sensor_position_m {
-            sc = sc
-                .with_sensor_position_m(x)
-                .with_context(|| format!("--sensor-position-m {x}"))?;
+        if self.sensor_position_m.is_some() {
+            choices.sensor_position_m = self.sensor_position_m;
         }
+        let mut flags = flags.to_vec();
+        flags.push(("sensor.position_m", "--sensor-position-m"));
+        let mut sc = flags::named(sc.with_choices(&choices), &flags)?;
         if let Some(path) = &self.controller {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading controller file {}", path.display()))?;

@@ -73,6 +73,24 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     } else {
         Order::Full
     };
+    // Above the critical current the linearisation is about a spurious equilibrium: refused as
+    // `simulate` and `design` refuse it (one computation, `PlantModel::critical_bias_current_a`).
+    if args.bias_current.is_some() {
+        let model = crate::flags::named(
+            sim_core::plant::PlantModel::new(&spec),
+            &[("bias_current_a", "--bias-current")],
+        )?;
+        if let Some(critical_a) = model.critical_bias_current_a()
+            && spec.bias_current_a > critical_a
+        {
+            return Err(sim_core::scenario::ScenarioError::BiasAboveCritical {
+                bias_a: spec.bias_current_a,
+                critical_a,
+                config: blade.to_string(),
+            })
+            .context("--bias-current");
+        }
+    }
     let plant = crate::flags::named(
         build_plant(&spec, order),
         &[

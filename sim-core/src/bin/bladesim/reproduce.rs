@@ -257,7 +257,7 @@ fn power_run(
     let run = sc.run(Recording::Full)?;
     let m = run.recorder.metrics();
     if !m.stable {
-        anyhow::bail!("the {preset} power run diverged");
+        anyhow::bail!("the {preset} power run is not stable: {}", m.outcome());
     }
     let samples = || run.recorder.samples();
     let readings = match &run.sim.config().actuator {

@@ -6,7 +6,7 @@ use std::time::Instant;
 use anyhow::Context as _;
 use serde_json::json;
 use sim_core::scenario::seeds::{MAX_SEEDS, SeedRuns, consecutive_seeds, run_seeds};
-use sim_core::scenario::{Recording, Run, Scenario};
+use sim_core::scenario::{Choices, Recording, Run, Scenario};
 use sim_core::sim::Schedule;
 
 use crate::{Report, ScenarioArgs};
@@ -47,18 +47,20 @@ pub struct Args {
 
 /// Runs `bladesim simulate`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
-    let mut sc = args.scenario.load()?;
-    if let Some(v) = args.air_speed {
-        sc.load.air_speed_m_s = v;
-    }
-    if let Some(a) = args.aoa_deg {
-        sc.load.aoa_deg = a;
-    }
+    let mut sc = args.scenario.load_with(
+        Choices {
+            air_speed_m_s: args.air_speed,
+            aoa_deg: args.aoa_deg,
+            seed: args.seed,
+            ..Choices::default()
+        },
+        &[
+            ("load.air_speed_m_s", "--air-speed"),
+            ("load.aoa_deg", "--aoa-deg"),
+        ],
+    )?;
     if let Some(d) = args.duration {
         sc.duration_s = d;
-    }
-    if let Some(s) = args.seed {
-        sc.seed = s;
     }
     if let Some(v) = args.settle_s {
         sc.settle_s = v;
@@ -132,8 +134,11 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "energy_j": m.energy_j,
         "max_current_a": m.max_current_a,
         "max_voltage_v": m.max_voltage_v,
+        "verdict": m.verdict,
         "stable": m.stable,
         "diverged": m.diverged,
+        "control_made_worse": m.control_made_worse,
+        "contact_s": m.contact_s,
         "ends_in_contact": m.ends_in_contact,
         "contact_fraction": m.contact_fraction,
         "first_contact_s": m.first_contact_s,
