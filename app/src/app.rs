@@ -65,6 +65,9 @@ pub struct BladeApp {
     zoom_applied: Option<f32>,
     /// The lesson step whose panels were last opened.
     lesson_shown: Option<(String, usize)>,
+    /// The shown step's text, look-at, question and answer with the model's numbers filled in
+    /// ([`crate::lesson_numbers`]), made when the step is shown.
+    lesson_texts: [String; 4],
     /// Whether the lesson step's answer is shown.
     show_answer: bool,
     sound_on: bool,
@@ -160,6 +163,7 @@ impl BladeApp {
             painter: "wgpu",
             zoom_applied: None,
             lesson_shown: None,
+            lesson_texts: Default::default(),
             show_answer: false,
             sound_on: false,
             kept_storage: None,
@@ -244,6 +248,11 @@ impl BladeApp {
             for (i, p) in self.panels.iter().enumerate() {
                 self.open[i] = step.panels.iter().any(|n| n == p.name());
             }
+            let at_step = self
+                .settings
+                .at_lesson_step()
+                .unwrap_or_else(|_| self.settings.clone());
+            self.lesson_texts = crate::lessons::filled(step, &at_step);
         }
     }
 
@@ -266,7 +275,13 @@ impl BladeApp {
                 "tip RMS, uncontrolled twin",
                 format!("{:.3} mm", k.tip_rms_uncontrolled_mm),
             );
-            big(ui, "reduction", format!("{:.1} dB", k.reduction_db));
+            big(
+                ui,
+                "reduction since control came on",
+                k.run_reduction_db
+                    .map_or("settling".to_owned(), |r| format!("{r:.1} dB")),
+            );
+            big(ui, "(last 1 s)", format!("{:.1} dB", k.reduction_db));
             big(
                 ui,
                 "actuator mean power",
@@ -274,6 +289,19 @@ impl BladeApp {
             );
         });
         ui.separator();
+    }
+
+    /// A notice when the main run is not stable over its metrics window (diverged, on the
+    /// magnet) or control made the vibration worse: sim-core's one verdict, as `simulate` says.
+    fn verdict_ui(&self, ui: &mut egui::Ui) {
+        let Some(run) = self.model.runs.first() else {
+            return;
+        };
+        let m = run.recorder().metrics();
+        if m.stable && !m.control_made_worse {
+            return;
+        }
+        ui.colored_label(ui.visuals().error_fg_color, m.outcome());
     }
 
     /// The lesson bar: where the lesson is, what to look at, the question, and the way on.
@@ -292,11 +320,12 @@ impl BladeApp {
                 ui.strong(&lesson.title);
                 ui.label(format!("step {k} of {n}: {}", step.title));
             });
-            ui.label(&step.text);
-            ui.label(egui::RichText::new(format!("Look at: {}", step.look_at)).italics());
-            ui.label(egui::RichText::new(format!("Question: {}", step.question)).strong());
+            let [text, look_at, question, answer] = &self.lesson_texts;
+            ui.label(text);
+            ui.label(egui::RichText::new(format!("Look at: {look_at}")).italics());
+            ui.label(egui::RichText::new(format!("Question: {question}")).strong());
             if self.show_answer {
-                ui.label(format!("Answer: {}", step.answer));
+                ui.label(format!("Answer: {answer}"));
             }
             ui.horizontal_wrapped(|ui| {
                 if ui
@@ -506,6 +535,7 @@ impl BladeApp {
                     if self.settings.presentation {
                         self.key_numbers_ui(ui);
                     }
+                    self.verdict_ui(ui);
                     self.lesson_ui(ui);
                     if self.settings.all_panels {
                         self.open.iter_mut().for_each(|o| *o = true);
@@ -687,7 +717,7 @@ impl BladeApp {
             behind_real_time: self.behind_text(),
             wall_time_s: self.last_time_s.unwrap_or(0.0),
             presentation: self.settings.presentation,
-            key_numbers: recent.as_ref().map(crate::model::KeyNumbers::of),
+            key_numbers: self.model.key_numbers(),
             lessons: crate::lessons::infos(),
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,

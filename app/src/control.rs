@@ -16,15 +16,16 @@ use sim_core::synthesis::DesignMethod;
 
 use crate::settings::{MethodLabels, Settings, design_label};
 
-/// The scenario `sc` with the settings' controller (method, weighting design, edited weights).
-pub fn with_settings_controller(sc: &Scenario, settings: &Settings) -> Scenario {
-    sc.with_controller(&ControllerChoice {
+/// The settings' controller (method, weighting design, edited weights, your controller) as
+/// sim-core's choice ([`crate::engine::choices`] applies it with the rest).
+pub fn controller_choice(settings: &Settings) -> ControllerChoice {
+    ControllerChoice {
         method: settings.controller,
         design: settings.design,
         weights: settings.weights,
         lqg: settings.lqg_weights,
         custom: settings.custom_controller.clone(),
-    })
+    }
 }
 
 /// Checks the settings' custom controller on the main blade's plant (the design service's

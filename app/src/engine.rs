@@ -9,7 +9,7 @@
 //! ([`crate::control`]) and installed with [`EngineRun::install`].
 
 use sim_core::lti::Controller;
-use sim_core::scenario::{ActuatorSection, Scenario, base_preset};
+use sim_core::scenario::{ActuatorSection, Choices, Scenario, base_preset};
 use sim_core::sim::{SimState, Simulation, StepOutput};
 
 use crate::settings::{BladeConfig, Schedule, Settings};
@@ -62,18 +62,8 @@ pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, Str
         Some(sc) => sc,
         None => Scenario::preset(base_preset(blade)).map_err(|e| e.to_string())?,
     };
-    sc.load.air_speed_m_s = settings.air_speed_m_s;
-    sc.load.aoa_deg = settings.aoa_deg;
-    sc.blade.added_mass_fraction = settings.added_mass_pct / 100.0;
-    // The structural model (a shipped design made on the beam runs when it passes the design
-    // service's checks on this plant, else the controller is designed on it).
-    sc.blade.model = settings.blade_model;
-    sc.blade.elements = settings.lumped_elements;
     if blade == BladeConfig::Hollow {
         sc.actuator = ActuatorSection::None;
-    }
-    if let ActuatorSection::Electromagnet { bias_current_a, .. } = &mut sc.actuator {
-        *bias_current_a = settings.bias_current_a;
     }
     let sc = match (settings.schedule, sc.schedule) {
         (Schedule::Continuous, sim_core::sim::Schedule::Continuous { .. }) => sc,
@@ -90,14 +80,24 @@ pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, Str
             settings.repeat_period_s / 2.0,
         ),
     };
-    let mut sc = sc;
-    sc.seed = settings.seed;
-    // The controller first: moving the sensor then drops a shipped design made for another
-    // position (one rule with the CLI's --sensor-position-m).
-    let sc = crate::control::with_settings_controller(&sc, settings)
-        .with_sensor_position_m(settings.sensor_position_m)
-        .map_err(|e| e.to_string())?;
-    Ok(sc)
+    // The user's choices through sim-core's one rule (the CLI's flags take the same path).
+    sc.with_choices(&choices(settings))
+        .map_err(|e| e.to_string())
+}
+
+/// The settings as sim-core's [`Choices`]: load, plant, sensor, seed and controller.
+pub fn choices(settings: &Settings) -> Choices {
+    Choices {
+        air_speed_m_s: Some(settings.air_speed_m_s),
+        aoa_deg: Some(settings.aoa_deg),
+        added_mass_pct: Some(settings.added_mass_pct),
+        bias_current_a: Some(settings.bias_current_a),
+        model: Some(settings.blade_model),
+        lumped_elements: Some(settings.lumped_elements),
+        sensor_position_m: Some(settings.sensor_position_m),
+        seed: Some(settings.seed),
+        controller: Some(crate::control::controller_choice(settings)),
+    }
 }
 
 /// A run of the sim-core engine.

@@ -107,6 +107,15 @@ pub fn step(id: &str, k: usize) -> Result<&'static LessonStep, String> {
     })
 }
 
+/// A step's text, look-at, question and answer with the model's numbers filled in for
+/// `settings` (the step's set-up); a placeholder that cannot be filled says why in its place.
+pub fn filled(step: &LessonStep, settings: &crate::settings::Settings) -> [String; 4] {
+    [&step.text, &step.look_at, &step.question, &step.answer].map(|t| {
+        crate::lesson_numbers::fill(t, settings)
+            .unwrap_or_else(|e| format!("{t} (a number could not be computed: {e})"))
+    })
+}
+
 /// The lesson list of `state().lessons`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LessonInfo {
@@ -184,6 +193,126 @@ mod tests {
                         l.id,
                         k + 1
                     );
+                }
+            }
+        }
+    }
+
+    /// Every step of every lesson as the app reaches it: the settings at that step.
+    fn walk() -> Vec<(&'static Lesson, usize, crate::settings::Settings)> {
+        let mut out = Vec::new();
+        for l in all() {
+            let mut s = crate::settings::Settings::default();
+            for k in 1..=l.steps.len() {
+                let patch = serde_json::json!({ "lesson": l.id, "lesson_step": k }).to_string();
+                s = s
+                    .patched(&patch)
+                    .unwrap_or_else(|e| panic!("{} step {k}: {e}", l.id));
+                out.push((l, k, s.clone()));
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn every_number_a_step_quotes_is_computed_for_its_configuration() {
+        let mut filled = 0;
+        for (l, k, s) in walk() {
+            let step = &l.steps[k - 1];
+            for t in [&step.text, &step.look_at, &step.question, &step.answer] {
+                filled += crate::lesson_numbers::placeholders(t).len();
+                let out = crate::lesson_numbers::fill(t, &s)
+                    .unwrap_or_else(|e| panic!("{} step {k}: {e}", l.id));
+                assert!(!out.contains('{') && !out.contains("NaN"), "{out}");
+            }
+        }
+        assert!(filled >= 30, "{filled} numbers filled");
+        // The modes lesson's first step: the hollow blade's own frequencies, not another's.
+        let (_, _, s) = &walk()[0];
+        let sc = crate::engine::scenario(s, s.blade).expect("scenario");
+        assert!(
+            sc.plant_model()
+                .expect("model")
+                .magnet_linearization()
+                .expect("ok")
+                .is_none()
+        );
+        let f = sc
+            .plant_model()
+            .expect("model")
+            .linear_modes(false, 2)
+            .expect("modes")
+            .freq_hz;
+        let look = filled_step("modes", 1).1;
+        assert!(look.contains(&format!("{:.2}", f[0])), "{look}");
+        assert!(look.contains(&format!("{:.2}", f[2])), "{look}");
+    }
+
+    fn filled_step(id: &str, k: usize) -> (String, String) {
+        let (l, _, s) = walk()
+            .into_iter()
+            .find(|(l, j, _)| l.id == id && *j == k)
+            .expect("step");
+        let [text, look, ..] = filled(&l.steps[k - 1], &s);
+        (text, look)
+    }
+
+    #[test]
+    fn no_lesson_writes_a_computed_number_by_hand() {
+        // Numbers with the units the model computes (Hz, dB, W, N, N/m, mm with decimals)
+        // are placeholders; the thesis's own stay literal inside a parenthesis that names the
+        // thesis or a table.
+        let unit = |w: &str| {
+            ["Hz", "dB", "W", "mW", "N", "N/m"].contains(&w)
+                || w.starts_with("Hz")
+                || w.starts_with("dB")
+        };
+        for l in all() {
+            for (k, step) in l.steps.iter().enumerate() {
+                for t in [&step.text, &step.look_at, &step.question, &step.answer] {
+                    let mut bare = String::new();
+                    let mut depth_thesis: Vec<bool> = Vec::new();
+                    let mut group = String::new();
+                    for c in t.chars() {
+                        match c {
+                            '(' => {
+                                depth_thesis.push(false);
+                                group.clear();
+                            }
+                            ')' => {
+                                depth_thesis.pop();
+                            }
+                            _ => {}
+                        }
+                        if depth_thesis.is_empty() {
+                            bare.push(c);
+                        } else {
+                            group.push(c);
+                            if group.contains("thesis") || group.contains("Table") {
+                                depth_thesis.iter_mut().for_each(|d| *d = true);
+                            }
+                            if !depth_thesis.iter().any(|d| *d) {
+                                bare.push(c);
+                            }
+                        }
+                    }
+                    let words: Vec<&str> = bare.split_whitespace().collect();
+                    for w in words.windows(2) {
+                        let number = w[0]
+                            .trim_matches(|c: char| c == '/' || c == ',')
+                            .parse::<f64>()
+                            .is_ok();
+                        let decimal_mm = w[1].starts_with("mm") && w[0].contains('.');
+                        assert!(
+                            !(number && (unit(w[1]) || decimal_mm)),
+                            "{} step {}: '{} {}' is typed in: use a placeholder or mark it the \
+                             thesis's\n{t}",
+                            l.id,
+                            k + 1,
+                            w[0],
+                            w[1]
+                        );
+                    }
                 }
             }
         }

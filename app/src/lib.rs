@@ -10,6 +10,7 @@ mod app;
 pub mod control;
 pub mod engine;
 pub mod export;
+pub mod lesson_numbers;
 pub mod lessons;
 pub mod model;
 pub mod panels;

@@ -57,19 +57,25 @@ pub struct KeyNumbers {
     pub tip_rms_mm: f64,
     /// Tip RMS about the mean, uncontrolled twin [mm].
     pub tip_rms_uncontrolled_mm: f64,
-    /// `20 log10(uncontrolled / controlled)` [dB] (0 before there is motion).
+    /// `20 log10(uncontrolled / controlled)` over the last [`RECENT_S`] [dB] (0 before there
+    /// is motion).
     pub reduction_db: f64,
+    /// The run's reduction over its metrics window (since control came on and settled), the
+    /// `reduction_db` of `bladesim simulate --json` [dB]; `None` before the window begins.
+    #[serde(default)]
+    pub run_reduction_db: Option<f64>,
     /// Mean actuator power [W].
     pub mean_power_w: f64,
 }
 
 impl KeyNumbers {
-    /// The key numbers of a window of the recording.
-    pub fn of(w: &sim_core::sim::WindowStats) -> Self {
+    /// The key numbers of a recording: a window of it and the run's metrics.
+    pub fn of(w: &sim_core::sim::WindowStats, run: &sim_core::sim::Metrics) -> Self {
         Self {
             tip_rms_mm: w.rms_controlled_m * 1e3,
             tip_rms_uncontrolled_mm: w.rms_uncontrolled_m * 1e3,
             reduction_db: w.reduction_db(),
+            run_reduction_db: (run.window_steps > 0).then_some(run.reduction_db),
             mean_power_w: w.mean_power_w,
         }
     }
@@ -357,7 +363,8 @@ impl Model {
     /// twin, the reduction in dB, and the actuator's mean power.
     pub fn key_numbers(&self) -> Option<KeyNumbers> {
         let run = self.runs.first()?;
-        Some(KeyNumbers::of(&run.recorder().recent(RECENT_S)))
+        let rec = run.recorder();
+        Some(KeyNumbers::of(&rec.recent(RECENT_S), &rec.metrics()))
     }
 
     /// Whether runs exist.

@@ -561,9 +561,11 @@ fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
                     l.id
                 );
             }
+            // The question with the model's numbers filled in for this step.
+            let [_, _, question, _] = app::lessons::filled(step, &h.state().settings);
             assert!(
-                h.query_by_label_contains(&step.question).is_some(),
-                "{} step {k}: question shown",
+                !question.contains('{') && h.query_by_label_contains(&question).is_some(),
+                "{} step {k}: question shown: {question}",
                 l.id
             );
             let state: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
@@ -606,7 +608,8 @@ fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
 fn a_lesson_link_opens_its_step() {
     let s = Settings::from_fragment("#lesson=electromagnet&step=2").unwrap();
     assert_eq!((s.lesson.as_str(), s.lesson_step), ("electromagnet", 2));
-    assert_eq!(s.bias_current_a, 3.0);
+    // The step asks the student to raise the bias to 3 A: it starts at 2 A.
+    assert_eq!(s.bias_current_a, 2.0);
     let s = Settings::from_fragment("#lesson=load").unwrap();
     assert_eq!(s.lesson_step, 1);
     assert!(Settings::from_fragment("#lesson=load&step=4").is_err());
@@ -634,6 +637,8 @@ fn presentation_mode_toggles_by_key_and_by_set_and_shows_the_runs_numbers() {
         format!("{:.3} mm", k.tip_rms_mm),
         format!("{:.3} mm", k.tip_rms_uncontrolled_mm),
         format!("{:.1} dB", k.reduction_db),
+        k.run_reduction_db
+            .map_or("settling".to_owned(), |r| format!("{r:.1} dB")),
         format!("{:.3} W", k.mean_power_w),
     ] {
         assert!(
@@ -900,7 +905,8 @@ fn every_control_on_screen_is_reachable_by_the_tab_key() {
 
 #[test]
 fn the_your_controller_lessons_numbers_are_the_models() {
-    // Lesson 8's text quotes the reductions and the unstable poles; they are computed here.
+    // Lesson 8's step 1 quotes the model's reductions ({peak_reduction_db:N}); step 2's action
+    // raises them; the refused controllers name their unstable poles.
     let mut h = harness([1280.0, 720.0]);
     let shared = h.state().shared().clone();
     let reduction = |h: &mut Harness<'static, BladeApp>, patch: &str| {
@@ -917,15 +923,40 @@ fn the_your_controller_lessons_numbers_are_the_models() {
         (r[0] - 19.18).abs() < 0.005 && (r[1] - 4.45).abs() < 0.005,
         "{r:?}"
     );
-    let r = reduction(&mut h, r#"{"lesson": "your-controller", "lesson_step": 2}"#);
+    // Step 2 leaves the student's action undone: the step-1 controller runs until the
+    // numerator is made ten times larger, which raises both reductions.
+    let before = reduction(&mut h, r#"{"lesson": "your-controller", "lesson_step": 2}"#);
+    assert_eq!(before, r, "step 2 starts where step 1 ended");
+    let after = reduction(
+        &mut h,
+        r#"{"custom_controller": {"num": [-1800000, 0], "den": [1, 264, 35530]}}"#,
+    );
     assert!(
-        (r[0] - 38.08).abs() < 0.005 && (r[1] - 17.77).abs() < 0.005,
-        "{r:?}"
+        after[0] > before[0] + 10.0 && after[1] > before[1] + 5.0,
+        "{before:?} -> {after:?}"
     );
     for (num, pole) in [("-18000000", "152.9"), ("180000", "3.72")] {
         let patch =
             format!(r#"{{"custom_controller": {{"num": [{num}, 0], "den": [1, 264, 35530]}}}}"#);
         let e = shared.set_json(&patch).unwrap_err();
         assert!(e.contains("unstable") && e.contains(pole), "{num}: {e}");
+    }
+}
+
+#[test]
+fn the_bode_panel_draws_the_open_loop_on_every_blade_of_the_modes_lesson() {
+    // The hollow blade has no actuator: no W1 or Delta_m, but the open loop is drawn.
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    for k in 1..=3 {
+        let patch = format!(r#"{{"lesson": "modes", "lesson_step": {k}}}"#);
+        shared.set_json(&patch).unwrap();
+        h.run_steps(3);
+        let bode = app::panels::bode::bode_data(&h.state().settings, &h.state().model)
+            .unwrap_or_else(|e| panic!("modes step {k}: {e}"));
+        assert!(
+            bode.response.open_mag_db.iter().all(|m| m.is_finite()),
+            "modes step {k}"
+        );
     }
 }

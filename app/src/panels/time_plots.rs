@@ -28,9 +28,13 @@ impl Panel for TimePlots {
     fn help(&self) -> &'static str {
         "Left: the blade with the chosen controller; right: the same blade on the same \
          disturbance (same seed) without control. Tip displacement in mm, control input in A \
-         (electromagnet coil current) or V (PZT). The thesis reports closed-loop gain \
-         reductions at mode 1 / 2 of 36.15 / 9.67 dB (MR patch, Table 5.1), 29.82 / 14.19 dB \
-         (PZT, Table 5.3), 15.83 / 13.07 dB (MR-filled, Table 5.5)."
+         (electromagnet coil current) or V (PZT). The reduction here is broadband: the tip RMS of \
+         the twin over the controlled one, since control came on (the run's) and over the last \
+         second. The thesis's tables give peak reductions instead, one per mode (the Bode \
+         panel's \"peak reduction\"): the thesis's own values at mode 1 / 2 are 36.15 / 9.67 dB \
+         (MR patch, Table 5.1), 29.82 / 14.19 dB (PZT, Table 5.3), 15.83 / 13.07 dB \
+         (MR-filled, Table 5.5). A peak reduction is larger than the broadband one, which \
+         counts every mode by how much it moves."
     }
 
     fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
@@ -48,11 +52,13 @@ impl Panel for TimePlots {
             self.png.button(ui, r, "bladesim-time.png");
         }
         ui.label(format!(
-            "t = {:.2} s   tip RMS about the mean (last 1 s): controlled {:.3} mm, uncontrolled {:.3} mm, reduction {:.1} dB",
+            "t = {:.2} s   tip RMS about the mean (last 1 s): controlled {:.3} mm, uncontrolled {:.3} mm, reduction {:.1} dB; since control came on {}",
             run.last().t_s,
             k.tip_rms_mm,
             k.tip_rms_uncontrolled_mm,
-            k.reduction_db
+            k.reduction_db,
+            k.run_reduction_db
+                .map_or("(settling)".to_owned(), |r| format!("{r:.1} dB"))
         ));
         let link = egui::Id::unique("time_link");
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
