@@ -68,6 +68,10 @@ pub struct BladeApp {
     /// The shown step's text, look-at, question and answer with the model's numbers filled in
     /// ([`crate::lesson_numbers`]), made when the step is shown.
     lesson_texts: [String; 4],
+    /// The student's typed answer to the step's check, and the check of the settings'
+    /// `lesson_answer` with the settings it was made for (made again when they change).
+    answer_text: String,
+    lesson_check: Option<(Settings, Result<crate::lessons::CheckResult, String>)>,
     /// Whether the lesson step's answer is shown.
     show_answer: bool,
     sound_on: bool,
@@ -164,6 +168,8 @@ impl BladeApp {
             zoom_applied: None,
             lesson_shown: None,
             lesson_texts: Default::default(),
+            answer_text: String::new(),
+            lesson_check: None,
             show_answer: false,
             sound_on: false,
             kept_storage: None,
@@ -256,6 +262,22 @@ impl BladeApp {
         }
     }
 
+    /// Checks the settings' `lesson_answer` against the step's check for the running settings
+    /// (the model's value moves with them), once per change.
+    fn check_lesson_answer(&mut self) {
+        if self
+            .lesson_check
+            .as_ref()
+            .is_some_and(|(s, _)| *s == self.settings)
+        {
+            return;
+        }
+        let step = crate::lessons::step(&self.settings.lesson, self.settings.lesson_step).ok();
+        self.lesson_check = step
+            .and_then(|st| crate::lessons::check_answer(st, &self.settings))
+            .map(|r| (self.settings.clone(), r));
+    }
+
     /// The key numbers in large type (presentation mode).
     fn key_numbers_ui(&self, ui: &mut egui::Ui) {
         let Some(k) = self.model.key_numbers() else {
@@ -327,6 +349,50 @@ impl BladeApp {
             if self.show_answer {
                 ui.label(format!("Answer: {answer}"));
             }
+            if let Some(check) = &step.check {
+                ui.horizontal_wrapped(|ui| {
+                    ui.label(format!("{} [{}]:", check.prompt, check.unit));
+                    let edit = ui.add(
+                        egui::TextEdit::singleline(&mut self.answer_text)
+                            .desired_width(80.0)
+                            .hint_text("your answer"),
+                    );
+                    let enter = edit.lost_focus() && ui.input(|i| i.key_pressed(egui::Key::Enter));
+                    if ui.button("Check my answer").clicked() || enter {
+                        match self.answer_text.trim().replace(',', ".").parse::<f64>() {
+                            Ok(v) if v.is_finite() => self.settings.lesson_answer = Some(v),
+                            _ => {
+                                self.message = Some(format!(
+                                    "lesson_answer: '{}' is not a number",
+                                    self.answer_text.trim()
+                                ));
+                            }
+                        }
+                    }
+                });
+                match &self.lesson_check {
+                    Some((_, Ok(c))) if c.correct => {
+                        ui.label(format!(
+                            "Correct: the model gives {} {} (you typed {}).",
+                            c.expected, check.unit, c.given
+                        ));
+                    }
+                    Some((_, Ok(c))) => {
+                        ui.colored_label(
+                            ui.visuals().warn_fg_color,
+                            format!(
+                                "Not quite: {} {} is more than {} % from the model's value; \
+                                 look again.",
+                                c.given, check.unit, check.tolerance_pct
+                            ),
+                        );
+                    }
+                    Some((_, Err(e))) => {
+                        ui.colored_label(ui.visuals().warn_fg_color, e);
+                    }
+                    None => {}
+                }
+            }
             ui.horizontal_wrapped(|ui| {
                 if ui
                     .add_enabled(k > 1, egui::Button::new("< Previous"))
@@ -368,6 +434,9 @@ impl BladeApp {
                 self.settings.paused = true;
                 step = true;
             }
+            if i.key_pressed(egui::Key::C) {
+                self.settings.control_on = !self.settings.control_on;
+            }
             if i.key_pressed(egui::Key::R) {
                 reset = true;
             }
@@ -385,6 +454,7 @@ impl BladeApp {
         self.shared.set_repaint_context(&ctx);
         self.apply_commands();
         self.follow_lesson();
+        self.check_lesson_answer();
         let (mut step, mut rebuild) = self.shortcuts(&ctx);
 
         // Frame timing.
@@ -402,6 +472,7 @@ impl BladeApp {
 
         // Simulation first, then draw what it computed.
         self.model.poll_designs();
+        self.model.set_control_on(self.settings.control_on);
         if self.model.design_pending() {
             // Keep polling a design running on a worker thread even when paused.
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
@@ -447,6 +518,28 @@ impl BladeApp {
             .show(ui, |ui| {
                 ui.horizontal_wrapped(|ui| {
                     ui.heading("bladesim");
+                    // The one switch a lecturer needs, always in view (presentation too).
+                    let (text, fill) = if self.settings.control_on {
+                        ("Control ON", egui::Color32::from_rgb(0, 110, 60))
+                    } else {
+                        ("Control OFF", egui::Color32::from_rgb(150, 40, 40))
+                    };
+                    let toggle = ui
+                        .add(
+                            egui::Button::new(
+                                egui::RichText::new(text)
+                                    .size(20.0)
+                                    .strong()
+                                    .color(egui::Color32::WHITE),
+                            )
+                            .fill(fill),
+                        )
+                        .on_hover_text(
+                            "Switch the controller's action on or off (key C); the run goes on",
+                        );
+                    if toggle.clicked() {
+                        self.settings.control_on = !self.settings.control_on;
+                    }
                     ui.label("active vibration control of an MR-fluid blade");
                     if narrow {
                         ui.toggle_value(&mut self.show_controls_narrow, "Controls");
@@ -719,8 +812,14 @@ impl BladeApp {
             presentation: self.settings.presentation,
             key_numbers: self.model.key_numbers(),
             lessons: crate::lessons::infos(),
+            control_on: self.settings.control_on,
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,
+            lesson_texts: (!self.settings.lesson.is_empty()).then(|| self.lesson_texts.clone()),
+            lesson_check: self
+                .lesson_check
+                .as_ref()
+                .and_then(|(_, r)| r.as_ref().ok().cloned()),
             frames: self.stats.frames,
             error: self
                 .settings_error

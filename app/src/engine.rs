@@ -38,6 +38,9 @@ pub trait EngineRun {
     /// Installs `controller` in the running simulation (it starts from zero state; the
     /// uncontrolled twin is not affected); None switches control off.
     fn install(&mut self, controller: Option<Box<dyn Controller>>);
+    /// Holds the installed controller back (`false`, the engine's override) or lets the
+    /// schedule run it (`true`); the switch is bumpless (sim-core's `bumpless_switch`).
+    fn set_control_on(&mut self, on: bool);
 }
 
 /// Builds one run of `blade` with the settings, without a controller (the model installs
@@ -205,5 +208,9 @@ impl EngineRun for SimRun {
 
     fn install(&mut self, controller: Option<Box<dyn Controller>>) {
         self.state.set_controller(controller);
+    }
+
+    fn set_control_on(&mut self, on: bool) {
+        self.state.set_override((!on).then_some(false));
     }
 }

@@ -28,6 +28,59 @@ pub struct LessonStep {
     /// Panels to open (by title).
     #[serde(default)]
     pub panels: Vec<String>,
+    /// A number the student types in, checked against the model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub check: Option<LessonCheck>,
+}
+
+/// A number a step asks for: the model's value of `value` (a placeholder of
+/// [`crate::lesson_numbers`]) for the settings running when the student answers.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LessonCheck {
+    /// What to type in ("the second mode's frequency").
+    pub prompt: String,
+    /// Its unit ("Hz").
+    pub unit: String,
+    /// The placeholder whose value is the answer (`{mode_hz:2}`).
+    pub value: String,
+    /// Allowed relative error, %.
+    pub tolerance_pct: f64,
+}
+
+/// `state().lesson_check`: the model's value, the student's and whether they agree.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CheckResult {
+    /// The model's value for the running settings.
+    pub expected: f64,
+    /// The student's answer.
+    pub given: f64,
+    /// Within the step's tolerance.
+    pub correct: bool,
+}
+
+/// The check of the student's answer in `settings` against step's check, for those settings.
+pub fn check_answer(
+    step: &LessonStep,
+    settings: &crate::settings::Settings,
+) -> Option<Result<CheckResult, String>> {
+    let check = step.check.as_ref()?;
+    let given = settings.lesson_answer?;
+    Some(
+        crate::lesson_numbers::fill(&check.value, settings)
+            .map_err(|e| e.to_string())
+            .and_then(|v| {
+                v.trim()
+                    .parse::<f64>()
+                    .map_err(|e| format!("'{}' gives '{v}': {e}", check.value))
+            })
+            .map(|expected| CheckResult {
+                expected,
+                given,
+                correct: (given - expected).abs()
+                    <= check.tolerance_pct / 100.0 * expected.abs().max(1e-12),
+            }),
+    )
 }
 
 /// A lesson.

@@ -314,6 +314,13 @@ impl Model {
         true
     }
 
+    /// The Control ON/OFF toggle on every run (call every frame: cheap).
+    pub fn set_control_on(&mut self, on: bool) {
+        for run in &mut self.runs {
+            run.engine.set_control_on(on);
+        }
+    }
+
     /// Installs the controllers of designs finished on worker threads (call every frame).
     pub fn poll_designs(&mut self) {
         let mut changed = false;

@@ -288,6 +288,9 @@ pub struct Settings {
     pub sim_speed: f64,
     /// Paused.
     pub paused: bool,
+    /// The big Control ON/OFF toggle: off holds the designed controller back (the run goes
+    /// on, the controller follows the loop), on lets it act again without a kick.
+    pub control_on: bool,
     /// Deflection exaggeration in the blade view, 1 to 500 (1 = true scale).
     pub exaggeration: f64,
     /// Disturbance seed (same seed: same disturbance for every run).
@@ -316,6 +319,9 @@ pub struct Settings {
     pub lesson: String,
     /// Its step, 1 to the number of steps (0 without a lesson); the URL's `step=`.
     pub lesson_step: usize,
+    /// The student's answer to the step's check (`set({"lesson_answer": x})`), in the check's
+    /// unit; cleared when the step changes.
+    pub lesson_answer: Option<f64>,
 }
 
 impl Default for Settings {
@@ -336,6 +342,7 @@ impl Default for Settings {
             repeat_period_s: 10.0,
             sim_speed: 1.0,
             paused: false,
+            control_on: true,
             exaggeration: 20.0,
             seed: 1,
             compare: Vec::new(),
@@ -348,6 +355,7 @@ impl Default for Settings {
             presentation: false,
             lesson: String::new(),
             lesson_step: 0,
+            lesson_answer: None,
         }
     }
 }
@@ -393,6 +401,11 @@ impl Settings {
         }
         if let Some(l) = &self.lqg_weights {
             l.validate("lqg_weights").map_err(|e| e.to_string())?;
+        }
+        if let Some(a) = self.lesson_answer
+            && !a.is_finite()
+        {
+            return Err(format!("lesson_answer: {a} is not a number"));
         }
         if !self.lesson.is_empty() {
             crate::lessons::step(&self.lesson, self.lesson_step)?;
@@ -482,6 +495,7 @@ impl Settings {
     pub fn needs_rebuild(&self, other: &Self) -> bool {
         let strip = |s: &Self| Self {
             paused: false,
+            control_on: true,
             sim_speed: 1.0,
             exaggeration: 1.0,
             debug_overlay: false,
@@ -496,6 +510,7 @@ impl Settings {
             presentation: false,
             lesson: String::new(),
             lesson_step: 0,
+            lesson_answer: None,
             ..s.clone()
         };
         strip(self) != strip(other)
@@ -607,6 +622,7 @@ impl Settings {
         let mut start = self.clone();
         let with_preset = patch.contains_key("preset");
         let names_step = patch.contains_key("lesson_step");
+        let patch_names_answer = patch.contains_key("lesson_answer");
         if let Some(value) = patch.remove("preset") {
             let p = serde_json::from_value::<Preset>(value.clone())
                 .map_err(|e| format!("preset: {e} (got {value})"))?;
@@ -630,6 +646,10 @@ impl Settings {
         // Naming a lesson without a step starts it; no lesson has no step.
         if s.lesson != self.lesson && !names_step {
             s.lesson_step = 1;
+        }
+        // An answer belongs to its step.
+        if (&s.lesson, s.lesson_step) != (&self.lesson, self.lesson_step) && !patch_names_answer {
+            s.lesson_answer = None;
         }
         if s.lesson.is_empty() {
             s.lesson_step = 0;

@@ -94,10 +94,17 @@ pub struct StateSnapshot {
     pub key_numbers: Option<crate::model::KeyNumbers>,
     /// The guided lessons (`id`, `title`, `steps`).
     pub lessons: Vec<crate::lessons::LessonInfo>,
+    /// The Control ON/OFF toggle (`set({"control_on": false})`, key C).
+    pub control_on: bool,
     /// The lesson being followed (empty: none).
     pub lesson: String,
     /// Its step (1 to its number of steps; 0 without a lesson).
     pub lesson_step: usize,
+    /// The step's text, look-at, question and answer as shown, the model's numbers filled in.
+    pub lesson_texts: Option<[String; 4]>,
+    /// The check of the student's answer (`set({"lesson_answer": x})`): `{expected, given,
+    /// correct}`, the expected value the model's for the running settings.
+    pub lesson_check: Option<crate::lessons::CheckResult>,
     /// Frames drawn so far.
     pub frames: u64,
     /// Last error (bad input, engine failure), if any.

@@ -960,3 +960,84 @@ fn the_bode_panel_draws_the_open_loop_on_every_blade_of_the_modes_lesson() {
         );
     }
 }
+
+#[test]
+fn a_typed_answer_is_checked_against_the_models_value_for_the_running_settings() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"lesson": "electromagnet", "lesson_step": 2}"#)
+        .unwrap();
+    h.run_steps(3);
+    let state = |h: &Harness<'static, BladeApp>| -> serde_json::Value {
+        serde_json::from_str(&h.state().shared().state_json()).unwrap()
+    };
+    assert!(state(&h)["lesson_check"].is_null(), "no answer yet");
+    // The first mode at the step's 2 A bias, from the model.
+    let f2: f64 = app::lesson_numbers::fill("{mode_hz:1}", &h.state().settings)
+        .unwrap()
+        .parse()
+        .unwrap();
+    shared
+        .set_json(&format!(r#"{{"lesson_answer": {f2}}}"#))
+        .unwrap();
+    h.run_steps(3);
+    let c = &state(&h)["lesson_check"];
+    assert_eq!(
+        (c["correct"].as_bool(), c["given"].as_f64()),
+        (Some(true), Some(f2)),
+        "{c}"
+    );
+    // The student raises the bias as asked: the same number is now wrong (the mode moved).
+    shared.set_json(r#"{"bias_current_a": 3.0}"#).unwrap();
+    h.run_steps(3);
+    let c = &state(&h)["lesson_check"];
+    assert_eq!(c["correct"], false, "{c}");
+    assert!(c["expected"].as_f64().unwrap() < f2, "{c}");
+    // A bad answer is refused and changes nothing; another step forgets the answer.
+    assert!(shared.set_json(r#"{"lesson_answer": "nine"}"#).is_err());
+    shared
+        .set_json(r#"{"lesson": "electromagnet", "lesson_step": 3}"#)
+        .unwrap();
+    h.run_steps(3);
+    assert!(state(&h)["lesson_check"].is_null());
+    assert!(h.state().settings.lesson_answer.is_none());
+}
+
+#[test]
+fn the_control_toggle_switches_the_running_controller_without_a_restart_or_a_kick() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"preset": "mr-patch-h2hinf", "paused": false}"#)
+        .unwrap();
+    run_sim(&mut h, 2.0);
+    assert!(
+        h.state().model.runs[0].last().control_on,
+        "control on at 1 s"
+    );
+    // Off: time goes on, the controller is held back.
+    shared.set_json(r#"{"control_on": false}"#).unwrap();
+    let t_off = h.state().model.time_s();
+    run_sim(&mut h, 1.5);
+    assert!(h.state().model.time_s() > t_off + 1.0, "no restart");
+    assert!(!h.state().model.runs[0].last().control_on);
+    let state: serde_json::Value = serde_json::from_str(&shared.state_json()).unwrap();
+    assert_eq!(state["control_on"], false);
+    // On again: in the second after the switch the tip stays within 1.2 times the twin's peak.
+    shared.set_json(r#"{"control_on": true}"#).unwrap();
+    h.run_steps(1);
+    let t_on = h.state().model.time_s();
+    run_sim(&mut h, 1.2);
+    let rec = h.state().model.runs[0].recorder();
+    let (mut peak, mut twin) = (0.0f64, 0.0f64);
+    for s in rec
+        .samples()
+        .filter(|s| s.t_s > t_on && s.t_s <= t_on + 1.0)
+    {
+        assert!(s.control_on, "on after the switch at {}", s.t_s);
+        peak = peak.max(s.tip_m.abs());
+        twin = twin.max(s.tip_uncontrolled_m.abs());
+    }
+    assert!(twin > 0.0 && peak <= 1.2 * twin, "peak {peak} twin {twin}");
+}

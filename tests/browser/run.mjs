@@ -400,6 +400,12 @@ await test("every step of every lesson is reached by set() and by its link", asy
         if (["preset", "blade_model", "lumped_elements", "compare"].includes(key) || !(key in s)) continue;
         assert(JSON.stringify(s[key]) === JSON.stringify(v), `${l.id} step ${k}: ${key} = ${JSON.stringify(s[key])}, the step sets ${JSON.stringify(v)}`);
       }
+      // The texts as shown: every number filled in by the model, none left as a placeholder.
+      const texts = s.lesson_texts ?? [];
+      assert(texts.length === 4 && texts.every((t) => !t.includes("{") && !t.includes("could not be computed")),
+        `${l.id} step ${k}: lesson_texts ${JSON.stringify(texts)}`);
+      await new Promise((r) => setTimeout(r, 300));
+      await shot(page, `lesson-${l.id}-${k}.png`);
       steps += 1;
     }
   }
@@ -414,7 +420,7 @@ await test("every step of every lesson is reached by set() and by its link", asy
   const bad = await set(page, { lesson: "modes", lesson_step: 7 });
   assert(bad.includes("lesson_step"), `step 7 of modes -> ${bad}`);
   await set(page, { lesson: "", preset: "custom", controller: "off", blade: "mr-patch", aoa_deg: 17.2, air_speed_m_s: 10, bias_current_a: 2, compare: [], added_mass_pct: 0, blade_model: "beam" });
-  return `${lessons.length} lessons, ${steps} steps; the link #lesson=electromagnet&step=2 opens step 2`;
+  return `${lessons.length} lessons, ${steps} steps (screenshots lesson-ID-K.png); the link #lesson=electromagnet&step=2 opens step 2`;
 });
 
 await test("presentation mode at 1920x1080 shows the run's key numbers large", async () => {

@@ -68,8 +68,24 @@ impl Panel for TimePlots {
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false])
                 .legend(Legend::default())
+                .x_axis_label("t [s]")
                 .y_axis_label(y.to_owned())
                 .allow_scroll(false)
+        };
+        // Controlled and twin tip traces on one y range, so the effect of control shows as
+        // the smaller trace it is.
+        let tip_c = series(run, |s| s.tip_m * 1e3);
+        let tip_u = series(run, |s| s.tip_uncontrolled_m * 1e3);
+        let tip_max = tip_c
+            .iter()
+            .chain(&tip_u)
+            .map(|p| p[1].abs())
+            .filter(|v| v.is_finite())
+            .fold(1e-6, f64::max);
+        let tip_plot = |id: &str| {
+            plot(id, "tip [mm]")
+                .include_y(-1.05 * tip_max)
+                .include_y(1.05 * tip_max)
         };
         let unit = run.blade.actuator_label();
         let u_label = if unit == "PZT" { "u [V]" } else { "u [A]" };
@@ -78,12 +94,8 @@ impl Panel for TimePlots {
             let (left, right) = cols.split_at_mut(1);
             let (c0, c1) = (&mut left[0], &mut right[0]);
             c0.label("controlled");
-            plot("tip_controlled", "tip [mm]").show(c0, |p| {
-                p.line(column_line(
-                    p,
-                    "tip, controlled",
-                    series(run, |s| s.tip_m * 1e3),
-                ));
+            tip_plot("tip_controlled").show(c0, |p| {
+                p.line(column_line(p, "tip, controlled", tip_c));
             });
             plot("u_controlled", u_label).show(c0, |p| {
                 p.line(column_line(
@@ -93,12 +105,8 @@ impl Panel for TimePlots {
                 ));
             });
             c1.label("uncontrolled twin");
-            plot("tip_uncontrolled twin", "tip [mm]").show(c1, |p| {
-                p.line(column_line(
-                    p,
-                    "tip, uncontrolled twin",
-                    series(run, |s| s.tip_uncontrolled_m * 1e3),
-                ));
+            tip_plot("tip_uncontrolled twin").show(c1, |p| {
+                p.line(column_line(p, "tip, uncontrolled twin", tip_u));
             });
             c1.small("no control: the coil stays at the bias current (the PZT at 0 V)");
         });
