@@ -227,3 +227,27 @@ fn markdown_table_has_a_header_and_the_power_rows() {
     assert!(text.contains("| 5.5 | MR filled, mixed H2/Hinf: gain reduction mode 1 | 15.83 dB |"));
     assert!(!text.contains("not available"));
 }
+
+#[test]
+fn bad_arguments_and_an_unwritable_folder_are_refused_before_any_work() {
+    // Refused at once (issue 28): a run of the tables takes tens of seconds.
+    let t0 = std::time::Instant::now();
+    let (ok, _, err) = common::run(&["reproduce", "--power-run-s=-1"]);
+    assert!(
+        !ok && err.contains("--power-run-s") && err.contains("-1"),
+        "{err}"
+    );
+    let file = std::env::temp_dir().join(format!("bladesim-not-a-dir-{}", std::process::id()));
+    std::fs::write(&file, "x").unwrap();
+    let (ok, _, err) = common::run(&["reproduce", "--figures", file.to_str().unwrap()]);
+    assert!(
+        !ok && err.contains("--figures") && err.contains("not a folder"),
+        "{err}"
+    );
+    std::fs::remove_file(&file).ok();
+    assert!(
+        t0.elapsed().as_secs_f64() < 10.0,
+        "refused after {:?}",
+        t0.elapsed()
+    );
+}

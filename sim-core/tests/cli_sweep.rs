@@ -91,3 +91,24 @@ fn a_moved_sensor_can_destabilise_the_nominal_loop_and_bad_ranges_are_refused() 
     ]);
     assert!(String::from_utf8_lossy(&bad.stderr).contains("'x' is not a number"));
 }
+
+#[test]
+fn a_sweep_over_the_cap_is_refused_naming_it() {
+    let out = bladesim(&[
+        "sweep",
+        "--preset",
+        "mr-patch-h2hinf",
+        "--added-mass-pct",
+        "0:20:50",
+        "--air-speed",
+        "5:15:50",
+        "--sensor-position",
+        "0.5:0.8:50",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{err}");
+    assert!(
+        err.contains("125000 cells") && err.contains("at most 2500"),
+        "{err}"
+    );
+}

@@ -50,6 +50,11 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64, ControlError> {
     if sys.nstates() == 0 {
         return Ok(sys.d.norm());
     }
+    // Scaled first, so B B' and C P C' neither underflow nor overflow.
+    let (scaled, alpha, gain) = rescaled(sys)?;
+    if alpha != 1.0 || gain != 1.0 {
+        return Ok(gain * alpha.sqrt() * h2_norm(&scaled)?);
+    }
     let (a, b, c) = balanced(sys);
     let bb = &b * b.transpose();
     let p = match sys.dt {
@@ -122,7 +127,52 @@ pub fn hinf_norm_tol(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), Contr
     }
 }
 
+/// The power of two nearest the largest |entry| of `m` (1 for an empty or zero matrix).
+fn pow2_scale(m: &DMatrix<f64>) -> f64 {
+    let big = m.iter().fold(0.0f64, |a, v| a.max(v.abs()));
+    if big > 0.0 && big.is_finite() {
+        2f64.powi(big.log2().round() as i32)
+    } else {
+        1.0
+    }
+}
+
+/// `sys` rescaled so that A, B and C have entries near 1, before any squaring: time by
+/// `alpha` (continuous only: `(A / alpha, B / alpha)`, frequencies times `alpha`), input by
+/// `beta` and output by `gamma` (`D / (beta gamma)`), all powers of two (exact). The norms of
+/// `sys` are `beta gamma` times those of the result (H2 also times `sqrt(alpha)`).
+fn rescaled(sys: &StateSpace) -> Result<(StateSpace, f64, f64), ControlError> {
+    let alpha = if sys.dt.is_none() {
+        pow2_scale(&sys.a)
+    } else {
+        1.0
+    };
+    let b = &sys.b / alpha;
+    let (beta, gamma) = (pow2_scale(&b), pow2_scale(&sys.c));
+    let scaled = StateSpace::new(
+        &sys.a / alpha,
+        b / beta,
+        &sys.c / gamma,
+        &sys.d / (beta * gamma),
+        sys.dt,
+    )?;
+    Ok((scaled, alpha, beta * gamma))
+}
+
 fn hinf_continuous(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), ControlError> {
+    if sys.nstates() > 0 {
+        // Entries like 1e-200 or 1e200 underflow or overflow once squared: solve the scaled
+        // system (its peak at w / alpha) and scale back.
+        let (scaled, alpha, gain) = rescaled(sys)?;
+        if alpha != 1.0 || gain != 1.0 {
+            let (norm, w) = hinf_scaled(&scaled, rel_tol)?;
+            return Ok((gain * norm, alpha * w));
+        }
+    }
+    hinf_scaled(sys, rel_tol)
+}
+
+fn hinf_scaled(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), ControlError> {
     let n = sys.nstates();
     let (m, p) = (sys.ninputs(), sys.noutputs());
     let d = &sys.d;
@@ -241,6 +291,32 @@ mod tests {
         let (n, w) = hinf_norm(&sys).unwrap();
         assert!((n - k / a).abs() < 1e-12);
         assert_eq!(w, 0.0);
+    }
+
+    #[test]
+    fn norms_hold_for_entries_that_would_underflow_or_overflow_when_squared() {
+        // p / (s + p): Hinf 1 at 0 Hz, H2 sqrt(p / 2), whether p sits in B or in C.
+        for p in [1e-200, 1e-100, 1e-3, 1.0, 1e5, 1e160, 1e200] {
+            for (b, c) in [(p, 1.0), (1.0, p)] {
+                let sys = StateSpace::new(
+                    DMatrix::from_element(1, 1, -p),
+                    DMatrix::from_element(1, 1, b),
+                    DMatrix::from_element(1, 1, c),
+                    DMatrix::zeros(1, 1),
+                    None,
+                )
+                .unwrap();
+                let (hinf, w) = hinf_norm(&sys).unwrap();
+                assert!((hinf - 1.0).abs() < 1e-9, "p = {p:e}: Hinf {hinf}");
+                assert!(w.abs() <= 1e-6 * p, "p = {p:e}: peak at {w}");
+                let h2 = h2_norm(&sys).unwrap();
+                let want = (p / 2.0).sqrt();
+                assert!(
+                    (h2 / want - 1.0).abs() < 1e-9,
+                    "p = {p:e}: H2 {h2} vs {want}"
+                );
+            }
+        }
     }
 
     #[test]

@@ -233,8 +233,18 @@ impl SysJson {
     pub fn to_state_space(&self) -> Result<StateSpace, ControlError> {
         let a = from_rows("a", &self.a, 0)?;
         let n = a.nrows();
-        let b = from_rows("b", &self.b, 0)?;
-        let c = from_rows("c", &self.c, n)?;
+        // A static gain has no states: its inputs and outputs are D's columns and rows.
+        let (d_rows, d_cols) = (self.d.len(), self.d.first().map_or(0, Vec::len));
+        let b = if n == 0 && self.b.is_empty() {
+            DMatrix::zeros(0, d_cols)
+        } else {
+            from_rows("b", &self.b, 0)?
+        };
+        let c = if n == 0 && self.c.is_empty() {
+            DMatrix::zeros(d_rows, 0)
+        } else {
+            from_rows("c", &self.c, n)?
+        };
         let d = from_rows("d", &self.d, b.ncols())?;
         let mut sys = StateSpace::new(a, b, c, d, self.dt)?;
         if let Some(names) = &self.inputs {
@@ -277,6 +287,21 @@ impl SysJson {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_static_gain_is_a_zero_state_sys_json() {
+        let j: SysJson =
+            serde_json::from_str(r#"{"a": [], "b": [], "c": [], "d": [[-50]], "dt": null}"#)
+                .expect("parses");
+        let sys = j.to_state_space().expect("a 0-state system");
+        assert_eq!((sys.nstates(), sys.ninputs(), sys.noutputs()), (0, 1, 1));
+        assert_eq!(sys.d[(0, 0)], -50.0);
+        // Still checked: a D that does not fit the given B is refused.
+        let bad: SysJson =
+            serde_json::from_str(r#"{"a": [[-1]], "b": [[1]], "c": [[1]], "d": [[1, 2]]}"#)
+                .expect("parses");
+        assert!(bad.to_state_space().is_err());
+    }
 
     #[test]
     fn rejects_mismatched_dimensions() {

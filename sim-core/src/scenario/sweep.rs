@@ -136,14 +136,68 @@ pub fn cells(axes: &SweepAxes) -> Vec<(f64, f64, f64)> {
     out
 }
 
+/// Most cells a map may have (assumed: about 10 s of checks at 4 ms a cell on a 2-core
+/// machine; `bladesim sweep` reports progress on the way).
+pub const MAX_SWEEP_CELLS: usize = 2500;
+
 /// Every cell of `axes`, on as many threads as cores natively.
 pub fn sweep(sc: &Scenario, axes: &SweepAxes) -> Result<Vec<SweepCell>, ScenarioError> {
+    sweep_with_progress(sc, axes, |_, _| {})
+}
+
+/// [`sweep`], calling `progress(done, total)` as the checks go (`total` counts the checks,
+/// one per added mass and sensor position). The linear plant is the same at every air speed
+/// (its gap is set at the loaded equilibrium), so each check is made once and its cell
+/// repeated along the air-speed axis.
+pub fn sweep_with_progress(
+    sc: &Scenario,
+    axes: &SweepAxes,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Vec<SweepCell>, ScenarioError> {
+    let total = axes.added_mass_pct.len() * axes.air_speed_m_s.len() * axes.sensor_position_m.len();
+    if total > MAX_SWEEP_CELLS {
+        return Err(ScenarioError::Invalid(format!(
+            "sweep: {total} cells ({} added masses x {} air speeds x {} sensor positions), at most \
+             {MAX_SWEEP_CELLS} allowed",
+            axes.added_mass_pct.len(),
+            axes.air_speed_m_s.len(),
+            axes.sensor_position_m.len()
+        )));
+    }
     let Some(nominal) = nominal(sc)? else {
         return Err(ScenarioError::Invalid(
             "sweep: the scenario has no controller (controller.method \"off\")".into(),
         ));
     };
-    super::seeds::map_parallel(&cells(axes), |c| sweep_cell(sc, &nominal, c))
+    let Some(&speed0) = axes.air_speed_m_s.first() else {
+        return Ok(Vec::new());
+    };
+    let checks: Vec<(f64, f64, f64)> = axes
+        .added_mass_pct
+        .iter()
+        .flat_map(|&m| axes.sensor_position_m.iter().map(move |&x| (m, speed0, x)))
+        .collect();
+    let mut checked = Vec::with_capacity(checks.len());
+    for chunk in checks.chunks(32) {
+        checked.extend(super::seeds::map_parallel(chunk, |c| {
+            sweep_cell(sc, &nominal, c)
+        })?);
+        progress(checked.len(), checks.len());
+    }
+    // Back to the order of `cells` (added mass slowest, sensor position fastest).
+    let per_mass = axes.sensor_position_m.len();
+    let mut out = Vec::with_capacity(total);
+    for (i, _) in axes.added_mass_pct.iter().enumerate() {
+        for &v in &axes.air_speed_m_s {
+            for cell in &checked[i * per_mass..(i + 1) * per_mass] {
+                out.push(SweepCell {
+                    air_speed_m_s: v,
+                    ..cell.clone()
+                });
+            }
+        }
+    }
+    Ok(out)
 }
 
 #[cfg(test)]
@@ -172,6 +226,36 @@ mod tests {
         assert!(
             (r12 - r0).abs() > 0.01,
             "12 % added mass changes mode 1's reduction: {r12} vs {r0}"
+        );
+    }
+
+    #[test]
+    fn a_map_too_large_is_refused_naming_the_cap_and_air_speed_repeats_the_cells() {
+        let sc = Scenario::preset("mr-patch-h2hinf").expect("preset");
+        let big = SweepAxes {
+            added_mass_pct: vec![0.0; 50],
+            air_speed_m_s: vec![10.0; 50],
+            sensor_position_m: vec![0.7; 50],
+        };
+        let e = sweep(&sc, &big).unwrap_err().to_string();
+        assert!(e.contains("125000 cells") && e.contains("2500"), "{e}");
+        let axes = SweepAxes {
+            added_mass_pct: vec![0.0, 6.0],
+            air_speed_m_s: vec![5.0, 10.0, 15.0],
+            sensor_position_m: vec![0.6, 0.7],
+        };
+        let mut seen = Vec::new();
+        let cells = sweep_with_progress(&sc, &axes, |d, t| seen.push((d, t))).expect("sweep");
+        assert_eq!(cells.len(), 12);
+        assert_eq!(seen.last(), Some(&(4, 4)), "one check per mass and sensor");
+        let order: Vec<(f64, f64, f64)> = cells
+            .iter()
+            .map(|c| (c.added_mass_pct, c.air_speed_m_s, c.sensor_position_m))
+            .collect();
+        assert_eq!(order, super::cells(&axes));
+        assert_eq!(
+            cells[0].reduction_db, cells[2].reduction_db,
+            "air speed changes nothing"
         );
     }
 

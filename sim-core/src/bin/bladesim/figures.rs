@@ -35,6 +35,21 @@ fn file_stem(id: &str) -> String {
     format!("fig-{}", id.replace('.', "-"))
 }
 
+/// Checks that `dir` is (or can be made) a folder this process can write into, by creating
+/// it and a probe file there; the error names the flag and the path.
+pub fn check_writable(dir: &Path) -> anyhow::Result<()> {
+    if dir.exists() && !dir.is_dir() {
+        anyhow::bail!("--figures {}: is a file, not a folder", dir.display());
+    }
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("--figures {}: cannot create the folder", dir.display()))?;
+    let probe = dir.join(".bladesim-write-test");
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("--figures {}: cannot write into the folder", dir.display()))?;
+    std::fs::remove_file(&probe).ok();
+    Ok(())
+}
+
 /// Writes every figure of `figs` into `dir` (created if missing) with `index.md`; a figure
 /// that failed is listed in the index with its error.
 pub fn write_all(dir: &Path, figs: &[Result<Figure, FigureError>]) -> anyhow::Result<Vec<Written>> {

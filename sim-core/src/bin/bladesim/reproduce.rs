@@ -421,6 +421,11 @@ fn variant_rows(
 
 /// Runs `bladesim reproduce`.
 pub fn run(args: &Args) -> anyhow::Result<Report> {
+    // The arguments and the output folder first: a bad one is refused before minutes of work.
+    sim_core::validate::check_range("--power-run-s", args.power_run_s, 0.01, 3600.0, "s")?;
+    if let Some(dir) = &args.figures {
+        crate::figures::check_writable(dir)?;
+    }
     let mut rows = Vec::new();
 
     // Table 2.1 (equivalent beam, calibrated parameter set of docs/model.md §1).

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use anyhow::Context as _;
 use serde_json::json;
-use sim_core::scenario::sweep::{SWEEP_MODES, SweepAxes, grid, sweep};
+use sim_core::scenario::sweep::{SWEEP_MODES, SweepAxes, grid, sweep_with_progress};
 
 use crate::{Report, ScenarioArgs};
 
@@ -71,7 +71,15 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         sensor_position_m: sensors,
     };
     let t0 = std::time::Instant::now();
-    let cells = sweep(&sc, &axes)?;
+    let mut last_report = 0.0;
+    let cells = sweep_with_progress(&sc, &axes, |done, total| {
+        // Progress on stderr once the map takes more than two seconds.
+        let s = t0.elapsed().as_secs_f64();
+        if s > 2.0 && s - last_report > 1.0 {
+            last_report = s;
+            eprintln!("sweep: {done} of {total} checks in {s:.1} s");
+        }
+    })?;
     let ms = t0.elapsed().as_secs_f64() * 1e3;
     let mut text = format!(
         "robustness map of {} (nominal controller on each plant; reduction at modes 1 to {SWEEP_MODES}, dB)\n",
@@ -104,7 +112,13 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
     }
     let _ = writeln!(text, "{} cells in {ms:.0} ms", cells.len());
     Ok(Report {
-        json: json!({ "scenario": sc.name, "cells": cells, "elapsed_ms": ms }),
+        json: json!({
+            "scenario": sc.name,
+            "cells": cells,
+            "elapsed_ms": ms,
+            "note": "the linear check is the same at every air speed (the plant is linearised at \
+                     the loaded equilibrium): cells repeat along the air-speed axis",
+        }),
         text,
     })
 }
