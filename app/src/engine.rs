@@ -27,6 +27,8 @@ pub trait EngineRun {
     /// Transverse deflection w(x) [m] at positions `x_m` along the blade (0 = clamp), from the
     /// modal state; fills `out`.
     fn deflection_m(&self, x_m: &[f64], out: &mut [f64]);
+    /// The same for the uncontrolled twin (the blade view's ghost).
+    fn twin_deflection_m(&self, x_m: &[f64], out: &mut [f64]);
     /// Free length of the blade [m].
     fn length_m(&self) -> f64;
     /// Magnet (or PZT patch centre) position along the blade [m], if any.
@@ -119,6 +121,25 @@ struct SimRun {
 pub const VIEW_STATIONS: usize = 33;
 
 impl SimRun {
+    /// Deflection at `x_m` of modal displacements `q`, interpolated between the tabulated
+    /// stations.
+    fn deflection_of(&self, q: &[f64], x_m: &[f64], out: &mut [f64]) {
+        let last = self.stations_m.len() - 1;
+        for (x, o) in x_m.iter().zip(out.iter_mut()) {
+            let f = (x / self.length_m).clamp(0.0, 1.0) * last as f64;
+            let i = (f.floor() as usize).min(last.saturating_sub(1));
+            let t = f - i as f64;
+            let w = |s: usize| {
+                self.shapes[s]
+                    .iter()
+                    .zip(q)
+                    .map(|(p, q)| p * q)
+                    .sum::<f64>()
+            };
+            *o = (1.0 - t) * w(i) + t * w((i + 1).min(last));
+        }
+    }
+
     fn new(sc: Scenario) -> Result<Self, String> {
         let sim = Simulation::new(sc.sim_config().map_err(|e| e.to_string())?)
             .map_err(|e| e.to_string())?;
@@ -170,22 +191,11 @@ impl EngineRun for SimRun {
     }
 
     fn deflection_m(&self, x_m: &[f64], out: &mut [f64]) {
-        let q = self.state.modal_state().0;
-        let last = self.stations_m.len() - 1;
-        for (x, o) in x_m.iter().zip(out.iter_mut()) {
-            // Linear interpolation between tabulated stations.
-            let f = (x / self.length_m).clamp(0.0, 1.0) * last as f64;
-            let i = (f.floor() as usize).min(last.saturating_sub(1));
-            let t = f - i as f64;
-            let w = |s: usize| {
-                self.shapes[s]
-                    .iter()
-                    .zip(q)
-                    .map(|(p, q)| p * q)
-                    .sum::<f64>()
-            };
-            *o = (1.0 - t) * w(i) + t * w((i + 1).min(last));
-        }
+        self.deflection_of(self.state.modal_state().0, x_m, out);
+    }
+
+    fn twin_deflection_m(&self, x_m: &[f64], out: &mut [f64]) {
+        self.deflection_of(self.state.twin_modal_state().0, x_m, out);
     }
 
     fn length_m(&self) -> f64 {

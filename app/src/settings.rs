@@ -291,8 +291,12 @@ pub struct Settings {
     /// The big Control ON/OFF toggle: off holds the designed controller back (the run goes
     /// on, the controller follows the loop), on lets it act again without a kick.
     pub control_on: bool,
-    /// Deflection exaggeration in the blade view, 1 to 500 (1 = true scale).
+    /// Deflection exaggeration in the blade view, 1 to 500 (1 = true scale), used when
+    /// `auto_exaggeration` is off.
     pub exaggeration: f64,
+    /// The blade view picks the exaggeration itself, so the uncontrolled twin's tip sweeps
+    /// about a tenth of the blade's length with the magnet and gap in view.
+    pub auto_exaggeration: bool,
     /// Disturbance seed (same seed: same disturbance for every run).
     pub seed: u64,
     /// Compare mode: run these configurations side by side (empty: off).
@@ -344,6 +348,7 @@ impl Default for Settings {
             paused: false,
             control_on: true,
             exaggeration: 20.0,
+            auto_exaggeration: true,
             seed: 1,
             compare: Vec::new(),
             debug_overlay: false,
@@ -435,6 +440,7 @@ impl Settings {
     pub fn apply_preset(&mut self, preset: Preset) {
         let keep = Self {
             exaggeration: self.exaggeration,
+            auto_exaggeration: self.auto_exaggeration,
             debug_overlay: self.debug_overlay,
             sound: self.sound,
             all_panels: self.all_panels,
@@ -498,6 +504,7 @@ impl Settings {
             control_on: true,
             sim_speed: 1.0,
             exaggeration: 1.0,
+            auto_exaggeration: true,
             debug_overlay: false,
             sound: false,
             all_panels: false,

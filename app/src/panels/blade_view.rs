@@ -33,7 +33,28 @@ pub struct BladeView {
     pitch_rad: f32,
     xs: Vec<f64>,
     w: Vec<f64>,
+    /// The uncontrolled twin's deflection at `xs` (the ghost).
+    w_twin: Vec<f64>,
+    /// The automatic exaggeration as eased so far (`None`: the slider's).
+    auto_exaggeration: Option<f64>,
     use_gpu: bool,
+}
+
+/// The exaggeration at which the twin's tip (about 2.5 RMS at its peaks) sweeps a tenth of
+/// the blade's length, at most the one that keeps the drawn gap under 15 % of it (the magnet
+/// in view), within the slider's 1 to 500.
+pub fn auto_exaggeration(twin_rms_m: f64, length_m: f64, gap_m: f64) -> f64 {
+    let by_motion = if twin_rms_m > 0.0 {
+        0.10 * length_m / (2.5 * twin_rms_m)
+    } else {
+        20.0
+    };
+    let by_gap = if gap_m > 0.0 {
+        0.15 * length_m / gap_m
+    } else {
+        500.0
+    };
+    by_motion.min(by_gap).clamp(1.0, 500.0)
 }
 
 impl Default for BladeView {
@@ -43,6 +64,8 @@ impl Default for BladeView {
             pitch_rad: 0.35,
             xs: Vec::new(),
             w: Vec::new(),
+            w_twin: Vec::new(),
+            auto_exaggeration: None,
             use_gpu: true,
         }
     }
@@ -387,10 +410,26 @@ impl Panel for BladeView {
 
     fn ui(&mut self, ui: &mut egui::Ui, cx: &mut PanelContext<'_>) {
         let settings = &*cx.settings;
-        let exaggeration = settings.exaggeration as f32;
         let run = cx.model.runs.first();
         let length_m = run.map_or(LENGTH_M, |r| r.engine.length_m());
         let gap_m = run.and_then(|r| r.engine.gap_m()).unwrap_or(GAP_M);
+        let twin_rms_m = run.map_or(0.0, |r| {
+            r.recorder()
+                .recent(crate::model::RECENT_S)
+                .rms_uncontrolled_m
+        });
+        let exaggeration = if settings.auto_exaggeration {
+            let target = auto_exaggeration(twin_rms_m, length_m, gap_m);
+            // Eased towards the target, so the view does not breathe with every gust.
+            let e = self
+                .auto_exaggeration
+                .map_or(target, |e| e + 0.05 * (target - e));
+            self.auto_exaggeration = Some(e);
+            e as f32
+        } else {
+            self.auto_exaggeration = None;
+            settings.exaggeration as f32
+        };
         let actuator_x = run
             .and_then(|r| r.engine.actuator_position_m())
             .unwrap_or(MAGNET_X_M);
@@ -398,24 +437,40 @@ impl Panel for BladeView {
             .map(|i| length_m * i as f64 / N_SPAN as f64)
             .collect();
         self.w.resize(self.xs.len(), 0.0);
+        self.w_twin.resize(self.xs.len(), 0.0);
         match run {
-            Some(r) => r.engine.deflection_m(&self.xs, &mut self.w),
-            None => self.w.iter_mut().for_each(|w| *w = 0.0),
+            Some(r) => {
+                r.engine.deflection_m(&self.xs, &mut self.w);
+                r.engine.twin_deflection_m(&self.xs, &mut self.w_twin);
+            }
+            None => {
+                self.w.iter_mut().for_each(|w| *w = 0.0);
+                self.w_twin.iter_mut().for_each(|w| *w = 0.0);
+            }
         }
         let sample = run.map(|r| r.last()).unwrap_or_default();
 
         let tip_m = self.w.last().copied().unwrap_or(0.0);
         ui.horizontal_wrapped(|ui| {
             ui.label(format!(
-                "tip {:+.3} mm (true scale), drawn x{:.0}; gap {:.2} mm",
+                "tip {:+.3} mm (true scale), drawn x{:.0}{}; gap {:.2} mm; grey ghost: the \
+                 uncontrolled twin",
                 tip_m * 1e3,
                 exaggeration,
+                if settings.auto_exaggeration {
+                    " (auto)"
+                } else {
+                    ""
+                },
                 gap_m * 1e3
             ));
-            if super::blade_gpu::available(ui.ctx()) {
-                ui.checkbox(&mut self.use_gpu, "wgpu pipeline");
-            } else {
-                ui.small("(egui painter; wgpu pipeline not available)");
+            if ui
+                .small_button("reset view")
+                .on_hover_text("Back to the first camera angle (drag rotates the view)")
+                .clicked()
+            {
+                let d = Self::default();
+                (self.yaw_rad, self.pitch_rad) = (d.yaw_rad, d.pitch_rad);
             }
             if run.is_none() {
                 ui.colored_label(
@@ -461,6 +516,24 @@ impl Panel for BladeView {
             ));
         } else {
             painter.add(Shape::mesh(cpu_mesh(&quads, &cam)));
+        }
+
+        // The uncontrolled twin as a translucent ghost plate at the same exaggeration.
+        if run.is_some() {
+            let mut ghost = Mesh::default();
+            let tint = Color32::from_rgba_unmultiplied(150, 150, 160, 90);
+            for (i, (x, w)) in self.xs.iter().zip(&self.w_twin).enumerate() {
+                let y = -(*w as f32) * exaggeration;
+                for z in [0.0, c] {
+                    ghost.colored_vertex(cam.project(cam.to_cam([*x as f32, y, z])), tint);
+                }
+                if i > 0 {
+                    let k = 2 * i as u32;
+                    ghost.add_triangle(k - 2, k - 1, k);
+                    ghost.add_triangle(k - 1, k + 1, k);
+                }
+            }
+            painter.add(Shape::mesh(ghost));
         }
 
         // Air jet: streaks from the nozzle to the leading edge, longer with air speed.
@@ -527,6 +600,20 @@ impl Panel for BladeView {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_automatic_exaggeration_shows_the_twins_swing_and_keeps_the_magnet_in_view() {
+        let (l, gap) = (0.8, 1e-3);
+        // A large swing: a tenth of the blade at the twin's peaks.
+        let e = auto_exaggeration(2e-3, l, gap);
+        assert!((2.5 * 2e-3 * e - 0.1 * l).abs() < 1e-9, "{e}");
+        // A small one: limited by the gap, which stays within 15 % of the blade.
+        let e = auto_exaggeration(1e-5, l, gap);
+        assert!((gap * e - 0.15 * l).abs() < 1e-9, "{e}");
+        // At rest, a moderate factor; always within the slider's range.
+        assert_eq!(auto_exaggeration(0.0, l, 0.0), 20.0);
+        assert_eq!(auto_exaggeration(1.0, l, gap), 1.0);
+    }
 
     /// Size of the test image [px].
     const W: u32 = 320;

@@ -193,11 +193,20 @@ impl Panel for ControlsPanel {
                 .logarithmic(true)
                 .text(labels::SPEED),
         );
-        ui.add(
-            egui::Slider::new(&mut s.exaggeration, 1.0..=500.0)
-                .logarithmic(true)
-                .text(labels::EXAGGERATION),
-        );
+        ui.horizontal(|ui| {
+            let moved = ui
+                .add(
+                    egui::Slider::new(&mut s.exaggeration, 1.0..=500.0)
+                        .logarithmic(true)
+                        .text(labels::EXAGGERATION),
+                )
+                .changed();
+            // Moving the slider overrides the automatic factor.
+            if moved {
+                s.auto_exaggeration = false;
+            }
+            ui.checkbox(&mut s.auto_exaggeration, "auto");
+        });
         ui.horizontal(|ui| {
             let l = ui.label("Seed");
             ui.add(egui::DragValue::new(&mut s.seed)).labelled_by(l.id);

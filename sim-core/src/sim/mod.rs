@@ -364,6 +364,12 @@ impl SimState {
         (&self.controlled.q, &self.controlled.v)
     }
 
+    /// Modal displacements and velocities of the uncontrolled twin (deviation from
+    /// equilibrium).
+    pub fn twin_modal_state(&self) -> (&[f64], &[f64]) {
+        (&self.twin.q, &self.twin.v)
+    }
+
     /// Sets the modal displacements and velocities of both plants (initial conditions).
     pub fn set_modal_state(&mut self, q: &[f64], v: &[f64]) {
         for p in [&mut self.controlled, &mut self.twin] {
