@@ -1,6 +1,6 @@
 //! Bode magnitude and phase, open vs closed loop, on a log-frequency axis.
 
-use egui_plot::{GridMark, Legend, Line, Plot, PlotPoints, VLine};
+use egui_plot::{GridMark, Legend, Line, PlotPoints, VLine};
 
 use sim_core::scenario::design::open_loop_response;
 use sim_core::synthesis::{DeltaMCheck, DeltaMCover, LoopResponse, log_frequencies_hz};
@@ -197,7 +197,7 @@ impl Panel for BodePanel {
                 p.vline(VLine::new(format!("mode {}", i + 1), f.log10()));
             }
         };
-        let mag = Plot::new("bode_mag")
+        let mag = super::plot("bode_mag")
             .height(h)
             .legend(Legend::default())
             .x_axis_formatter(log_axis)
@@ -231,7 +231,7 @@ impl Panel for BodePanel {
                 }
                 mark_modes(p);
             });
-        let phase = Plot::new("bode_phase")
+        let phase = super::plot("bode_phase")
             .height(h)
             .x_axis_formatter(log_axis)
             .x_axis_label("frequency [Hz]")

@@ -1,6 +1,6 @@
 //! Compare mode: two or three configurations on the same disturbance.
 
-use egui_plot::{Legend, Plot};
+use egui_plot::Legend;
 
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::model::RECENT_S;
@@ -81,7 +81,7 @@ impl Panel for ComparePanel {
             if !runs.iter().any(pick) {
                 continue;
             }
-            Plot::new(id)
+            super::plot(id)
                 .height(h)
                 .legend(Legend::default())
                 .y_axis_label(y)

@@ -1,7 +1,7 @@
 //! The thesis's figures made by the model, on request: the data of `sim_core::figures` (the
 //! same `bladesim reproduce --figures` draws as PNG), plotted here with egui_plot.
 
-use egui_plot::{Bar, BarChart, Legend, Plot};
+use egui_plot::{Bar, BarChart, Legend};
 use sim_core::figures::{self, CATALOGUE, Figure, MORE, NOT_MADE};
 
 use super::{Panel, PanelContext};
@@ -43,7 +43,7 @@ impl FiguresPanel {
 fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
     ui.label(egui::RichText::new(&p.title).strong());
     let log = p.log_x;
-    let mut plot = Plot::new(format!("figure_{id}_{k}"))
+    let mut plot = super::plot(format!("figure_{id}_{k}"))
         .height(220.0)
         .legend(Legend::default())
         .x_axis_label(if log {

@@ -1,7 +1,7 @@
 //! Force characterisation: thesis Table 3.1 against sim-core's electromagnet law (the one the
 //! engine steps and the design plant linearises).
 
-use egui_plot::{Legend, Line, Plot, PlotPoints, Points};
+use egui_plot::{Legend, Line, PlotPoints, Points};
 use sim_core::actuator::{Electromagnet, TABLE_3_1};
 
 use super::{Panel, PanelContext};
@@ -44,7 +44,7 @@ impl Panel for ForcePanel {
         ));
         let h = (ui.available_width() / 3.0).clamp(120.0, 220.0);
         let curves = model_curves();
-        Plot::new("force_plot")
+        super::plot("force_plot")
             .height(h)
             .legend(Legend::default())
             .x_axis_label("coil current [A]")

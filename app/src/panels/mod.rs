@@ -97,6 +97,17 @@ pub fn column_line(
     egui_plot::Line::new(name.into(), egui_plot::PlotPoints::from(kept))
 }
 
+/// Every plot of the app in the house style: the mouse wheel and a drag scroll the page
+/// instead of panning or zooming the plot (a stray scroll once left a Bode at -2800 dB in
+/// every later lesson step), so what is drawn is always the data's own range.
+pub fn plot(id: impl egui::AsIdSalt) -> egui_plot::Plot<'static> {
+    egui_plot::Plot::new(id)
+        .allow_scroll(false)
+        .allow_drag(false)
+        .allow_zoom(false)
+        .allow_boxed_zoom(false)
+}
+
 /// Okabe-Ito colours (distinct under the common colour-blindnesses), one per blade
 /// configuration, so a configuration has the same colour in every plot.
 pub fn config_colour(blade: crate::settings::BladeConfig) -> egui::Color32 {

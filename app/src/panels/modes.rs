@@ -2,7 +2,7 @@
 //! run, with or without the magnet's negative stiffness (`PlantModel::linear_modes`: the
 //! modes of the linearised plant the controllers are designed on).
 
-use egui_plot::{Legend, Line, Plot, PlotPoints};
+use egui_plot::{Legend, Line, PlotPoints};
 
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::settings::BladeLabels;
@@ -109,7 +109,7 @@ impl Panel for ModeShapesPanel {
                 .collect()
         };
         let h = (ui.available_width() / 4.0).clamp(120.0, 220.0);
-        Plot::new("mode_shape")
+        super::plot("mode_shape")
             .height(h)
             .legend(Legend::default())
             .x_axis_label("x along the blade [m]")

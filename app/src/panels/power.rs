@@ -1,6 +1,6 @@
 //! Actuator power and energy, MR vs PZT, as bars and over time.
 
-use egui_plot::{Bar, BarChart, Legend, Plot};
+use egui_plot::{Bar, BarChart, Legend};
 
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::settings::BladeLabels;
@@ -52,7 +52,7 @@ impl Panel for PowerPanel {
                 .collect();
             // The bars sit at x = 0, 1, 2: the axis names each by its configuration.
             let names: Vec<String> = runs.iter().map(|r| r.blade.label().to_owned()).collect();
-            Plot::new("power_bars")
+            super::plot("power_bars")
                 .height(h)
                 .y_axis_label("mean power [W]")
                 .show_x(false)
@@ -69,7 +69,7 @@ impl Panel for PowerPanel {
                 .show(&mut cols[0], |p| {
                     p.bar_chart(BarChart::new("mean power", bars))
                 });
-            Plot::new("power_time")
+            super::plot("power_time")
                 .height(h)
                 .y_axis_label("power [W]")
                 .legend(Legend::default())

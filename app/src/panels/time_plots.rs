@@ -1,7 +1,7 @@
 //! Tip displacement and control input against time, controlled and uncontrolled twin side
 //! by side.
 
-use egui_plot::{Legend, Plot};
+use egui_plot::Legend;
 
 use sim_core::sim::StepOutput;
 
@@ -63,7 +63,7 @@ impl Panel for TimePlots {
         let link = egui::Id::unique("time_link");
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
         let plot = |id: &str, y: &str| {
-            Plot::new(id.to_owned())
+            super::plot(id.to_owned())
                 .height(h)
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false])
