@@ -144,22 +144,22 @@ pub const CATALOGUE: &[FigureInfo] = &[
     info(
         "4.8",
         "Frequency responses of the weighting filters and uncertainty.",
-        "|Delta_m| under |W1| (4.8), MR patch",
+        "|Delta_m| under |W1| (4.8), MR-filled blade (section 4.4)",
     ),
     info(
         "4.9",
         "Frequency responses, a) the multi-objective controller, b) the closed-loop system.",
-        "MR patch Design-1: controller and closed loop",
+        "MR-filled Design-1: controller and closed loop (section 4.4)",
     ),
     info(
         "4.10",
         "Frequency responses of the weighting filters and uncertainty.",
-        "|Delta_m| under |W1| (4.8), MR-filled blade",
+        "|Delta_m| under |W1| (4.8), MR patch (section 4.5)",
     ),
     info(
         "4.11",
         "Frequency responses, a) the multi-objective controller, b) the closed-loop system.",
-        "MR-filled Design-1: controller and closed loop",
+        "MR patch Design-1: controller and closed loop (section 4.5)",
     ),
     info(
         "5.4",
@@ -361,10 +361,12 @@ pub fn figure(id: &str) -> Result<Figure, FigureError> {
         "3.6" => force_curves().map_err(sc_err)?,
         "3.8" => constant_current().map_err(sc_err)?,
         "4.6" | "4.7" => designs_compared(id == "4.6").map_err(|e| num(e.to_string()))?,
-        "4.8" => weights_vs_delta_m("mr-patch-h2hinf").map_err(|e| num(e.to_string()))?,
-        "4.10" => weights_vs_delta_m("mr-filled-h2hinf").map_err(|e| num(e.to_string()))?,
-        "4.9" => controller_and_loop("mr-patch-h2hinf").map_err(|e| num(e.to_string()))?,
-        "4.11" => controller_and_loop("mr-filled-h2hinf").map_err(|e| num(e.to_string()))?,
+        // Section 4.4 (Figures 4.8, 4.9) designs the MR-filled blade, section 4.5 (4.10, 4.11)
+        // the MR patch.
+        "4.8" => weights_vs_delta_m("mr-filled-h2hinf").map_err(|e| num(e.to_string()))?,
+        "4.10" => weights_vs_delta_m("mr-patch-h2hinf").map_err(|e| num(e.to_string()))?,
+        "4.9" => controller_and_loop("mr-filled-h2hinf").map_err(|e| num(e.to_string()))?,
+        "4.11" => controller_and_loop("mr-patch-h2hinf").map_err(|e| num(e.to_string()))?,
         "5.4" => angle_of_attack().map_err(sc_err)?,
         "5.7" => spectra("mr-patch-h2hinf").map_err(sc_err)?,
         "5.16" => spectra("pzt-patch-h2hinf").map_err(sc_err)?,

@@ -27,6 +27,8 @@ fn design_mixed_reports_bounds_norms_and_reductions() {
     assert!(hinf <= gamma * 1.001, "{hinf} > {gamma}");
     assert!(h2 <= nu * 1.001, "{h2} > {nu}");
     assert_eq!(v["closed_loop_stable"], true);
+    let margin = v["small_gain_margin"].as_f64().unwrap();
+    assert!(margin > 0.0 && margin < 1.0, "small-gain margin {margin}");
     let red: Vec<f64> = v["gain_reduction_db"]
         .as_array()
         .unwrap()

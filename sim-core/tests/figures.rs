@@ -169,9 +169,17 @@ fn static_figures_are_the_models_laws() {
         assert!(s.y.windows(2).all(|w| w[1] < w[0]), "{}", s.name);
     }
     // Figures 4.8, 4.10: (4.8) |Delta_m| <= |W1| over the design band (to 1.5 times the first
-    // neglected mode), the shipped calibrated weights.
-    for (id, preset) in [("4.8", "mr-patch-h2hinf"), ("4.10", "mr-filled-h2hinf")] {
-        let p = &fig(id).panels[0];
+    // neglected mode), the shipped calibrated weights; 4.8 is the MR-filled blade (section
+    // 4.4), 4.10 the MR patch (section 4.5).
+    for (id, preset) in [("4.8", "mr-filled-h2hinf"), ("4.10", "mr-patch-h2hinf")] {
+        let made = fig(id);
+        let blade = if id == "4.8" { "MR-filled" } else { "MR patch" };
+        assert!(
+            made.thesis_shows.contains(blade),
+            "{id}: {}",
+            made.thesis_shows
+        );
+        let p = &made.panels[0];
         let (dm, w1) = (series(p, "|Delta_m|"), series(p, "|W1|"));
         let f_next = modes_hz(preset)[2];
         for ((f, d), w) in dm.x.iter().zip(&dm.y).zip(&w1.y) {
@@ -259,7 +267,8 @@ fn the_responses_and_runs_of_the_other_figures_are_the_models() {
         let f = fig(id);
         let said: f64 = f.ours.split_whitespace().nth(5).unwrap().parse().unwrap();
         let b = &f.panels[1];
-        let m = if id == "4.9" {
+        // 4.9 is the MR-filled blade's loop (section 4.4), 4.11 the MR patch's (section 4.5).
+        let m = if id == "4.11" {
             m1
         } else {
             modes_hz("mr-filled-h2hinf")[0]

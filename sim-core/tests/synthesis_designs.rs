@@ -483,3 +483,31 @@ fn the_lumped_mr_patch_with_the_peaks_designs_in_a_rescaled_time() {
     assert!(r[2..].iter().all(|x| x.abs() < 1.0), "spillover: {r:?}");
     assert!(d.discrete_spectral_radius < 1.0);
 }
+
+#[test]
+fn every_shipped_design_has_a_small_gain_certificate_below_one() {
+    // Issue 29: max |Delta_m T| from 0.1 Hz to the highest modelled mode, the exact robust
+    // stability condition against the neglected modes that (4.8) over-bounds.
+    let mut seen = Vec::new();
+    for preset in BLADES {
+        for d in 1..=3u8 {
+            let sc = scenario(preset, Some(DesignMethod::Mixed), Some(d));
+            let design = design(&sc).unwrap().unwrap();
+            assert!(
+                matches!(design.source, DesignSource::Shipped(_)),
+                "{preset} {d}"
+            );
+            let m = design.small_gain_margin().unwrap();
+            assert!(
+                m > 0.0 && m < 1.0,
+                "{preset} Design-{d}: max |Delta_m T| = {m}"
+            );
+            seen.push(m);
+        }
+    }
+    // The certificate is not a constant: the designs differ.
+    assert!(
+        seen.iter().copied().fold(0.0, f64::max) > 1.5 * seen.iter().copied().fold(1.0, f64::min),
+        "{seen:?}"
+    );
+}

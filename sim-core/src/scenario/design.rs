@@ -158,6 +158,13 @@ impl ControllerDesign {
             .transpose()
     }
 
+    /// The small-gain certificate `max |Delta_m T|` of this loop
+    /// ([`crate::synthesis::small_gain_margin`]): below 1, robustly stable against the
+    /// neglected modes.
+    pub fn small_gain_margin(&self) -> Result<f64, SynthesisError> {
+        crate::synthesis::small_gain_margin(&self.plant, &self.continuous)
+    }
+
     /// This design (made on another plant) checked and evaluated on `model`'s plant: the
     /// checks of [`check_loop`] and the per-mode reduction there; the run-time controller is
     /// unchanged.

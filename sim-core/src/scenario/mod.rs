@@ -10,6 +10,7 @@
 //!
 //! Layer: the top of the crate (above `sim`, `synthesis` and `plant`).
 
+pub mod challenge;
 mod choices;
 pub mod design;
 mod error;

@@ -249,6 +249,47 @@ fn cover_on(
     })
 }
 
+/// The small-gain certificate of robust stability against the neglected modes: the largest
+/// `|Delta_m(jw) T(jw)|` from 0.1 Hz to the highest mode of the full-order model, where `T =
+/// L / (1 - L)`, `L = G_red K`, is the loop's complementary sensitivity on the reduced model
+/// (for `u = K y`). Below 1, the full-order loop is stable for every Delta_m of that size
+/// (the exact condition that (4.8) bounds from above); 4000 log-spaced points and every
+/// resonance of the full model.
+pub fn small_gain_margin(plant: &DesignPlant, k: &StateSpace) -> Result<f64, SynthesisError> {
+    let modes_hz: Vec<f64> = natural_frequencies_rad_s(&plant.full.a)?
+        .iter()
+        .map(|w| w / std::f64::consts::TAU)
+        .collect();
+    let Some(&fmax) = modes_hz.last() else {
+        return Err(SynthesisError::IllPosed(
+            "the full-order plant has no lightly damped mode".into(),
+        ));
+    };
+    let mut freqs = log_frequencies_hz(0.1, fmax, 4000);
+    freqs.extend(modes_hz.iter().copied());
+    let u_full = plant.full.subsystem(&[0], &[0])?;
+    let u_reduced = plant.reduced.subsystem(&[0], &[0])?;
+    let dm = crate::blade::multiplicative_uncertainty(&u_full, &u_reduced, &freqs)
+        .map_err(|e| SynthesisError::Numerical(format!("Delta_m: {e}")))?;
+    let g = FrequencyEvaluator::new(&u_reduced)?;
+    let kk = FrequencyEvaluator::new(k)?;
+    let one = Complex::new(1.0, 0.0);
+    let mut worst = 0.0_f64;
+    for (f, d) in freqs.iter().zip(&dm) {
+        let w = f * std::f64::consts::TAU;
+        let l = g.response_siso(w, 0, 0) * kk.response_siso(w, 0, 0);
+        let t = l / (one - l);
+        let v = d * t.norm();
+        if !v.is_finite() {
+            return Err(SynthesisError::Numerical(format!(
+                "small-gain margin: |Delta_m T| is not finite at {f:.3} Hz"
+            )));
+        }
+        worst = worst.max(v);
+    }
+    Ok(worst)
+}
+
 /// `|G_uy(0)|`, the static gain of the command channel of a design plant (m per unit
 /// command) that the designs normalise by; an error unless finite and non-zero.
 pub fn static_gain(plant: &StateSpace) -> Result<f64, SynthesisError> {

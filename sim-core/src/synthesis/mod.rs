@@ -24,7 +24,7 @@ pub mod weights;
 
 pub use analysis::{
     DeltaMCheck, DeltaMCover, LoopResponse, MODE_WINDOW_FRACTION, close_loop, delta_m_cover,
-    gain_reduction, log_frequencies_hz, loop_response, static_gain,
+    gain_reduction, log_frequencies_hz, loop_response, small_gain_margin, static_gain,
 };
 pub use design::{
     Design, LoopCheck, check_loop, check_loop_full_order, design_controller, generalized_for,

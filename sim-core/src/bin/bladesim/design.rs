@@ -78,6 +78,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         json!({"w1": w1.to_json(), "w2": w2.to_json(), "we": we.to_json(), "spec": d.weights})
     });
     let cover = d.delta_m_cover()?;
+    let small_gain = d.small_gain_margin()?;
     // The switching LQG is nonlinear: its reduction is measured on the running loop.
     let measured = sim_core::scenario::measure::measured_reduction_of(&sc, &d)?;
     let json = json!({
@@ -106,6 +107,7 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         "measured_reduction_db": measured.as_ref().map(|m| &m.reduction_db),
         "measured_reduction": measured,
         "delta_m_cover": cover,
+        "small_gain_margin": small_gain,
         "plant": d.plant.full.to_json(),
         "plant_source": "sim_core::plant::PlantModel of the scenario (the model the engine steps), linearised at its operating point",
     });

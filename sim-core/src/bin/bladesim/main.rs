@@ -4,6 +4,7 @@
 
 mod aero;
 mod bode;
+mod check;
 mod design;
 mod figures;
 mod flags;
@@ -141,6 +142,8 @@ enum Command {
     Reproduce(reproduce::Args),
     /// Robustness map: the nominal controller over added mass x air speed.
     Sweep(sweep::Args),
+    /// A design challenge: which of its criteria the preset's or your controller meets.
+    Check(check::Args),
 }
 
 fn main() -> ExitCode {
@@ -156,6 +159,7 @@ fn main() -> ExitCode {
         Command::Simulate(a) => simulate::run(a),
         Command::Reproduce(a) => reproduce::run(a),
         Command::Sweep(a) => sweep::run(a),
+        Command::Check(a) => check::run(a),
     };
     match result {
         Ok(report) => {

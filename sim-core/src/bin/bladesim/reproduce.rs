@@ -143,6 +143,9 @@ struct DesignResult {
     achieved_h2: Option<f64>,
     /// Time to design (live) or to check and evaluate (shipped), ms.
     solve_ms: f64,
+    /// The small-gain certificate max |Delta_m T| (below 1: robust against the neglected
+    /// modes; `synthesis::small_gain_margin`).
+    small_gain_margin: f64,
     /// The switching LQG's reduction at modes 1 and 2 measured on the running nonlinear loop
     /// (`scenario::measure`), with its seeds and spread; `None` for the linear designs.
     measured: Option<MeasuredReduction>,
@@ -181,6 +184,7 @@ fn design_of(preset: &'static str, live: bool, variant: Variant) -> Result<Desig
         .ok_or_else(|| format!("preset `{preset}` has no controller"))?;
     let live_design = d.source == DesignSource::Live;
     let measured = measured_reduction_of(&sc, &d).map_err(|e| e.to_string())?;
+    let small_gain_margin = d.small_gain_margin().map_err(|e| e.to_string())?;
     Ok(DesignResult {
         preset,
         method: d.method.id().to_owned(),
@@ -203,6 +207,7 @@ fn design_of(preset: &'static str, live: bool, variant: Variant) -> Result<Desig
         } else {
             t0.elapsed().as_secs_f64() * 1e3
         },
+        small_gain_margin,
         measured,
     })
 }
