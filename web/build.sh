@@ -92,7 +92,7 @@ echo "build: cargo rustc -p sim-core --lib --crate-type cdylib --target wasm32-w
 cargo rustc -p sim-core --lib --crate-type cdylib --target wasm32-wasip1 --profile "$PROFILE" \
   --features worker
 cp "target/wasm32-wasip1/$PROFILE/sim_core.wasm" "$DIST/bladesim_lmi.wasm"
-cp web/design-worker.js web/lmi-wasi.mjs "$DIST/"
+cp web/design-worker.js web/lmi-wasi.mjs web/sw.js "$DIST/"
 
 cp index.html "$DIST/index.html"
 if [ -d assets ]; then

@@ -21,11 +21,19 @@ const MIME = {
 };
 
 /** Starts the server; resolves to { server, url } once it listens. Port 0 picks a free port. */
-export function serve({ dir, port = 8080, host = "127.0.0.1" }) {
+export function serve({ dir, port = 8080, host = "127.0.0.1", prefix = "/" }) {
   const root = resolve(dir);
   const server = createServer(async (req, res) => {
     try {
-      const path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+      let path = decodeURIComponent(new URL(req.url, "http://x").pathname);
+      // Served under a subpath (as on a static host's project folder): only that folder exists.
+      if (prefix !== "/") {
+        if (!path.startsWith(prefix)) {
+          res.writeHead(404, { "Content-Type": "text/plain" }).end("not found");
+          return;
+        }
+        path = `/${path.slice(prefix.length)}`;
+      }
       let file = normalize(join(root, path));
       if (file !== root && !file.startsWith(root + sep)) {
         res.writeHead(403).end("forbidden");
@@ -45,7 +53,7 @@ export function serve({ dir, port = 8080, host = "127.0.0.1" }) {
   return new Promise((ok, fail) => {
     server.once("error", fail);
     server.listen(port, host, () => {
-      const url = `http://${host}:${server.address().port}/`;
+      const url = `http://${host}:${server.address().port}${prefix}`;
       ok({ server, url });
     });
   });

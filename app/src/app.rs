@@ -65,6 +65,11 @@ pub struct BladeApp {
     zoom_applied: Option<f32>,
     /// The lesson step whose panels were last opened.
     lesson_shown: Option<(String, usize)>,
+    /// The lesson step changed: scroll its first named panel into view this frame.
+    scroll_to_step_panel: bool,
+    /// What the last frame drew, for `state().plots` and `state().panels`.
+    plots_drawn: Vec<crate::panels::report::PlotReport>,
+    panels_drawn: Vec<crate::panels::report::PanelReport>,
     /// The shown step's text, look-at, question and answer with the model's numbers filled in
     /// ([`crate::lesson_numbers`]), made when the step is shown.
     lesson_texts: [String; 4],
@@ -167,6 +172,9 @@ impl BladeApp {
             painter: "wgpu",
             zoom_applied: None,
             lesson_shown: None,
+            scroll_to_step_panel: false,
+            plots_drawn: Vec::new(),
+            panels_drawn: Vec::new(),
             lesson_texts: Default::default(),
             answer_text: String::new(),
             lesson_check: None,
@@ -250,6 +258,7 @@ impl BladeApp {
         }
         self.lesson_shown = Some(at);
         self.show_answer = false;
+        self.scroll_to_step_panel = true;
         if let Ok(step) = crate::lessons::step(&self.settings.lesson, self.settings.lesson_step) {
             for (i, p) in self.panels.iter().enumerate() {
                 self.open[i] = step.panels.iter().any(|n| n == p.name());
@@ -327,7 +336,7 @@ impl BladeApp {
     }
 
     /// The lesson bar: where the lesson is, what to look at, the question, and the way on.
-    fn lesson_ui(&mut self, ui: &mut egui::Ui) {
+    fn lesson_ui(&mut self, ui: &mut egui::Ui, max_body_h: f32) {
         let Some(lesson) = crate::lessons::find(&self.settings.lesson) else {
             return;
         };
@@ -338,10 +347,43 @@ impl BladeApp {
         let n = lesson.steps.len();
         let mut go = None;
         egui::Frame::group(ui.style()).show(ui, |ui| {
+            // Where the lesson is and the way on stay in view; the step's text scrolls.
             ui.horizontal_wrapped(|ui| {
                 ui.strong(&lesson.title);
                 ui.label(format!("step {k} of {n}: {}", step.title));
+                if ui
+                    .add_enabled(k > 1, egui::Button::new("< Previous"))
+                    .clicked()
+                {
+                    go = Some((lesson.id.clone(), k - 1));
+                }
+                if ui.add_enabled(k < n, egui::Button::new("Next >")).clicked() {
+                    go = Some((lesson.id.clone(), k + 1));
+                }
+                let label = if self.show_answer {
+                    "Hide the answer"
+                } else {
+                    "Show the answer"
+                };
+                if ui.button(label).clicked() {
+                    self.show_answer = !self.show_answer;
+                }
+                if ui.button("Leave the lesson").clicked() {
+                    go = Some((String::new(), 0));
+                }
             });
+            egui::ScrollArea::vertical()
+                .max_height(max_body_h)
+                .show(ui, |ui| self.lesson_body(ui, step));
+        });
+        if let Some((id, k)) = go {
+            self.go_to_lesson(&id, k);
+        }
+    }
+
+    /// The lesson step's text, look-at, question, answer and answer check.
+    fn lesson_body(&mut self, ui: &mut egui::Ui, step: &crate::lessons::LessonStep) {
+        {
             let [text, look_at, question, answer] = &self.lesson_texts;
             ui.label(text);
             ui.label(egui::RichText::new(format!("Look at: {look_at}")).italics());
@@ -393,31 +435,6 @@ impl BladeApp {
                     None => {}
                 }
             }
-            ui.horizontal_wrapped(|ui| {
-                if ui
-                    .add_enabled(k > 1, egui::Button::new("< Previous"))
-                    .clicked()
-                {
-                    go = Some((lesson.id.clone(), k - 1));
-                }
-                if ui.add_enabled(k < n, egui::Button::new("Next >")).clicked() {
-                    go = Some((lesson.id.clone(), k + 1));
-                }
-                let label = if self.show_answer {
-                    "Hide the answer"
-                } else {
-                    "Show the answer"
-                };
-                if ui.button(label).clicked() {
-                    self.show_answer = !self.show_answer;
-                }
-                if ui.button("Leave the lesson").clicked() {
-                    go = Some((String::new(), 0));
-                }
-            });
-        });
-        if let Some((id, k)) = go {
-            self.go_to_lesson(&id, k);
         }
     }
 
@@ -473,6 +490,8 @@ impl BladeApp {
         // Simulation first, then draw what it computed.
         self.model.poll_designs();
         self.model.set_control_on(self.settings.control_on);
+        self.model
+            .set_load(self.settings.air_speed_m_s, self.settings.aoa_deg);
         if self.model.design_pending() {
             // Keep polling a design running on a worker thread even when paused.
             ctx.request_repaint_after(std::time::Duration::from_millis(100));
@@ -583,6 +602,14 @@ impl BladeApp {
                 }
             });
 
+        // The lesson bar stays pinned under the top bar while the panels scroll.
+        if crate::lessons::find(&self.settings.lesson).is_some() {
+            let max_h = (ctx.content_rect().height() * 0.3).max(100.0);
+            egui::Panel::top("lesson_bar")
+                .frame(no_fill(egui::Frame::side_top_panel(&style)))
+                .show(ui, |ui| self.lesson_ui(ui, max_h));
+        }
+
         let controls_ui = |ui: &mut egui::Ui, this: &mut Self| {
             let mut cx = PanelContext {
                 settings: &mut this.settings,
@@ -615,24 +642,46 @@ impl BladeApp {
                 });
         }
 
+        // On a narrow screen and in presentation mode the controls float over the page (an
+        // overlay on the right), so opening them does not push the blade and plots away.
+        if narrow && self.show_controls_narrow {
+            let mut open = true;
+            let height = (ctx.content_rect().height() - 90.0).max(120.0);
+            egui::Window::new("Controls")
+                .open(&mut open)
+                .anchor(egui::Align2::RIGHT_TOP, egui::vec2(-8.0, 56.0))
+                .default_width(300.0)
+                .max_height(height)
+                .collapsible(false)
+                .resizable(false)
+                .show(&ctx, |ui| {
+                    egui::ScrollArea::vertical().show(ui, |ui| {
+                        let (r, s) = controls_ui(ui, self);
+                        cx_rebuild |= r;
+                        cx_step |= s;
+                    });
+                });
+            self.show_controls_narrow = open;
+        }
+
         egui::CentralPanel::default()
             .frame(no_fill(egui::Frame::central_panel(&style)))
             .show(ui, |ui| {
                 egui::ScrollArea::vertical().show(ui, |ui| {
-                    if narrow && self.show_controls_narrow {
-                        let (r, s) = controls_ui(ui, self);
-                        cx_rebuild |= r;
-                        cx_step |= s;
-                        ui.separator();
-                    }
                     if self.settings.presentation {
                         self.key_numbers_ui(ui);
                     }
                     self.verdict_ui(ui);
-                    self.lesson_ui(ui);
                     if self.settings.all_panels {
                         self.open.iter_mut().for_each(|o| *o = true);
                     }
+                    let visible = ui.clip_rect();
+                    let step_panels =
+                        crate::lessons::step(&self.settings.lesson, self.settings.lesson_step)
+                            .map(|s| s.panels.clone())
+                            .unwrap_or_default();
+                    self.panels_drawn.clear();
+                    let _ = crate::panels::report::take_errors(ui.ctx());
                     for i in 0..self.panels.len() {
                         let name = self.panels[i].name();
                         let header = egui::CollapsingHeader::new(name)
@@ -658,6 +707,22 @@ impl BladeApp {
                         if resp.header_response.clicked() {
                             self.open[i] = !self.open[i];
                         }
+                        // A new lesson step brings its first named panel to the top.
+                        if self.scroll_to_step_panel
+                            && self.open[i]
+                            && step_panels.iter().any(|n| n == name)
+                        {
+                            resp.header_response.scroll_to_me(Some(egui::Align::TOP));
+                            self.scroll_to_step_panel = false;
+                        }
+                        self.panels_drawn.push(crate::panels::report::panel_report(
+                            name,
+                            self.open[i],
+                            resp.header_response.rect,
+                            resp.body_response.as_ref().map(|b| b.rect),
+                            visible,
+                            crate::panels::report::take_errors(ui.ctx()),
+                        ));
                         if let Some((r, s)) = resp.body_returned {
                             cx_rebuild |= r;
                             cx_step |= s;
@@ -666,6 +731,8 @@ impl BladeApp {
                 });
             });
 
+        self.scroll_to_step_panel = false;
+        self.plots_drawn = crate::panels::report::take_plots(&ctx);
         rebuild |= cx_rebuild;
         step |= cx_step;
         if rebuild {
@@ -816,6 +883,8 @@ impl BladeApp {
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,
             lesson_texts: (!self.settings.lesson.is_empty()).then(|| self.lesson_texts.clone()),
+            plots: self.plots_drawn.clone(),
+            panels: self.panels_drawn.clone(),
             lesson_check: self
                 .lesson_check
                 .as_ref()

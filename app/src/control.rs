@@ -90,11 +90,7 @@ pub fn start(sc: &Scenario) -> Job {
         Err(e) => return Job::Ready(Err(e.to_string())),
         Ok(None) => {}
     }
-    let key = format!(
-        "{}|{}",
-        serde_json::to_string(&sc.plant_spec()).unwrap_or_default(),
-        serde_json::to_string(&sc.controller).unwrap_or_default()
-    );
+    let key = job_key(sc);
     let Ok(mut flying) = in_flight().lock() else {
         return Job::Ready(Err("design: internal lock poisoned".into()));
     };
@@ -111,10 +107,19 @@ pub fn start(sc: &Scenario) -> Job {
     #[cfg(not(target_arch = "wasm32"))]
     {
         let (sc, out, k) = (sc.clone(), slot.clone(), key.clone());
+        WORKER_THREADS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
         let spawned = std::thread::Builder::new()
             .name("bladesim-design".into())
-            .spawn(move || finish(&k, &out, run(&sc)));
+            .spawn(move || {
+                let result = run(&sc);
+                // A cancelled design's slot is filled already and its key gone.
+                if out.get().is_none() {
+                    finish(&k, &out, result);
+                }
+                WORKER_THREADS.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+            });
         if let Err(e) = spawned {
+            WORKER_THREADS.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
             finish(
                 &key,
                 &slot,
@@ -123,6 +128,54 @@ pub fn start(sc: &Scenario) -> Job {
         }
     }
     Job::Pending(slot)
+}
+
+/// The key of a scenario's design job: its plant and its controller section.
+fn job_key(sc: &Scenario) -> String {
+    format!(
+        "{}|{}",
+        serde_json::to_string(&sc.plant_spec()).unwrap_or_default(),
+        serde_json::to_string(&sc.controller).unwrap_or_default()
+    )
+}
+
+/// Native design threads still running (a cancelled one runs to its end unheard).
+#[cfg(not(target_arch = "wasm32"))]
+static WORKER_THREADS: std::sync::atomic::AtomicUsize = std::sync::atomic::AtomicUsize::new(0);
+
+/// Native design threads still running (tests wait for them before the process ends).
+#[cfg(not(target_arch = "wasm32"))]
+pub fn running_worker_threads() -> usize {
+    WORKER_THREADS.load(std::sync::atomic::Ordering::SeqCst)
+}
+
+/// Cancels the running designs that no longer apply: those of a scenario not in `wanted`
+/// (a switch of controller, weights, preset or blade), so only the latest requests run. In the
+/// page one design worker runs them all: when any must go it is stopped, and the designs still
+/// wanted start anew on their next [`start`].
+pub fn cancel_stale(wanted: &[Scenario]) {
+    let keep: Vec<String> = wanted.iter().map(job_key).collect();
+    let stale: Vec<String> = in_flight()
+        .lock()
+        .map(|f| f.keys().filter(|k| !keep.contains(k)).cloned().collect())
+        .unwrap_or_default();
+    if stale.is_empty() {
+        return;
+    }
+    #[cfg(target_arch = "wasm32")]
+    {
+        cancel();
+    }
+    #[cfg(not(target_arch = "wasm32"))]
+    {
+        let slots: Vec<Arc<OnceLock<DesignResult>>> = in_flight()
+            .lock()
+            .map(|mut f| stale.iter().filter_map(|k| f.remove(k)).collect())
+            .unwrap_or_default();
+        for slot in slots {
+            let _ = slot.set(Err(CANCELLED.to_owned()));
+        }
+    }
 }
 
 /// Cancels the designs still running: their jobs report [`CANCELLED`] (natively the thread
@@ -190,7 +243,25 @@ pub fn source(d: &ControllerDesign) -> String {
     }
 }
 
-/// One line with the norms, the command limits and the attenuation of modes 1 to 3.
+/// One line a student reads: the peak reduction at modes 1 to 3 (the Bode's numbers).
+pub fn reductions(d: &ControllerDesign) -> String {
+    let mut parts = Vec::new();
+    for (i, (f, r)) in d
+        .mode_freqs_hz
+        .iter()
+        .zip(&d.gain_reduction_db)
+        .take(3)
+        .enumerate()
+    {
+        parts.push(format!("mode {} ({f:.1} Hz) {:+.1} dB", i + 1, -r));
+    }
+    if parts.is_empty() {
+        return String::new();
+    }
+    format!("peak reduction: {}", parts.join(", "))
+}
+
+/// The solver's line (behind a "details" fold): norms and bounds, and the command limits.
 pub fn norms(d: &ControllerDesign) -> String {
     let mut parts = Vec::new();
     for (name, v) in [
@@ -202,15 +273,6 @@ pub fn norms(d: &ControllerDesign) -> String {
         if v.is_finite() {
             parts.push(format!("{name} {v:.3}"));
         }
-    }
-    for (i, (f, r)) in d
-        .mode_freqs_hz
-        .iter()
-        .zip(&d.gain_reduction_db)
-        .take(3)
-        .enumerate()
-    {
-        parts.push(format!("mode {} ({f:.1} Hz) {:+.1} dB", i + 1, -r));
     }
     let (lo, hi) = d.command_limits;
     if lo.is_finite() || hi.is_finite() {
@@ -225,6 +287,12 @@ mod tests {
     use crate::settings::BladeConfig;
 
     fn scenario(controller: DesignMethod, weights: bool) -> Scenario {
+        edited(controller, weights, 1.01)
+    }
+
+    /// The MR patch's scenario with `controller`; with `weights`, its design's epsilon times
+    /// `factor` (edited weights: never from a shipped file).
+    fn edited(controller: DesignMethod, weights: bool, factor: f64) -> Scenario {
         let mut s = Settings {
             blade: BladeConfig::MrPatch,
             controller,
@@ -235,7 +303,7 @@ mod tests {
             let sc = crate::engine::scenario(&s, s.blade).expect("scenario");
             let d = design(&sc).expect("design").expect("a controller");
             s.weights = d.weights.map(|mut w| {
-                w.epsilon *= 1.01;
+                w.epsilon *= factor;
                 w
             });
         }
@@ -263,6 +331,22 @@ mod tests {
             panic!("a live LMI runs on a worker thread");
         };
         assert!(Arc::ptr_eq(&x, &y), "one worker per design");
+        // Another edit while it runs: the first request no longer applies and is cancelled at
+        // once (issue 28 item 6); the latest runs on.
+        let sc2 = edited(DesignMethod::Mixed, true, 1.02);
+        let Job::Pending(z) = start(&sc2) else {
+            panic!("a second live LMI");
+        };
+        cancel_stale(std::slice::from_ref(&sc2));
+        assert!(
+            matches!(x.get(), Some(Err(e)) if e == CANCELLED),
+            "the stale design is cancelled: {:?}",
+            x.get()
+        );
+        assert!(z.get().is_none(), "the latest design still runs");
+        cancel_stale(std::slice::from_ref(&sc2));
+        assert!(z.get().is_none(), "a wanted design is never cancelled");
+        let x = z;
         // Wait for the worker: a test process that exits while the LMI runs tears down the
         // BLAS and thread pools under it (a SIGSEGV after every test had passed, seen in CI).
         let t0 = std::time::Instant::now();
@@ -278,6 +362,10 @@ mod tests {
             matches!(done, Ok(Some(d)) if d.source == DesignSource::Live),
             "{done:?}"
         );
+        while running_worker_threads() > 0 {
+            assert!(t0.elapsed().as_secs() < 300, "a cancelled LMI never ended");
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
     }
 
     #[test]
@@ -290,8 +378,14 @@ mod tests {
         );
         let n = norms(&d);
         assert!(
-            n.contains("mode 1") && n.contains("command limited to -2.00"),
+            n.contains("gamma bound") && n.contains("command limited to -2.00"),
             "{n}"
+        );
+        // what the class reads: the peak reductions, no solver data
+        let r = reductions(&d);
+        assert!(
+            r.starts_with("peak reduction: mode 1") && !r.contains("gamma"),
+            "{r}"
         );
     }
 }

@@ -35,6 +35,9 @@ pub trait EngineRun {
     fn actuator_position_m(&self) -> Option<f64>;
     /// Magnet gap at the static equilibrium [m] (electromagnet configurations only).
     fn gap_m(&self) -> Option<f64>;
+    /// The bias current above which the blade is pulled onto the magnet [A] (electromagnet
+    /// configurations only).
+    fn critical_bias_current_a(&self) -> Option<f64>;
     /// The run's scenario (with the settings' controller section).
     fn scenario(&self) -> &Scenario;
     /// Installs `controller` in the running simulation (it starts from zero state; the
@@ -43,6 +46,9 @@ pub trait EngineRun {
     /// Holds the installed controller back (`false`, the engine's override) or lets the
     /// schedule run it (`true`); the switch is bumpless (sim-core's `bumpless_switch`).
     fn set_control_on(&mut self, on: bool);
+    /// Changes the air speed and angle of attack of the running simulation (no restart: the
+    /// change of the steady force acts as a step on both plants); on error nothing changes.
+    fn set_load(&mut self, air_speed_m_s: f64, aoa_deg: f64) -> Result<(), String>;
 }
 
 /// Builds one run of `blade` with the settings, without a controller (the model installs
@@ -88,6 +94,29 @@ pub fn scenario(settings: &Settings, blade: BladeConfig) -> Result<Scenario, Str
     // The user's choices through sim-core's one rule (the CLI's flags take the same path).
     sc.with_choices(&choices(settings))
         .map_err(|e| e.to_string())
+}
+
+/// The blades the settings run: the main blade, then the compare blades not already in.
+pub fn blades(settings: &Settings) -> Vec<BladeConfig> {
+    let mut wanted = vec![settings.blade];
+    for blade in &settings.compare {
+        if !wanted.contains(blade) {
+            wanted.push(*blade);
+        }
+    }
+    wanted
+}
+
+/// Whether every run of the settings can start: its scenario and plant build (a bias above
+/// the configuration's critical current is refused here, naming that current), so a patch the
+/// engine cannot run is refused before it is stored.
+pub fn check_runnable(settings: &Settings) -> Result<(), String> {
+    for blade in blades(settings) {
+        scenario(settings, blade)?
+            .plant_model()
+            .map_err(|e| e.to_string())?;
+    }
+    Ok(())
 }
 
 /// The settings as sim-core's [`Choices`]: load, plant, sensor, seed and controller.
@@ -212,6 +241,10 @@ impl EngineRun for SimRun {
             .map(|_| self.sim.equilibrium_gap_m())
     }
 
+    fn critical_bias_current_a(&self) -> Option<f64> {
+        self.sim.critical_bias_current_a()
+    }
+
     fn scenario(&self) -> &Scenario {
         &self.sc
     }
@@ -222,5 +255,14 @@ impl EngineRun for SimRun {
 
     fn set_control_on(&mut self, on: bool) {
         self.state.set_override((!on).then_some(false));
+    }
+
+    fn set_load(&mut self, air_speed_m_s: f64, aoa_deg: f64) -> Result<(), String> {
+        self.sim
+            .set_load(&mut self.state, air_speed_m_s, aoa_deg)
+            .map_err(|e| e.to_string())?;
+        self.sc.load.air_speed_m_s = air_speed_m_s;
+        self.sc.load.aoa_deg = aoa_deg;
+        Ok(())
     }
 }

@@ -31,6 +31,106 @@ pub struct LessonStep {
     /// A number the student types in, checked against the model.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub check: Option<LessonCheck>,
+    /// What the step asks the student to do and what that changes (the set-up leaves it
+    /// undone, so there is a before and an after).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub action: Option<LessonAction>,
+}
+
+/// A step's action: the student's change as a settings patch and what it should change.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LessonAction {
+    /// The change the text asks for (fields of `bladesim.set`).
+    #[serde(rename = "do")]
+    pub patch: serde_json::Map<String, serde_json::Value>,
+    /// What should follow, each on one of the model's numbers.
+    pub expect: Vec<LessonExpectation>,
+}
+
+/// One expected effect of an action on a model number (a placeholder of
+/// [`crate::lesson_numbers`], `{mode_hz:1}`): its direction, and bounds after the action.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LessonExpectation {
+    /// The number.
+    pub value: String,
+    /// `up` or `down` from before to after.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub change: Option<Direction>,
+    /// After the action it is above this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub above: Option<f64>,
+    /// After the action it is below this.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub below: Option<f64>,
+}
+
+/// Which way a number moves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Direction {
+    /// Larger after.
+    Up,
+    /// Smaller after.
+    Down,
+}
+
+/// One number of an action, before and after it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ActionOutcome {
+    /// The placeholder.
+    pub value: String,
+    /// For the step's set-up (asked only for a direction: before the action there may be no
+    /// such number, a reduction without a controller).
+    pub before: Option<f64>,
+    /// With the action applied.
+    pub after: f64,
+    /// Whether the expectation holds.
+    pub holds: bool,
+}
+
+/// The action of `step` tried on `setup` (the step's settings): each expected number before
+/// and after, or why the action cannot be tried (refused, or already done in the set-up).
+pub fn try_action(
+    step: &LessonStep,
+    setup: &crate::settings::Settings,
+) -> Option<Result<Vec<ActionOutcome>, String>> {
+    let action = step.action.as_ref()?;
+    let number = |s: &crate::settings::Settings, v: &str| -> Result<f64, String> {
+        let text = crate::lesson_numbers::fill(v, s).map_err(|e| e.to_string())?;
+        text.trim()
+            .parse::<f64>()
+            .map_err(|e| format!("'{v}' gives '{text}': {e}"))
+    };
+    let run = || -> Result<Vec<ActionOutcome>, String> {
+        let after_settings =
+            setup.patched(&serde_json::Value::Object(action.patch.clone()).to_string())?;
+        if after_settings == *setup {
+            return Err("the set-up has done the action already: no before and after".into());
+        }
+        action
+            .expect
+            .iter()
+            .map(|e| {
+                let before = e.change.map(|_| number(setup, &e.value)).transpose()?;
+                let after = number(&after_settings, &e.value)?;
+                let holds = match (e.change, before) {
+                    (Some(Direction::Up), Some(b)) => after > b,
+                    (Some(Direction::Down), Some(b)) => after < b,
+                    _ => true,
+                } && e.above.is_none_or(|a| after > a)
+                    && e.below.is_none_or(|b| after < b);
+                Ok(ActionOutcome {
+                    value: e.value.clone(),
+                    before,
+                    after,
+                    holds,
+                })
+            })
+            .collect()
+    };
+    Some(run())
 }
 
 /// A number a step asks for: the model's value of `value` (a placeholder of
@@ -217,6 +317,71 @@ mod tests {
         ids.sort_unstable();
         ids.dedup();
         assert_eq!(ids.len(), FILES.len(), "lesson ids are unique");
+    }
+
+    #[test]
+    fn every_action_a_step_asks_for_is_undone_by_its_set_up_and_does_what_it_says() {
+        // Issue 26 item 2: a before and an after, checked on the model.
+        let mut tried = 0;
+        for l in all() {
+            for (k, st) in l.steps.iter().enumerate() {
+                let setup = crate::settings::Settings::default()
+                    .patched(&format!(
+                        r#"{{"lesson": "{}", "lesson_step": {}}}"#,
+                        l.id,
+                        k + 1
+                    ))
+                    .unwrap_or_else(|e| panic!("{} step {}: {e}", l.id, k + 1));
+                let Some(outcome) = try_action(st, &setup) else {
+                    continue;
+                };
+                let outcome = outcome.unwrap_or_else(|e| panic!("{} step {}: {e}", l.id, k + 1));
+                assert!(
+                    !outcome.is_empty(),
+                    "{} step {}: nothing expected",
+                    l.id,
+                    k + 1
+                );
+                for o in &outcome {
+                    assert!(o.holds, "{} step {}: {o:?}", l.id, k + 1);
+                }
+                tried += 1;
+            }
+        }
+        assert!(tried >= 4, "{tried} steps declare an action");
+    }
+
+    #[test]
+    fn an_action_the_set_up_has_done_already_is_refused() {
+        let mut st = step("electromagnet", 2).unwrap().clone();
+        let setup = crate::settings::Settings::default()
+            .patched(r#"{"lesson": "electromagnet", "lesson_step": 2}"#)
+            .unwrap();
+        let mut patch = serde_json::Map::new();
+        patch.insert("bias_current_a".into(), setup.bias_current_a.into());
+        st.action = Some(LessonAction {
+            patch,
+            expect: Vec::new(),
+        });
+        let e = try_action(&st, &setup).unwrap().unwrap_err();
+        assert!(e.contains("already"), "{e}");
+        // an expectation that does not hold is reported as such
+        let mut patch = serde_json::Map::new();
+        patch.insert("bias_current_a".into(), 3.0.into());
+        st.action = Some(LessonAction {
+            patch,
+            expect: vec![LessonExpectation {
+                value: "{mode_hz:1}".into(),
+                change: Some(Direction::Up),
+                above: None,
+                below: None,
+            }],
+        });
+        let o = try_action(&st, &setup).unwrap().unwrap();
+        assert!(
+            !o[0].holds && o[0].before.is_some_and(|b| o[0].after < b),
+            "{o:?}"
+        );
     }
 
     #[test]

@@ -207,13 +207,7 @@ impl Model {
         self.error = None;
         self.warning = None;
         self.accumulator_s = 0.0;
-        let mut wanted = vec![settings.blade];
-        for blade in &settings.compare {
-            if !wanted.contains(blade) {
-                wanted.push(*blade);
-            }
-        }
-        for blade in wanted {
+        for blade in crate::engine::blades(settings) {
             match build_run(settings, blade) {
                 Ok(engine) => self
                     .runs
@@ -235,6 +229,13 @@ impl Model {
     pub fn set_controller(&mut self, settings: &Settings) {
         self.warning = None;
         self.controller_generation += 1;
+        // Designs of an earlier choice that still run are cancelled: only the latest runs.
+        let wanted: Vec<_> = self
+            .runs
+            .iter()
+            .filter_map(|r| crate::engine::scenario(settings, r.blade).ok())
+            .collect();
+        crate::control::cancel_stale(&wanted);
         let label = if settings.controller == DesignMethod::Off {
             "no control".to_owned()
         } else {
@@ -312,6 +313,24 @@ impl Model {
             }
         }
         true
+    }
+
+    /// The settings' air jet on every run whose load differs (call every frame: cheap): the
+    /// runs go on, time included.
+    pub fn set_load(&mut self, air_speed_m_s: f64, aoa_deg: f64) {
+        for run in &mut self.runs {
+            let l = &run.scenario.load;
+            if (l.air_speed_m_s, l.aoa_deg) == (air_speed_m_s, aoa_deg) {
+                continue;
+            }
+            match run.engine.set_load(air_speed_m_s, aoa_deg) {
+                Ok(()) => {
+                    run.scenario.load.air_speed_m_s = air_speed_m_s;
+                    run.scenario.load.aoa_deg = aoa_deg;
+                }
+                Err(e) => self.warning = Some(e),
+            }
+        }
     }
 
     /// The Control ON/OFF toggle on every run (call every frame: cheap).

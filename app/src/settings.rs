@@ -431,7 +431,8 @@ impl Settings {
                 self.compare.len()
             ));
         }
-        Ok(())
+        // Last: a bias the engine cannot run (above the critical current) is refused here.
+        crate::engine::check_runnable(self)
     }
 
     /// Applies a preset (thesis experiment) and records it in `preset`: the blade, controller,
@@ -439,6 +440,8 @@ impl Settings {
     /// outside the app's ranges are clamped into them), view settings kept.
     pub fn apply_preset(&mut self, preset: Preset) {
         let keep = Self {
+            // A preset changes the experiment, not whether the page runs (issue 28 item 8).
+            paused: self.paused,
             exaggeration: self.exaggeration,
             auto_exaggeration: self.auto_exaggeration,
             debug_overlay: self.debug_overlay,
@@ -502,6 +505,9 @@ impl Settings {
         let strip = |s: &Self| Self {
             paused: false,
             control_on: true,
+            // The load changes the running simulation (`Model::set_load`).
+            air_speed_m_s: 0.0,
+            aoa_deg: 0.0,
             sim_speed: 1.0,
             exaggeration: 1.0,
             auto_exaggeration: true,
@@ -521,6 +527,12 @@ impl Settings {
             ..s.clone()
         };
         strip(self) != strip(other)
+    }
+
+    /// Whether going from `self` to `other` changes the air jet (air speed, angle of attack):
+    /// the running simulation takes the new load without a restart.
+    pub fn load_changed(&self, other: &Self) -> bool {
+        self.air_speed_m_s != other.air_speed_m_s || self.aoa_deg != other.aoa_deg
     }
 
     /// Whether going from `self` to `other` changes the controller (method, weighting design
@@ -662,7 +674,9 @@ impl Settings {
             s.lesson_step = 0;
         }
         // Changing the run without naming a preset leaves the preset (as the controls do).
-        if !with_preset && (self.needs_rebuild(&s) || self.controller_changed(&s)) {
+        if !with_preset
+            && (self.needs_rebuild(&s) || self.controller_changed(&s) || self.load_changed(&s))
+        {
             s.preset = Preset::Custom;
         }
         s.validate()?;
@@ -898,6 +912,46 @@ mod tests {
         assert_eq!(
             (q.preset, q.air_speed_m_s, q.seed),
             (Preset::SwitchingLqg, 15.0, 9)
+        );
+    }
+
+    #[test]
+    fn a_bias_the_engine_cannot_run_is_refused_and_not_stored() {
+        // issue 28 item 5: 4.5 A on the MR patch was accepted, stored, and left the page dead
+        let s = Settings::default();
+        for (blade, bias) in [("mr-patch", 4.5), ("mr-patch", 4.2), ("mr-filled", 17.0)] {
+            let patch =
+                format!(r#"{{"blade": "{blade}", "controller": "off", "bias_current_a": {bias}}}"#);
+            let err = s.patched(&patch).unwrap_err();
+            assert!(
+                err.contains("bias_current_a") && err.contains("critical"),
+                "{blade} {bias}: {err}"
+            );
+            // stored, it falls back to the default bias with a warning naming the field
+            let stored = format!(r#"{{"blade": "{blade}", "bias_current_a": {bias}}}"#);
+            let (read, warnings) = Settings::from_json_fieldwise(&stored);
+            assert_eq!(read.bias_current_a, s.bias_current_a, "{warnings:?}");
+            assert!(
+                warnings.iter().any(|w| w.contains("'bias_current_a'")),
+                "{warnings:?}"
+            );
+            assert!(crate::engine::check_runnable(&read).is_ok());
+        }
+        // a preset keeps a paused page paused (issue 28 item 8)
+        let paused = Settings {
+            paused: true,
+            ..Settings::default()
+        };
+        assert!(
+            paused
+                .patched(r#"{"preset": "mr-filled-h2hinf"}"#)
+                .unwrap()
+                .paused
+        );
+        // a bias below the critical current still runs
+        assert!(
+            s.patched(r#"{"blade": "mr-patch", "bias_current_a": 3}"#)
+                .is_ok()
         );
     }
 

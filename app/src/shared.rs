@@ -105,6 +105,11 @@ pub struct StateSnapshot {
     /// The check of the student's answer (`set({"lesson_answer": x})`): `{expected, given,
     /// correct}`, the expected value the model's for the running settings.
     pub lesson_check: Option<crate::lessons::CheckResult>,
+    /// Every plot drawn in the last frame: `{id, x_range, y_range, data_x_range,
+    /// data_y_range}` (ranges `[min, max]` in the plot's units; data ranges where known).
+    pub plots: Vec<crate::panels::report::PlotReport>,
+    /// Every panel of the page in the last frame: `{id, open, rect, on_screen, errors}`.
+    pub panels: Vec<crate::panels::report::PanelReport>,
     /// Frames drawn so far.
     pub frames: u64,
     /// Last error (bad input, engine failure), if any.

@@ -42,11 +42,15 @@ fn controller_radio_switches_the_controller() {
         "{}",
         snap.fragment
     );
-    // Where the design comes from is shown next to the radio buttons.
+    // What runs is shown next to the radio buttons; where it comes from behind "details".
     assert!(
-        h.query_by_label_contains("LQG (linear about the bias current), designed live")
+        h.query_by_label_contains("MR patch: LQG (linear about the bias current)")
             .is_some()
     );
+    assert!(h.query_by_label_contains("designed live").is_none());
+    h.get_by_label("details").click();
+    h.run_steps(2);
+    assert!(h.query_by_label_contains("designed live").is_some());
     // The Hinf radio shows the weighting-design choice.
     h.get_by_label(DesignMethod::Hinf.label()).click();
     h.run_steps(2);
@@ -179,10 +183,11 @@ fn air_speed_slider_changes_the_load() {
     assert!(slow.tip_rms_1s_uncontrolled_m > 0.0, "{:?}", slow.error);
     h.get_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
         .set_value_accesskit(15.0);
+    let t_before = h.state().model.time_s();
     h.run_steps(1);
     assert!(
-        h.state().model.time_s() < 1.0,
-        "a new load restarts the runs"
+        h.state().model.time_s() >= t_before,
+        "a new load changes the running simulation: time goes on"
     );
     run_sim(&mut h, 3.0);
     let fast = h.state().shared().snapshot();
@@ -653,6 +658,49 @@ fn presentation_mode_toggles_by_key_and_by_set_and_shows_the_runs_numbers() {
     h.key_press(egui::Key::P);
     h.run_steps(2);
     assert!(!h.state().settings.presentation);
+}
+
+#[test]
+fn in_presentation_mode_the_controls_float_over_the_page_and_push_nothing() {
+    let mut h = harness([1920.0, 1080.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"preset": "mr-patch-h2hinf", "presentation": true, "paused": true}"#)
+        .unwrap();
+    h.run_steps(4);
+    let panel_rect = |h: &Harness<'static, BladeApp>, id: &str| {
+        h.state()
+            .snapshot()
+            .panels
+            .iter()
+            .find(|p| p.id == id)
+            .and_then(|p| p.rect)
+            .expect("panel reported")
+    };
+    let before = panel_rect(&h, "Tip motion and control input");
+    h.get_by_label("Controls").click();
+    h.run_steps(3);
+    assert!(
+        h.query_by_role_and_label(egui::accesskit::Role::Slider, labels::AIR_SPEED)
+            .is_some(),
+        "the controls are open"
+    );
+    let after = panel_rect(&h, "Tip motion and control input");
+    assert_eq!(before, after, "opening the controls moved the tip plots");
+    let snap = h.state().snapshot();
+    let tip = snap
+        .panels
+        .iter()
+        .find(|p| p.id == "Tip motion and control input");
+    assert!(
+        tip.is_some_and(|p| p.open && p.errors.is_empty()),
+        "{tip:?}"
+    );
+    assert!(
+        snap.plots.iter().any(|p| p.id == "tip_controlled"),
+        "{:?}",
+        snap.plots
+    );
 }
 
 #[test]

@@ -5,6 +5,7 @@
 import { execFileSync } from "node:child_process";
 import { readFileSync, writeFileSync } from "node:fs";
 import {
+  DIST,
   ROOT,
   artifact,
   assert,
@@ -387,6 +388,7 @@ await test("every step of every lesson is reached by set() and by its link", asy
   const listed = (await state(page)).lessons;
   assert(listed.length === lessons.length, `state().lessons has ${listed.length}, files ${lessons.length}`);
   let steps = 0;
+  let panelChecks = 0;
   for (const l of lessons) {
     assert(listed.some((x) => x.id === l.id && x.steps === l.steps.length), `state().lessons lists ${l.id}`);
     for (let k = 1; k <= l.steps.length; k++) {
@@ -404,9 +406,24 @@ await test("every step of every lesson is reached by set() and by its link", asy
       const texts = s.lesson_texts ?? [];
       assert(texts.length === 4 && texts.every((t) => !t.includes("{") && !t.includes("could not be computed")),
         `${l.id} step ${k}: lesson_texts ${JSON.stringify(texts)}`);
+      // Every panel the step names is open, on screen (scrolled into view under the pinned
+      // lesson bar) and shows no error (state().panels).
+      const named = l.steps[k - 1].panels ?? [];
+      const seen = await until(async () => {
+        const t = await state(page);
+        const ok = named.every((n) => {
+          const p = (t.panels ?? []).find((x) => x.id === n);
+          return p && p.open && p.on_screen && p.errors.length === 0;
+        });
+        return ok ? t : null;
+      }, `${l.id} step ${k}: panels ${JSON.stringify(named)} open, on screen, without error`, 8000).catch(async (e) => {
+        const t = await state(page);
+        throw new Error(`${e.message}; state().panels ${JSON.stringify((t.panels ?? []).filter((x) => named.includes(x.id)))}`);
+      });
+      panelChecks += named.length;
       await new Promise((r) => setTimeout(r, 300));
       await shot(page, `lesson-${l.id}-${k}.png`);
-      steps += 1;
+      steps += seen ? 1 : 0;
     }
   }
   // A link opens the lesson at its step in a fresh page.
@@ -420,7 +437,7 @@ await test("every step of every lesson is reached by set() and by its link", asy
   const bad = await set(page, { lesson: "modes", lesson_step: 7 });
   assert(bad.includes("lesson_step"), `step 7 of modes -> ${bad}`);
   await set(page, { lesson: "", preset: "custom", controller: "off", blade: "mr-patch", aoa_deg: 17.2, air_speed_m_s: 10, bias_current_a: 2, compare: [], added_mass_pct: 0, blade_model: "beam" });
-  return `${lessons.length} lessons, ${steps} steps (screenshots lesson-ID-K.png); the link #lesson=electromagnet&step=2 opens step 2`;
+  return `${lessons.length} lessons, ${steps} steps, ${panelChecks} named panels open, on screen and without error at 1280x720 (screenshots lesson-ID-K.png); the link #lesson=electromagnet&step=2 opens step 2`;
 });
 
 await test("presentation mode at 1920x1080 shows the run's key numbers large", async () => {
@@ -447,6 +464,104 @@ await test("presentation mode at 1920x1080 shows the run's key numbers large", a
   assert(err === "", `set presentation off -> ${err}`);
   await p2.close();
   return `controlled ${k.tip_rms_mm.toFixed(3)} mm, twin ${k.tip_rms_uncontrolled_mm.toFixed(3)} mm, ${k.reduction_db.toFixed(1)} dB, ${k.mean_power_w.toFixed(3)} W (screenshot presentation-1920x1080.png)`;
+});
+
+await test("a new air speed changes the running simulation: time goes on", async () => {
+  let err = await set(page, { preset: "mr-patch-h2hinf", lesson: "", paused: false });
+  assert(err === "", `set preset -> ${err}`);
+  await waitSim(page, 1.5);
+  const before = await state(page);
+  err = await set(page, { air_speed_m_s: 12 });
+  assert(err === "", `set air speed -> ${err}`);
+  const after = await until(async () => {
+    const t = await state(page);
+    return t.air_speed_m_s === 12 && t.sim_time_s > before.sim_time_s + 0.2 && t;
+  }, "air speed 12 m/s with time going on");
+  assert(after.sim_time_s > before.sim_time_s, `time ${before.sim_time_s} -> ${after.sim_time_s}`);
+  return `t = ${before.sim_time_s.toFixed(2)} s at 10 m/s -> ${after.sim_time_s.toFixed(2)} s at 12 m/s, no restart`;
+});
+
+await test("the controlled and twin tip traces share one y range that holds their data", async () => {
+  const s = await waitSim(page, 1.0);
+  const c = s.plots.find((p) => p.id === "tip_controlled");
+  const u = s.plots.find((p) => p.id === "tip_uncontrolled");
+  assert(c && u, `tip plots in state().plots: ${JSON.stringify(s.plots.map((p) => p.id))}`);
+  const same = (a, b) => Math.abs(a - b) <= 1e-9 * Math.max(1, Math.abs(a));
+  assert(same(c.y_range[0], u.y_range[0]) && same(c.y_range[1], u.y_range[1]), `y ranges ${c.y_range} vs ${u.y_range}`);
+  for (const p of [c, u]) {
+    assert(p.data_y_range[0] >= p.y_range[0] && p.data_y_range[1] <= p.y_range[1], `${p.id}: data ${p.data_y_range} inside ${p.y_range}`);
+  }
+  return `both drawn on [${c.y_range.map((v) => v.toFixed(3)).join(", ")}] mm`;
+});
+
+await test("the mouse wheel over a plot scrolls the page and leaves the plot as it was", async () => {
+  let err = await set(page, { all_panels: true, paused: true });
+  assert(err === "", `set all panels, paused -> ${err}`);
+  await until(async () => {
+    const t = await state(page);
+    return t.paused && t.plots.some((p) => p.id === "tip_controlled") && t;
+  }, "paused with the tip plots drawn");
+  await page.waitForTimeout(300);
+  const s0 = await state(page);
+  const p0 = s0.plots.find((p) => p.id === "tip_controlled");
+  const [l, t, r, b] = p0.rect;
+  await page.mouse.move((l + r) / 2, (t + b) / 2);
+  await page.mouse.wheel(0, 400);
+  const s1 = await until(async () => {
+    const x = await state(page);
+    const p = x.plots.find((q) => q.id === "tip_controlled");
+    return (!p || p.rect[1] < t - 50) && x;
+  }, "the page to scroll under the wheel", 5000);
+  const p1 = s1.plots.find((p) => p.id === "tip_controlled");
+  if (p1) {
+    assert(JSON.stringify(p1.x_range) === JSON.stringify(p0.x_range) && JSON.stringify(p1.y_range) === JSON.stringify(p0.y_range),
+      `plot ranges changed under the wheel: ${p0.x_range}/${p0.y_range} -> ${p1.x_range}/${p1.y_range}`);
+  }
+  err = await set(page, { all_panels: false, paused: false });
+  assert(err === "", `set all panels off -> ${err}`);
+  return `page scrolled from plot top ${t.toFixed(0)} to ${p1 ? p1.rect[1].toFixed(0) : "off screen"}; ranges unchanged`;
+});
+
+await test("a bias the engine cannot run is refused by set() and changes nothing", async () => {
+  const s0 = await state(page);
+  const err = await set(page, { blade: "mr-patch", controller: "off", bias_current_a: 4.5 });
+  assert(err.includes("bias_current_a") && err.includes("critical"), `set bias 4.5 A -> ${err}`);
+  await page.waitForTimeout(200);
+  const s1 = await state(page);
+  assert(s1.engine_available && s1.controller === s0.controller && s1.blade === s0.blade, `state changed: ${s1.controller} ${s1.blade}`);
+  assert(s1.sim_time_s > s0.sim_time_s, `time stopped: ${s0.sim_time_s} -> ${s1.sim_time_s}`);
+  return err;
+});
+
+await test("the page runs under a subpath of a static host and, after one visit, offline", async () => {
+  // web/dist as a static host's project folder (http://host/bladesim/): relative URLs only.
+  const { serve } = await import("../../web/serve.mjs");
+  const sub = await serve({ dir: DIST, port: 0, prefix: "/bladesim/" });
+  const ctx = await newAppContext(browser);
+  const p = await ctx.newPage();
+  try {
+    await openApp(p, sub.url, 3);
+    await waitSim(p, 0.5);
+    // The service worker (web/sw.js) controls the page and holds the bundle and the solver.
+    await until(() => p.evaluate(async () => {
+      if (!navigator.serviceWorker?.controller) return false;
+      const names = ["./bladesim_bg.wasm", "./bladesim.js", "./bladesim_lmi.wasm", "./design-worker.js"];
+      const hits = await Promise.all(names.map((n) => caches.match(new URL(n, location.href).href)));
+      return hits.every(Boolean);
+    }), "the service worker to control the page and cache the bundle", 30000);
+    // The network goes away: the server stops. A reload still starts and runs the page.
+    sub.server.closeAllConnections();
+    await new Promise((r) => sub.server.close(r));
+    await p.reload();
+    const s = await waitReady(p, 3);
+    await waitSim(p, 0.5);
+    const solver = await p.evaluate(async () => (await fetch("./bladesim_lmi.wasm")).ok);
+    assert(solver, "the design worker's solver is served offline");
+    return `served under /bladesim/, reloaded offline: engine ${s.engine_available}, the solver module from the cache`;
+  } finally {
+    await ctx.close();
+    sub.server.close();
+  }
 });
 
 await test("air speed 15 m/s raises the tip RMS", async () => {

@@ -20,8 +20,12 @@ pub struct BodeData {
     pub response: LoopResponse,
     /// What the closed loop is made with.
     pub controller_source: String,
+    /// Where the controller comes from (file, solve time): shown on hover only.
+    pub source_details: String,
     /// (4.8) for the design's robust-stability weight (`None`: no weighted design).
     pub cover: Option<DeltaMCheck>,
+    /// The small-gain certificate max |Delta_m T| of the running loop (`None`: no design).
+    pub small_gain_margin: Option<f64>,
     /// Beside your own controller: the thesis's design of this blade (its label and closed-loop
     /// magnitude in dB on the same grid), when it is made without a long synthesis.
     pub reference: Option<(String, Vec<f64>)>,
@@ -66,12 +70,10 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
         ControllerState::Design(d) => {
             return Ok(BodeData {
                 response: d.loop_response(&freqs).map_err(|e| e.to_string())?,
-                controller_source: format!(
-                    "{}, {}",
-                    crate::control::title(d),
-                    crate::control::source(d)
-                ),
+                controller_source: crate::control::title(d),
+                source_details: crate::control::source(d),
                 cover: d.delta_m_cover().ok().flatten(),
+                small_gain_margin: d.small_gain_margin().ok(),
                 reference: (d.method == sim_core::synthesis::DesignMethod::Custom)
                     .then(|| thesis_reference(&run.scenario, &freqs))
                     .flatten(),
@@ -85,7 +87,9 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
         response: open_loop_response(&run.scenario, settings.design, &freqs)
             .map_err(|e| e.to_string())?,
         controller_source: why.to_owned(),
+        source_details: String::new(),
         cover: None,
+        small_gain_margin: None,
         reference: None,
     })
 }
@@ -162,10 +166,16 @@ impl Panel for BodePanel {
         let Some((_, _, result)) = &self.cache else {
             return;
         };
-        let (data, controller_source, cover, reference) = match result {
-            Ok(d) => (&d.response, &d.controller_source, &d.cover, &d.reference),
+        let (data, controller_source, details, cover, reference) = match result {
+            Ok(d) => (
+                &d.response,
+                &d.controller_source,
+                &d.source_details,
+                &d.cover,
+                &d.reference,
+            ),
             Err(e) => {
-                ui.colored_label(ui.visuals().warn_fg_color, format!("Not available: {e}"));
+                super::report::error_label(ui, format!("Not available: {e}"));
                 return;
             }
         };
@@ -177,7 +187,10 @@ impl Panel for BodePanel {
             if let Some(r) = self.last_rect {
                 self.png.button(ui, r, "bladesim-bode.png");
             }
-            ui.label(format!("closed loop: {controller_source}"));
+            let label = ui.label(format!("closed loop: {controller_source}"));
+            if !details.is_empty() {
+                label.on_hover_text(details);
+            }
         });
         ui.small(
             "Disturbance force at the tip to the measured displacement (sensor), full-order \
@@ -189,18 +202,35 @@ impl Panel for BodePanel {
             ui.small(cover_line("design band", &c.design_band));
             ui.small(cover_line("full band", &c.full_band));
         }
+        if self.show_uncertainty
+            && let Ok(d) = result
+            && let Some(m) = d.small_gain_margin
+        {
+            ui.small(format!(
+                "small-gain certificate: max |Delta_m T| = {m:.3} from 0.1 Hz to the highest \
+                 mode ({})",
+                if m < 1.0 {
+                    "below 1: the loop stays stable with the neglected modes"
+                } else {
+                    "not below 1: no guarantee against the neglected modes"
+                }
+            ));
+        }
         let h = (ui.available_width() / 4.0).clamp(100.0, 200.0);
         let link = egui::Id::unique("bode_link");
         let modes = data.modes_hz.clone();
         let mark_modes = |p: &mut egui_plot::PlotUi<'_>| {
             for (i, f) in modes.iter().enumerate() {
-                p.vline(VLine::new(format!("mode {}", i + 1), f.log10()));
+                p.vline(
+                    VLine::new(format!("mode {}", i + 1), f.log10()).color(super::mode_colour(i)),
+                );
             }
         };
         let mag = super::plot("bode_mag")
             .height(h)
             .legend(Legend::default())
             .x_axis_formatter(log_axis)
+            .x_grid_spacer(egui_plot::log_grid_spacer(10))
             .y_axis_label("magnitude [dB]")
             .link_axis(link, [true, false])
             .show(ui, |p| {
@@ -220,7 +250,19 @@ impl Panel for BodePanel {
                             .style(egui_plot::LineStyle::dashed_loose()),
                     );
                 }
-                if self.show_uncertainty {
+                mark_modes(p);
+            });
+        let x_data = super::report::range_of(data.freq_hz.iter().map(|f| f.log10()));
+        // Delta_m and W1 are ratios: their own axis, not the plant's m/N.
+        if self.show_uncertainty && !data.delta_m_db.is_empty() {
+            let unc = super::plot("bode_uncertainty")
+                .height(h)
+                .legend(Legend::default())
+                .x_axis_formatter(log_axis)
+                .x_grid_spacer(egui_plot::log_grid_spacer(10))
+                .y_axis_label("ratio [dB]")
+                .link_axis(link, [true, false])
+                .show(ui, |p| {
                     p.line(Line::new(
                         "|Delta_m| (4.7)",
                         log_points(&data.freq_hz, &data.delta_m_db),
@@ -228,12 +270,19 @@ impl Panel for BodePanel {
                     if !data.w1_db.is_empty() {
                         p.line(Line::new("|W1|", log_points(&data.freq_hz, &data.w1_db)));
                     }
-                }
-                mark_modes(p);
-            });
+                    mark_modes(p);
+                });
+            let unc_data =
+                super::report::range_of(data.delta_m_db.iter().chain(&data.w1_db).copied());
+            super::report::record_plot(ui, "bode_uncertainty", &unc, x_data.zip(unc_data));
+        }
+        let mag_data =
+            super::report::range_of(data.open_mag_db.iter().chain(&data.closed_mag_db).copied());
+        super::report::record_plot(ui, "bode_mag", &mag, x_data.zip(mag_data));
         let phase = super::plot("bode_phase")
             .height(h)
             .x_axis_formatter(log_axis)
+            .x_grid_spacer(egui_plot::log_grid_spacer(10))
             .x_axis_label("frequency [Hz]")
             .y_axis_label("phase [deg]")
             .link_axis(link, [true, false])
@@ -250,6 +299,13 @@ impl Panel for BodePanel {
                 }
                 mark_modes(p);
             });
+        let phase_data = super::report::range_of(
+            data.open_phase_deg
+                .iter()
+                .chain(&data.closed_phase_deg)
+                .copied(),
+        );
+        super::report::record_plot(ui, "bode_phase", &phase, x_data.zip(phase_data));
         self.last_rect = Some(mag.response.rect.union(phase.response.rect));
     }
 }

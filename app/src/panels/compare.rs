@@ -81,7 +81,7 @@ impl Panel for ComparePanel {
             if !runs.iter().any(pick) {
                 continue;
             }
-            super::plot(id)
+            let response = super::plot(id)
                 .height(h)
                 .legend(Legend::default())
                 .y_axis_label(y)
@@ -99,6 +99,7 @@ impl Panel for ComparePanel {
                         );
                     }
                 });
+            super::report::record_plot(ui, id, &response, None);
         }
     }
 }

@@ -164,7 +164,20 @@ impl Panel for ControlsPanel {
         ui.add(egui::Slider::new(&mut s.aoa_deg, 0.0..=30.0).text(labels::AOA));
         ui.add(egui::Slider::new(&mut s.added_mass_pct, 0.0..=30.0).text(labels::ADDED_MASS));
         if matches!(s.blade, BladeConfig::MrFilled | BladeConfig::MrPatch) {
-            ui.add(egui::Slider::new(&mut s.bias_current_a, 0.0..=17.0).text(labels::BIAS));
+            // The slider stops below the critical current: above it no run can start.
+            let critical = cx
+                .model
+                .runs
+                .first()
+                .filter(|r| r.blade == s.blade)
+                .and_then(|r| r.engine.critical_bias_current_a());
+            let top = critical.map_or(17.0, |c| ((c * 100.0).floor() / 100.0).min(17.0));
+            let r = ui.add(egui::Slider::new(&mut s.bias_current_a, 0.0..=top).text(labels::BIAS));
+            if let Some(c) = critical {
+                r.on_hover_text(format!(
+                    "above the critical bias current {c:.2} A the magnet pulls the blade onto it"
+                ));
+            }
         }
         ui.add(
             egui::Slider::new(&mut s.sensor_position_m, 0.1..=0.8)
@@ -225,7 +238,7 @@ impl Panel for ControlsPanel {
         *s = std::mem::take(s).weights_for_design(&before);
         let rebuild = before.needs_rebuild(s);
         let controller_changed = before.controller_changed(s);
-        if (rebuild || controller_changed) && s.preset == before.preset {
+        if (rebuild || controller_changed || before.load_changed(s)) && s.preset == before.preset {
             s.preset = Preset::Custom;
         }
         if rebuild {
@@ -245,15 +258,21 @@ pub fn design_status_ui(ui: &mut egui::Ui, model: &crate::model::Model) {
         match &run.controller {
             S::None => {}
             S::Design(m) => {
-                ui.small(format!(
-                    "{who}: {}, {}",
-                    crate::control::title(m),
-                    crate::control::source(m)
-                ));
-                ui.small(crate::control::norms(m));
-                if let Some(n) = &m.note {
-                    ui.small(n);
+                ui.label(format!("{who}: {}", crate::control::title(m)));
+                let reductions = crate::control::reductions(m);
+                if !reductions.is_empty() {
+                    ui.label(reductions);
                 }
+                // Solver data and file paths are for the curious, not the class.
+                egui::CollapsingHeader::new("details")
+                    .id_salt(("design details", who))
+                    .show(ui, |ui| {
+                        ui.small(crate::control::source(m));
+                        ui.small(crate::control::norms(m));
+                        if let Some(n) = &m.note {
+                            ui.small(n);
+                        }
+                    });
             }
             S::Pending { what, since, .. } => {
                 ui.horizontal(|ui| {

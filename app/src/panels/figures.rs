@@ -53,9 +53,11 @@ fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
         })
         .y_axis_label(p.y_label.clone());
     if log {
-        plot = plot.x_axis_formatter(|m, _| format!("{:.3}", 10f64.powf(m.value)));
+        plot = plot
+            .x_axis_formatter(|m, _| format!("{:.3}", 10f64.powf(m.value)))
+            .x_grid_spacer(egui_plot::log_grid_spacer(10));
     }
-    plot.show(ui, |pu| {
+    let response = plot.show(ui, |pu| {
         if p.bars {
             let bars = p
                 .series
@@ -81,6 +83,7 @@ fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
             pu.line(super::column_line(pu, s.name.clone(), pts));
         }
     });
+    super::report::record_plot(ui, &format!("figure_{id}_{k}"), &response, None);
 }
 
 impl Panel for FiguresPanel {
@@ -134,7 +137,7 @@ impl Panel for FiguresPanel {
                 ui.label("Choose a figure and make it.");
             }
             Some(Err(e)) => {
-                ui.colored_label(ui.visuals().error_fg_color, e);
+                super::report::error_label(ui, e.clone());
             }
             Some(Ok(f)) => {
                 ui.label(egui::RichText::new(format!("Figure {}: {}", f.id, f.caption)).strong());

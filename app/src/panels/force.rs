@@ -44,7 +44,7 @@ impl Panel for ForcePanel {
         ));
         let h = (ui.available_width() / 3.0).clamp(120.0, 220.0);
         let curves = model_curves();
-        super::plot("force_plot")
+        let response = super::plot("force_plot")
             .height(h)
             .legend(Legend::default())
             .x_axis_label("coil current [A]")
@@ -59,6 +59,7 @@ impl Panel for ForcePanel {
                 p.line(Line::new("model k i^2/g^2", em));
                 p.line(Line::new("model at the blade", tr));
             });
+        super::report::record_plot(ui, "force_plot", &response, None);
     }
 }
 

@@ -14,6 +14,7 @@ pub mod figures;
 pub mod force;
 pub mod modes;
 pub mod power;
+pub mod report;
 pub mod robustness;
 pub mod share;
 pub mod time_plots;
@@ -65,7 +66,7 @@ pub fn all_panels() -> Vec<Box<dyn Panel>> {
 pub fn engine_state_ui(ui: &mut egui::Ui, model: &Model) -> bool {
     if model.available() {
         if let Some(e) = &model.error {
-            ui.colored_label(ui.visuals().error_fg_color, format!("Engine error: {e}"));
+            report::error_label(ui, format!("Engine error: {e}"));
         }
         if let Some(w) = &model.warning {
             ui.colored_label(ui.visuals().warn_fg_color, w);
@@ -76,7 +77,7 @@ pub fn engine_state_ui(ui: &mut egui::Ui, model: &Model) -> bool {
             .error
             .as_deref()
             .unwrap_or(crate::engine::ENGINE_MISSING);
-        ui.colored_label(ui.visuals().warn_fg_color, text);
+        report::error_label(ui, text);
         false
     }
 }
@@ -100,12 +101,95 @@ pub fn column_line(
 /// Every plot of the app in the house style: the mouse wheel and a drag scroll the page
 /// instead of panning or zooming the plot (a stray scroll once left a Bode at -2800 dB in
 /// every later lesson step), so what is drawn is always the data's own range.
+/// Ticks are 1, 2 or 5 times a power of ten, as many as fit with labels readable (at least 4
+/// where the axis is long enough for 4 labels).
 pub fn plot(id: impl egui::AsIdSalt) -> egui_plot::Plot<'static> {
     egui_plot::Plot::new(id)
         .allow_scroll(false)
         .allow_drag(false)
         .allow_zoom(false)
         .allow_boxed_zoom(false)
+        .x_grid_spacer(nice_grid_spacer(X_LABEL_PT))
+        .y_grid_spacer(nice_grid_spacer(Y_LABEL_PT))
+}
+
+/// Room a tick label needs along the axis, points: egui_plot hides labels closer than 60 (x)
+/// and 20 (y) and fades them in to 80 and 30.
+const X_LABEL_PT: f64 = 80.0;
+const Y_LABEL_PT: f64 = 30.0;
+
+/// egui_plot's `grid_spacing.min` (points per `GridInput::base_step_size`).
+const GRID_SPACING_MIN_PT: f64 = 8.0;
+
+/// The tick step of an axis spanning `span` at `pt_per_unit`: the largest 1-2-5 step giving
+/// at least 4 ticks, unless labels `min_label_pt` apart need a larger one.
+pub fn nice_step(span: f64, pt_per_unit: f64, min_label_pt: f64) -> f64 {
+    let nice = |x: f64| {
+        let mag = 10f64.powf(x.log10().floor());
+        [1.0, 2.0, 5.0, 10.0]
+            .into_iter()
+            .map(|m| m * mag)
+            .find(|s| *s >= x * (1.0 - 1e-9))
+            .unwrap_or(10.0 * mag)
+    };
+    // Largest nice step <= span / 4: the next nice step above span / 8 ... span / 4.
+    let four = {
+        let s = nice(span / 4.0);
+        if s > span / 4.0 * (1.0 + 1e-9) {
+            let mag = 10f64.powf(s.log10().floor());
+            let m = s / mag;
+            if m > 4.0 {
+                2.0 * mag
+            } else if m > 1.5 {
+                mag
+            } else {
+                0.5 * mag
+            }
+        } else {
+            s
+        }
+    };
+    let readable = nice(min_label_pt / pt_per_unit);
+    four.max(readable)
+}
+
+/// A grid spacer with [`nice_step`] ticks (one line width: every tick labelled).
+pub fn nice_grid_spacer(
+    min_label_pt: f64,
+) -> impl Fn(egui_plot::GridInput) -> Vec<egui_plot::GridMark> + 'static {
+    move |input: egui_plot::GridInput| {
+        let (lo, hi) = input.bounds;
+        let span = hi - lo;
+        let pt_per_unit = GRID_SPACING_MIN_PT / input.base_step_size;
+        if !(span.is_finite() && span > 0.0 && pt_per_unit.is_finite() && pt_per_unit > 0.0) {
+            return Vec::new();
+        }
+        let step = nice_step(span, pt_per_unit, min_label_pt);
+        let (first, last) = ((lo / step).ceil(), (hi / step).floor());
+        if !(last - first < 1000.0) {
+            return Vec::new();
+        }
+        (first as i64..=last as i64)
+            .map(|i| egui_plot::GridMark {
+                value: i as f64 * step,
+                step_size: step,
+            })
+            .collect()
+    }
+}
+
+/// The colour of mode `k` (0-based) in every view (Bode marks, mode shapes): a fixed cycle,
+/// so mode 2 is the same colour wherever it is drawn.
+pub fn mode_colour(k: usize) -> egui::Color32 {
+    const C: [egui::Color32; 6] = [
+        egui::Color32::from_rgb(213, 94, 0),    // vermillion
+        egui::Color32::from_rgb(86, 180, 233),  // sky blue
+        egui::Color32::from_rgb(240, 228, 66),  // yellow
+        egui::Color32::from_rgb(0, 158, 115),   // bluish green
+        egui::Color32::from_rgb(204, 121, 167), // reddish purple
+        egui::Color32::from_rgb(150, 150, 150), // grey
+    ];
+    C[k % C.len()]
 }
 
 /// Okabe-Ito colours (distinct under the common colour-blindnesses), one per blade
@@ -124,6 +208,37 @@ pub fn config_colour(blade: crate::settings::BladeConfig) -> egui::Color32 {
 mod tests {
     use super::*;
     use crate::settings::BladeConfig;
+
+    #[test]
+    fn ticks_are_1_2_5_at_least_four_where_they_fit() {
+        for (span, pt) in [
+            (0.6, 1000.0),
+            (3.7, 50.0),
+            (0.029, 5000.0),
+            (250.0, 2.0),
+            (1e-5, 1e7),
+        ] {
+            let step = nice_step(span, pt, 30.0);
+            let m = step / 10f64.powf(step.log10().floor());
+            assert!(
+                [1.0, 2.0, 5.0].iter().any(|n| (m - n).abs() < 1e-9),
+                "{span}: step {step}"
+            );
+            let intervals = span / step;
+            // An axis with room for 4 labels (and the 2.5x of a 1-2-5 step) gets 4 intervals.
+            if span * pt >= 4.0 * 30.0 * 2.5 {
+                assert!(intervals >= 4.0 - 1e-9, "{span}: {intervals} intervals");
+                assert!(intervals <= 10.0 + 1e-9, "{span}: {intervals} intervals");
+            }
+            assert!(
+                step * pt >= 30.0 * 0.999,
+                "{span}: labels {} pt apart",
+                step * pt
+            );
+        }
+        // a short axis gets fewer ticks, still readable: 60 pt for 1 unit, 30 pt labels
+        assert_eq!(nice_step(1.0, 60.0, 30.0), 0.5);
+    }
 
     /// The colour as seen with protanopia or deuteranopia (Machado et al. 2009, severity 1,
     /// applied to sRGB values: a screening approximation).

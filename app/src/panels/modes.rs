@@ -70,7 +70,7 @@ impl Panel for ModeShapesPanel {
         let modes = match modes {
             Ok(m) => m,
             Err(e) => {
-                ui.colored_label(ui.visuals().error_fg_color, format!("mode shapes: {e}"));
+                super::report::error_label(ui, format!("mode shapes: {e}"));
                 return;
             }
         };
@@ -109,7 +109,7 @@ impl Panel for ModeShapesPanel {
                 .collect()
         };
         let h = (ui.available_width() / 4.0).clamp(120.0, 220.0);
-        super::plot("mode_shape")
+        let response = super::plot("mode_shape")
             .height(h)
             .legend(Legend::default())
             .x_axis_label("x along the blade [m]")
@@ -120,8 +120,13 @@ impl Panel for ModeShapesPanel {
             .show(ui, |p| {
                 p.line(Line::new("envelope", pts(1.0)).color(egui::Color32::GRAY));
                 p.line(Line::new("", pts(-1.0)).color(egui::Color32::GRAY));
-                p.line(Line::new(format!("mode {}", k + 1), pts(a)).width(2.5));
+                p.line(
+                    Line::new(format!("mode {}", k + 1), pts(a))
+                        .width(2.5)
+                        .color(super::mode_colour(k)),
+                );
             });
+        super::report::record_plot(ui, "mode_shape", &response, None);
         if running {
             ui.ctx().request_repaint();
         }

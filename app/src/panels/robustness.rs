@@ -73,7 +73,7 @@ impl Panel for RobustnessPanel {
             }
         });
         if let Some(e) = &cx.model.robustness.error {
-            ui.colored_label(ui.visuals().error_fg_color, e);
+            super::report::error_label(ui, e.clone());
         }
         let Some(axes) = cx.model.robustness.axes.clone() else {
             return;

@@ -5,6 +5,7 @@ use egui_plot::Legend;
 
 use sim_core::sim::StepOutput;
 
+use super::report::{range_of, record_plot};
 use super::{Panel, PanelContext, column_line, engine_state_ui};
 use crate::model::Run;
 use crate::settings::BladeLabels;
@@ -94,20 +95,26 @@ impl Panel for TimePlots {
             let (left, right) = cols.split_at_mut(1);
             let (c0, c1) = (&mut left[0], &mut right[0]);
             c0.label("controlled");
-            tip_plot("tip_controlled").show(c0, |p| {
+            let data = |pts: &[[f64; 2]]| {
+                range_of(pts.iter().map(|p| p[0])).zip(range_of(pts.iter().map(|p| p[1])))
+            };
+            let tip_c_data = data(&tip_c);
+            let r = tip_plot("tip_controlled").show(c0, |p| {
                 p.line(column_line(p, "tip, controlled", tip_c));
             });
-            plot("u_controlled", u_label).show(c0, |p| {
-                p.line(column_line(
-                    p,
-                    "u, controlled",
-                    series(run, |s| run.input(s)),
-                ));
+            record_plot(c0, "tip_controlled", &r, tip_c_data);
+            let u = series(run, |s| run.input(s));
+            let u_data = data(&u);
+            let r = plot("u_controlled", u_label).show(c0, |p| {
+                p.line(column_line(p, "u, controlled", u));
             });
+            record_plot(c0, "u_controlled", &r, u_data);
             c1.label("uncontrolled twin");
-            tip_plot("tip_uncontrolled twin").show(c1, |p| {
+            let tip_u_data = data(&tip_u);
+            let r = tip_plot("tip_uncontrolled twin").show(c1, |p| {
                 p.line(column_line(p, "tip, uncontrolled twin", tip_u));
             });
+            record_plot(c1, "tip_uncontrolled", &r, tip_u_data);
             c1.small("no control: the coil stays at the bias current (the PZT at 0 V)");
         });
         self.last_rect = Some(egui::Rect::from_min_max(top, ui.min_rect().max));
