@@ -1,6 +1,8 @@
 //! `bladesim check`: every shipped challenge passes with its preset's controller and fails with
 //! a weak one; a student's stronger controller can pass; bad input is refused by name.
 
+#![allow(clippy::unwrap_used)] // test helpers
+
 mod common;
 
 use common::{json, run};

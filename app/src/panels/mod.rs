@@ -166,7 +166,7 @@ pub fn nice_grid_spacer(
         }
         let step = nice_step(span, pt_per_unit, min_label_pt);
         let (first, last) = ((lo / step).ceil(), (hi / step).floor());
-        if !(last - first < 1000.0) {
+        if last - first >= 1000.0 {
             return Vec::new();
         }
         (first as i64..=last as i64)
