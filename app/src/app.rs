@@ -67,6 +67,9 @@ pub struct BladeApp {
     lesson_shown: Option<(String, usize)>,
     /// The lesson step changed: scroll its first named panel into view this frame.
     scroll_to_step_panel: bool,
+    /// The design challenge's state (`state().challenge`) and its design cache.
+    challenge: Option<Result<crate::challenges::ChallengeState, String>>,
+    challenge_tracker: crate::challenges::ChallengeTracker,
     /// What the last frame drew, for `state().plots` and `state().panels`.
     plots_drawn: Vec<crate::panels::report::PlotReport>,
     panels_drawn: Vec<crate::panels::report::PanelReport>,
@@ -173,6 +176,8 @@ impl BladeApp {
             zoom_applied: None,
             lesson_shown: None,
             scroll_to_step_panel: false,
+            challenge: None,
+            challenge_tracker: Default::default(),
             plots_drawn: Vec::new(),
             panels_drawn: Vec::new(),
             lesson_texts: Default::default(),
@@ -237,6 +242,103 @@ impl BladeApp {
             self.model.rebuild(&self.settings);
         } else if controller_changed {
             self.model.set_controller(&self.settings);
+        }
+    }
+
+    /// The challenge of the settings judged on the runs as they are; the runs stop at its
+    /// duration.
+    fn update_challenge(&mut self) {
+        let Ok(ch) = sim_core::scenario::challenge::Challenge::shipped(&self.settings.challenge)
+        else {
+            self.challenge = None;
+            self.model.stop_at_s = None;
+            return;
+        };
+        self.model.stop_at_s = Some(ch.duration_s);
+        self.challenge = Some(self.challenge_tracker.state(&ch, &self.model));
+    }
+
+    /// The challenge bar: what to achieve, each criterion with its value, and the verdict.
+    fn challenge_ui(&mut self, ui: &mut egui::Ui, max_body_h: f32) {
+        let Ok(ch) = sim_core::scenario::challenge::Challenge::shipped(&self.settings.challenge)
+        else {
+            return;
+        };
+        let mut leave = false;
+        let mut again = false;
+        egui::Frame::group(ui.style()).show(ui, |ui| {
+            ui.horizontal_wrapped(|ui| {
+                ui.strong(format!("Challenge: {}", ch.title));
+                match &self.challenge {
+                    Some(Ok(s)) if s.done => {
+                        let (text, colour) = if s.result.passed {
+                            ("PASSED", egui::Color32::from_rgb(0, 140, 70))
+                        } else {
+                            ("not passed", ui.visuals().warn_fg_color)
+                        };
+                        ui.colored_label(
+                            colour,
+                            egui::RichText::new(format!(
+                                "{text} (judged at {:.1} s, the run bladesim check makes)",
+                                s.t_s
+                            ))
+                            .strong(),
+                        );
+                    }
+                    Some(Ok(s)) => {
+                        ui.label(format!(
+                            "running: t = {:.1} of {:.0} s",
+                            s.t_s, s.duration_s
+                        ));
+                    }
+                    Some(Err(e)) => {
+                        ui.label(format!("waiting: {e}"));
+                    }
+                    None => {}
+                }
+                again = ui.button("Run again").clicked();
+                leave = ui.button("Leave the challenge").clicked();
+            });
+            egui::ScrollArea::vertical()
+                .id_salt("challenge_body")
+                .max_height(max_body_h)
+                .min_scrolled_height(max_body_h)
+                .show(ui, |ui| {
+                    ui.label(&ch.text);
+                    ui.label(
+                        "Your controller: the Controller design panel (your own K(s)) or the \
+                         controls (a thesis design, edited weights); each change runs the \
+                         challenge again from t = 0.",
+                    );
+                    if let Some(Ok(s)) = &self.challenge {
+                        for c in &s.result.criteria {
+                            let colour = if c.passed {
+                                ui.visuals().text_color()
+                            } else {
+                                ui.visuals().warn_fg_color
+                            };
+                            ui.colored_label(colour, crate::challenges::criterion_line(c));
+                        }
+                    }
+                });
+        });
+        if again {
+            self.model.rebuild(&self.settings);
+        }
+        if leave {
+            match self.settings.patched(r#"{"challenge": ""}"#) {
+                Ok(s) => self.apply_settings(s),
+                Err(e) => self.message = Some(e),
+            }
+        }
+    }
+
+    /// Starts challenge `id`, as `set({"challenge": id})` would.
+    fn go_to_challenge(&mut self, id: &str) {
+        let patch = serde_json::json!({ "challenge": id }).to_string();
+        match self.settings.patched(&patch) {
+            Ok(s) => self.apply_settings(s),
+            Err(e) => self.message = Some(e),
         }
     }
 
@@ -372,8 +474,10 @@ impl BladeApp {
                     go = Some((String::new(), 0));
                 }
             });
+            // min_scrolled_height: a long text gets the whole height before it scrolls.
             egui::ScrollArea::vertical()
                 .max_height(max_body_h)
+                .min_scrolled_height(max_body_h)
                 .show(ui, |ui| self.lesson_body(ui, step));
         });
         if let Some((id, k)) = go {
@@ -574,6 +678,19 @@ impl BladeApp {
                     if let Some(id) = lesson_go {
                         self.go_to_lesson(&id, 1);
                     }
+                    let mut challenge_go = None;
+                    ui.menu_button("Challenges", |ui| {
+                        for id in sim_core::scenario::challenge::CHALLENGE_IDS {
+                            if let Ok(c) = sim_core::scenario::challenge::Challenge::shipped(id)
+                                && ui.button(&c.title).clicked()
+                            {
+                                challenge_go = Some(*id);
+                            }
+                        }
+                    });
+                    if let Some(id) = challenge_go {
+                        self.go_to_challenge(id);
+                    }
                     ui.menu_button("Panels", |ui| {
                         for (i, p) in self.panels.iter().enumerate() {
                             ui.checkbox(&mut self.open[i], p.name());
@@ -608,6 +725,13 @@ impl BladeApp {
             egui::Panel::top("lesson_bar")
                 .frame(no_fill(egui::Frame::side_top_panel(&style)))
                 .show(ui, |ui| self.lesson_ui(ui, max_h));
+        }
+
+        if !self.settings.challenge.is_empty() {
+            let max_h = (ctx.content_rect().height() * 0.25).max(90.0);
+            egui::Panel::top("challenge_bar")
+                .frame(no_fill(egui::Frame::side_top_panel(&style)))
+                .show(ui, |ui| self.challenge_ui(ui, max_h));
         }
 
         let controls_ui = |ui: &mut egui::Ui, this: &mut Self| {
@@ -682,7 +806,17 @@ impl BladeApp {
                             .unwrap_or_default();
                     self.panels_drawn.clear();
                     let _ = crate::panels::report::take_errors(ui.ctx());
-                    for i in 0..self.panels.len() {
+                    // A lesson step's panels come first, in the step's order, so what it talks
+                    // about is together at the top.
+                    let mut order: Vec<usize> = step_panels
+                        .iter()
+                        .filter_map(|n| self.panels.iter().position(|p| p.name() == n))
+                        .collect();
+                    let rest: Vec<usize> = (0..self.panels.len())
+                        .filter(|i| !order.contains(i))
+                        .collect();
+                    order.extend(rest);
+                    for i in order {
                         let name = self.panels[i].name();
                         let header = egui::CollapsingHeader::new(name)
                             .id_salt(name)
@@ -760,6 +894,7 @@ impl BladeApp {
             crate::platform::set_fragment(&fragment);
             self.last_fragment = fragment;
         }
+        self.update_challenge();
         self.shared.publish(
             self.snapshot(),
             &self.settings,
@@ -883,6 +1018,7 @@ impl BladeApp {
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,
             lesson_texts: (!self.settings.lesson.is_empty()).then(|| self.lesson_texts.clone()),
+            challenge: self.challenge.clone().and_then(Result::ok),
             plots: self.plots_drawn.clone(),
             panels: self.panels_drawn.clone(),
             lesson_check: self

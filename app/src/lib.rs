@@ -7,6 +7,7 @@
 //! JavaScript API and tests), and the app frame [`BladeApp`].
 
 mod app;
+pub mod challenges;
 pub mod control;
 pub mod engine;
 pub mod export;

@@ -190,6 +190,8 @@ pub struct Model {
     pub budget_hit: bool,
     /// The robustness map of the running design (computed while its panel is open).
     pub robustness: crate::robustness::RobustnessMap,
+    /// Simulated time at which the runs stop (a challenge's duration; `None`: they go on).
+    pub stop_at_s: Option<f64>,
 }
 
 impl Model {
@@ -434,6 +436,14 @@ impl Model {
         let start = Instant::now();
         let mut steps = 0u64;
         while self.accumulator_s >= dt {
+            // A challenge's run ends at its duration, the step `bladesim check` ends on.
+            if self
+                .stop_at_s
+                .is_some_and(|stop| self.time_s() >= stop - 0.5 * dt)
+            {
+                self.accumulator_s = 0.0;
+                break;
+            }
             self.single_step();
             if self.error.is_some() {
                 break;

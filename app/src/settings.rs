@@ -326,6 +326,9 @@ pub struct Settings {
     /// The student's answer to the step's check (`set({"lesson_answer": x})`), in the check's
     /// unit; cleared when the step changes.
     pub lesson_answer: Option<f64>,
+    /// The design challenge being worked on (`assets/challenges/`, `bladesim check`; empty:
+    /// none): its preset runs to its duration and its criteria are judged there.
+    pub challenge: String,
 }
 
 impl Default for Settings {
@@ -360,6 +363,7 @@ impl Default for Settings {
             presentation: false,
             lesson: String::new(),
             lesson_step: 0,
+            challenge: String::new(),
             lesson_answer: None,
         }
     }
@@ -425,6 +429,10 @@ impl Settings {
             // before it replaces the one running.
             crate::control::check_custom(self)?;
         }
+        if !self.challenge.is_empty() {
+            sim_core::scenario::challenge::Challenge::shipped(&self.challenge)
+                .map_err(|e| format!("challenge: {e}"))?;
+        }
         if self.compare.len() > 3 {
             return Err(format!(
                 "compare: {} configurations given, allowed 0 to 3",
@@ -451,6 +459,7 @@ impl Settings {
             presentation: self.presentation,
             lesson: self.lesson.clone(),
             lesson_step: self.lesson_step,
+            challenge: self.challenge.clone(),
             custom_controller: self.custom_controller.clone(),
             ..Self::default()
         };
@@ -524,9 +533,12 @@ impl Settings {
             lesson: String::new(),
             lesson_step: 0,
             lesson_answer: None,
+            challenge: String::new(),
             ..s.clone()
         };
-        strip(self) != strip(other)
+        // A challenge judges one run from t = 0: a new controller starts it again.
+        (!other.challenge.is_empty() && self.controller_changed(other))
+            || strip(self) != strip(other)
     }
 
     /// Whether going from `self` to `other` changes the air jet (air speed, angle of attack):
@@ -637,6 +649,8 @@ impl Settings {
             return Err("settings JSON: expected an object like {\"air_speed_m_s\": 12}".into());
         };
         normalize_old_ids(&mut patch);
+        let mut patch_rest = patch.clone();
+        patch_rest.remove("challenge");
         // A preset applies first; the other fields of the same patch then change it.
         let mut start = self.clone();
         let with_preset = patch.contains_key("preset");
@@ -672,6 +686,17 @@ impl Settings {
         }
         if s.lesson.is_empty() {
             s.lesson_step = 0;
+        }
+        // Naming a challenge starts it on its preset (fields of the same patch on top).
+        if s.challenge != self.challenge && !s.challenge.is_empty() && !with_preset {
+            let ch = sim_core::scenario::challenge::Challenge::shipped(&s.challenge)
+                .map_err(|e| format!("challenge: {e}"))?;
+            let preset = serde_json::from_value::<Preset>(serde_json::json!(ch.preset))
+                .map_err(|e| format!("challenge {}: preset {}: {e}", ch.id, ch.preset))?;
+            let mut with = self.clone();
+            with.apply_preset(preset);
+            with.challenge = s.challenge.clone();
+            return with.patched(&serde_json::Value::Object(patch_rest).to_string());
         }
         // Changing the run without naming a preset leaves the preset (as the controls do).
         if !with_preset

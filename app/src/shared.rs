@@ -105,6 +105,11 @@ pub struct StateSnapshot {
     /// The check of the student's answer (`set({"lesson_answer": x})`): `{expected, given,
     /// correct}`, the expected value the model's for the running settings.
     pub lesson_check: Option<crate::lessons::CheckResult>,
+    /// The design challenge being worked on (`set({"challenge": ID})`): `{id, passed,
+    /// criteria: [{metric, value, limit, passed}], done, t_s, duration_s}`, the result of
+    /// `bladesim check --json` once `done`; `null` without a challenge (or while its design is
+    /// being solved).
+    pub challenge: Option<crate::challenges::ChallengeState>,
     /// Every plot drawn in the last frame: `{id, x_range, y_range, data_x_range,
     /// data_y_range}` (ranges `[min, max]` in the plot's units; data ranges where known).
     pub plots: Vec<crate::panels::report::PlotReport>,

@@ -1089,3 +1089,49 @@ fn the_control_toggle_switches_the_running_controller_without_a_restart_or_a_kic
     }
     assert!(twin > 0.0 && peak <= 1.2 * twin, "peak {peak} twin {twin}");
 }
+
+#[test]
+fn a_challenge_runs_to_its_duration_and_is_judged_as_bladesim_check_judges_it() {
+    use sim_core::scenario::challenge::{Challenge, design_values, evaluate, observed};
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"challenge": "heavier-blade", "paused": false}"#)
+        .unwrap();
+    h.run_steps(2);
+    assert_eq!(h.state().settings.preset.id(), "mr-patch-h2hinf-added-mass");
+    // Run past the duration: the run stops there.
+    run_sim(&mut h, 12.0);
+    let snap = h.state().snapshot();
+    let page = snap.challenge.expect("state().challenge");
+    assert!(page.done && (page.t_s - 10.0).abs() < 1e-3, "{page:?}");
+    // The CLI's run: the preset for the challenge's duration, the same evaluate().
+    let ch = Challenge::shipped("heavier-blade").unwrap();
+    let mut sc = sim_core::scenario::Scenario::preset(&ch.preset).unwrap();
+    sc.duration_s = ch.duration_s;
+    let d = sim_core::scenario::design::design(&sc).unwrap();
+    let run = sc.run(sim_core::scenario::Recording::MetricsOnly).unwrap();
+    let values = d.as_deref().map(design_values);
+    let cli = evaluate(&ch, &observed(&run.recorder.metrics(), values.as_ref())).unwrap();
+    assert_eq!(page.result.passed, cli.passed);
+    for (p, c) in page.result.criteria.iter().zip(&cli.criteria) {
+        assert_eq!(p.passed, c.passed, "{p:?} vs {c:?}");
+        match (p.value.as_f64(), c.value.as_f64()) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-9 * b.abs().max(1.0), "{a} vs {b}"),
+            _ => assert_eq!(p.value, c.value),
+        }
+    }
+    // The bar says so; a new controller runs the challenge again from t = 0.
+    assert!(h.query_by_label_contains("PASSED").is_some());
+    shared.set_json(r#"{"controller": "lqg"}"#).unwrap();
+    h.run_steps(2);
+    let t = h.state().model.time_s();
+    assert!(
+        t < 5.0,
+        "a new controller restarts the challenge (t = {t} s)"
+    );
+    // Leaving it lets the run go on past the duration.
+    shared.set_json(r#"{"challenge": ""}"#).unwrap();
+    h.run_steps(1);
+    assert!(h.state().snapshot().challenge.is_none());
+}

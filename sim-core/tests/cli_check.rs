@@ -92,7 +92,7 @@ fn a_challenge_file_is_read_and_bad_ones_are_refused_by_name() {
     std::fs::write(
         &file,
         r#"{"id": "mine", "title": "t", "text": "t", "preset": "mr-patch-h2hinf",
-            "criteria": [{"metric": "gain_reduction_db[1]", "min": 9}]}"#,
+            "duration_s": 10, "criteria": [{"metric": "gain_reduction_db[1]", "min": 9}]}"#,
     )
     .unwrap();
     let v = json(&["--json", "check", "--challenge", &file.to_string_lossy()]);
@@ -105,7 +105,7 @@ fn a_challenge_file_is_read_and_bad_ones_are_refused_by_name() {
     std::fs::write(
         &file,
         r#"{"id": "mine", "title": "t", "text": "t", "preset": "mr-patch-h2hinf",
-            "criteria": [{"metric": "no_such_metric", "min": 9}]}"#,
+            "duration_s": 10, "criteria": [{"metric": "no_such_metric", "min": 9}]}"#,
     )
     .unwrap();
     let (ok, _, err) = run(&["check", "--challenge", &file.to_string_lossy()]);

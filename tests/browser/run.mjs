@@ -34,6 +34,11 @@ const page = await context.newPage();
 const errors = watchErrors(page);
 let controllerOn = null;
 
+/** The `bladesim` command: $BLADESIM_CLI (the binary `cargo test` built) or cargo run. */
+const cliCommand = () => (process.env.BLADESIM_CLI
+  ? [process.env.BLADESIM_CLI, []]
+  : ["cargo", ["run", "-q", "-p", "sim-core", "--bin", "bladesim", "--"]]);
+
 const shot = async (p, name) => {
   const png = await p.screenshot();
   writeFileSync(artifact(name), png);
@@ -157,9 +162,8 @@ const pageVsCli = async (patch, cliArgs, name) => {
   const cliPath = artifact(`${name}-cli.csv`);
   // $BLADESIM_CLI: the binary `cargo test` just built (tests/run-all.sh); else cargo builds it.
   const args = ["simulate", ...cliArgs, "--seed", String(patch.seed), "--duration", "20", "--csv", cliPath];
-  const [cmd, cmdArgs] = process.env.BLADESIM_CLI
-    ? [process.env.BLADESIM_CLI, args]
-    : ["cargo", ["run", "-q", "-p", "sim-core", "--bin", "bladesim", "--", ...args]];
+  const [cmd, base] = cliCommand();
+  const cmdArgs = [...base, ...args];
   execFileSync(cmd, cmdArgs, { cwd: ROOT, stdio: ["ignore", "ignore", "inherit"] });
   const cliText = readFileSync(cliPath, "utf8");
   assert(pageCsv.split("\n")[0] === cliText.split("\n")[0], `same columns: ${pageCsv.split("\n")[0]}`);
@@ -283,21 +287,22 @@ await test("mixed H2/Hinf Designs 1 to 3 run their shipped designs on every actu
   return `${seen.length} shipped: ${seen.join(", ")}`;
 });
 
-await test("the lumped model runs in the page with the shipped mixed design", async () => {
+await test("the lumped model runs in the page with its own mixed design", async () => {
   // blade.model "lumped" (docs/model.md §1): the engine and the design plant on 7 rigid
-  // elements; the MR patch's shipped Design-1 passes the checks on that plant.
+  // elements. A shipped design is used only on the plant it was made for (the beam), so the
+  // lumped plant gets its own Design-1, solved in the page's design worker.
   const err = await set(page, { blade: "mr-patch", controller: "mixed", design: 1, blade_model: "lumped", lumped_elements: 7 });
   assert(err === "", `set lumped -> ${err}`);
   const s0 = await until(async () => {
     const t = await state(page);
     return t.blade_model === "lumped-7" && t.controller_source !== "pending" && t;
-  }, "the lumped model to run");
-  assert(s0.controller_source === "shipped", `lumped: ${s0.controller_source} (${s0.error})`);
+  }, "the lumped model to run", 90000);
+  assert(s0.controller_source === "live", `lumped: ${s0.controller_source} (${s0.error})`);
   const s = await waitSim(page, 2.5);
   assert(s.tip_rms_1s_m < 0.8 * s.tip_rms_1s_uncontrolled_m, `lumped ${s.tip_rms_1s_m} vs twin ${s.tip_rms_1s_uncontrolled_m}`);
   await set(page, { blade_model: "beam", controller: "off" });
   await until(async () => (await state(page)).blade_model === "beam", "back to the beam");
-  return `lumped-7, shipped Design-1: ${(s.tip_rms_1s_m * 1e6).toFixed(1)} um vs twin ${(s.tip_rms_1s_uncontrolled_m * 1e6).toFixed(1)} um`;
+  return `lumped-7, its own Design-1: ${(s.tip_rms_1s_m * 1e6).toFixed(1)} um vs twin ${(s.tip_rms_1s_uncontrolled_m * 1e6).toFixed(1)} um`;
 });
 
 await test("Riccati Hinf is designed live in the page, also for a moved sensor", async () => {
@@ -482,7 +487,11 @@ await test("a new air speed changes the running simulation: time goes on", async
 });
 
 await test("the controlled and twin tip traces share one y range that holds their data", async () => {
+  let err = await set(page, { all_panels: true });
+  assert(err === "", `set all panels -> ${err}`);
   const s = await waitSim(page, 1.0);
+  err = await set(page, { all_panels: false });
+  assert(err === "", `set all panels off -> ${err}`);
   const c = s.plots.find((p) => p.id === "tip_controlled");
   const u = s.plots.find((p) => p.id === "tip_uncontrolled");
   assert(c && u, `tip plots in state().plots: ${JSON.stringify(s.plots.map((p) => p.id))}`);
@@ -564,9 +573,46 @@ await test("the page runs under a subpath of a static host and, after one visit,
   }
 });
 
+await test("every design challenge gives the page's verdict as bladesim check's", async () => {
+  // The page runs the challenge's preset to its duration and judges it with sim-core's
+  // evaluate(), as the CLI does: the same verdict and the same values for the same controller.
+  const { readdirSync } = await import("node:fs");
+  const ids = readdirSync(`${ROOT}/assets/challenges`).filter((f) => f.endsWith(".json")).map((f) => f.slice(0, -5)).sort();
+  assert(ids.length >= 6, `challenges: ${ids}`);
+  const out = [];
+  for (const id of ids) {
+    const err = await set(page, { challenge: id, sim_speed: 5, paused: false });
+    assert(err === "", `set challenge ${id} -> ${err}`);
+    const s = await until(async () => {
+      const t = await state(page);
+      return t.challenge && t.challenge.id === id && t.challenge.done && t;
+    }, `challenge ${id} to be judged`, 90000, 200);
+    const [cmd, base] = cliCommand();
+    const cli = JSON.parse(execFileSync(cmd, [...base, "--json", "check", "--challenge", id], { cwd: ROOT, encoding: "utf8" }));
+    assert(s.challenge.passed === cli.passed, `${id}: page ${s.challenge.passed}, CLI ${cli.passed}`);
+    for (const [i, c] of cli.criteria.entries()) {
+      const p = s.challenge.criteria[i];
+      assert(p.metric === c.metric && p.passed === c.passed, `${id} ${c.metric}: page ${JSON.stringify(p)}, CLI ${JSON.stringify(c)}`);
+      if (typeof c.value === "number") {
+        const rel = Math.abs(p.value - c.value) / Math.max(1e-12, Math.abs(c.value));
+        assert(rel < 1e-6 || Math.abs(p.value - c.value) < 1e-9, `${id} ${c.metric}: page ${p.value}, CLI ${c.value}`);
+      } else {
+        assert(JSON.stringify(p.value) === JSON.stringify(c.value), `${id} ${c.metric}: page ${p.value}, CLI ${c.value}`);
+      }
+    }
+    out.push(`${id} ${cli.passed ? "passed" : "not passed"}`);
+  }
+  await shot(page, "challenge-robust-certificate.png");
+  const err = await set(page, { challenge: "", sim_speed: 1, preset: "custom", controller: "off" });
+  assert(err === "", `leave the challenge -> ${err}`);
+  return `${out.length} challenges, page = CLI: ${out.join(", ")}`;
+});
+
 await test("air speed 15 m/s raises the tip RMS", async () => {
-  const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 });
-  const high = await rmsAfter({ air_speed_m_s: 15 });
+  // The air speed changes the running simulation: its step of the steady force rings for a
+  // few mode-1 time constants (1.7 to 2.7 s), so each speed settles 8 s before its RMS.
+  const low = await rmsAfter({ controller: "off", air_speed_m_s: 8 }, 8);
+  const high = await rmsAfter({ air_speed_m_s: 15 }, 8);
   assert(high > 1.2 * low, `rms at 15 m/s ${high} > 1.2 x rms at 8 m/s ${low}`);
   await shot(page, "05-air-15.png");
   return `8 m/s ${(low * 1e3).toFixed(3)} mm -> 15 m/s ${(high * 1e3).toFixed(3)} mm`;

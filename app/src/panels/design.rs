@@ -125,7 +125,7 @@ impl DesignPanel {
                 match next {
                     Ok(next) => {
                         *cx.settings = next;
-                        cx.model.set_controller(cx.settings);
+                        cx.switch_controller();
                         self.custom_error = None;
                     }
                     Err(e) => self.custom_error = Some(e),
@@ -392,7 +392,7 @@ impl Panel for DesignPanel {
                     cx.settings.weights = self.weights;
                 }
                 cx.settings.preset = Preset::Custom;
-                cx.model.set_controller(cx.settings);
+                cx.switch_controller();
             }
             let edited = cx.settings.weights.is_some() || cx.settings.lqg_weights.is_some();
             if ui
@@ -401,7 +401,7 @@ impl Panel for DesignPanel {
             {
                 cx.settings.weights = None;
                 cx.settings.lqg_weights = None;
-                cx.model.set_controller(cx.settings);
+                cx.switch_controller();
             }
         });
         if cx.settings.weights.is_some() || cx.settings.lqg_weights.is_some() {

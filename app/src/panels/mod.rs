@@ -34,6 +34,18 @@ pub struct PanelContext<'a> {
     pub message: &'a mut Option<String>,
 }
 
+impl PanelContext<'_> {
+    /// The settings' controller changed: it is switched in the running simulation, or, while a
+    /// challenge runs (judged on one run from t = 0), the runs start again with it.
+    pub fn switch_controller(&mut self) {
+        if self.settings.challenge.is_empty() {
+            self.model.set_controller(self.settings);
+        } else {
+            self.rebuild = true;
+        }
+    }
+}
+
 /// One panel of the app.
 pub trait Panel {
     /// Title (unique; also the panel's id).

@@ -93,7 +93,7 @@ pub fn error_label(ui: &mut egui::Ui, text: impl Into<String>) -> egui::Response
 
 /// How much of a panel's body must be in view for it to count as on screen, points (less when
 /// the body is smaller).
-const BODY_IN_VIEW_PT: f32 = 80.0;
+const BODY_IN_VIEW_PT: f32 = 40.0;
 
 /// The report of one panel: on screen when its title bar lies inside `visible` and, if open,
 /// the first [`BODY_IN_VIEW_PT`] of its body too.
@@ -164,8 +164,8 @@ mod tests {
             .on_screen
         };
         assert!(at(100.0, true));
-        assert!(at(500.0, true), "header and 80 pt of body in view");
-        assert!(!at(540.0, true), "only 40 pt of body in view");
+        assert!(at(540.0, true), "header and 40 pt of body in view");
+        assert!(!at(570.0, true), "only 10 pt of body in view");
         assert!(at(540.0, false), "a closed panel needs only its title bar");
         assert!(!at(700.0, false));
         assert!(!at(-10.0, true));

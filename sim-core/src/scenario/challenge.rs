@@ -57,6 +57,9 @@ pub struct Challenge {
     pub text: String,
     /// The preset the student's controller runs on.
     pub preset: String,
+    /// How long the run lasts, s (instead of the preset's duration; the page runs it to
+    /// here, so the page and `bladesim check` judge the same run).
+    pub duration_s: f64,
     /// What must hold.
     pub criteria: Vec<Criterion>,
 }
@@ -147,6 +150,12 @@ impl Challenge {
         if c.criteria.is_empty() {
             return Err(ChallengeError::Json("a challenge needs criteria".into()));
         }
+        if !(c.duration_s.is_finite() && (2.0..=600.0).contains(&c.duration_s)) {
+            return Err(ChallengeError::Json(format!(
+                "duration_s = {} is out of range (2 to 600 s)",
+                c.duration_s
+            )));
+        }
         Ok(c)
     }
 
@@ -160,13 +169,13 @@ impl Challenge {
     }
 }
 
-/// What a run and its design report, one flat object: the run's metrics (the keys of
-/// `bladesim simulate --json`) and, with a design, `bladesim design --json`'s numbers
-/// (`gain_reduction_db`, `mode_freqs_hz`, `small_gain_margin`, norms, `discrete_spectral_radius`,
-/// `command_limits`).
-pub fn observed(metrics: &Metrics, design: Option<&ControllerDesign>) -> Value {
-    let mut v = serde_json::to_value(metrics).unwrap_or_else(|_| json!({}));
-    if let (Some(d), Some(obj)) = (design, v.as_object_mut()) {
+/// What a design reports of `bladesim design --json` (`gain_reduction_db`, `mode_freqs_hz`,
+/// `small_gain_margin`, norms, `discrete_spectral_radius`, `command_limits`): computed once per
+/// design (the small-gain margin takes a frequency sweep), then joined to a run's metrics by
+/// [`observed`].
+pub fn design_values(d: &ControllerDesign) -> serde_json::Map<String, Value> {
+    let mut obj = serde_json::Map::new();
+    {
         let finite = |x: f64| if x.is_finite() { json!(x) } else { Value::Null };
         obj.insert("gain_reduction_db".into(), json!(d.gain_reduction_db));
         obj.insert("mode_freqs_hz".into(), json!(d.mode_freqs_hz));
@@ -185,6 +194,16 @@ pub fn observed(metrics: &Metrics, design: Option<&ControllerDesign>) -> Value {
             "command_limits".into(),
             json!([d.command_limits.0, d.command_limits.1]),
         );
+    }
+    obj
+}
+
+/// What a run and its design report, one flat object: the run's metrics (the keys of
+/// `bladesim simulate --json`) and the design's [`design_values`], when there is a design.
+pub fn observed(metrics: &Metrics, design: Option<&serde_json::Map<String, Value>>) -> Value {
+    let mut v = serde_json::to_value(metrics).unwrap_or_else(|_| json!({}));
+    if let (Some(d), Some(obj)) = (design, v.as_object_mut()) {
+        obj.extend(d.iter().map(|(k, x)| (k.clone(), x.clone())));
     }
     v
 }
@@ -286,7 +305,7 @@ mod tests {
         let e = lookup(&obs, "reduction").unwrap_err().to_string();
         assert!(e.contains("reduction") && e.contains("mean_power_w"), "{e}");
         let c = Challenge::from_json_str(
-            r#"{"id": "t", "title": "t", "text": "t", "preset": "mr-patch-h2hinf", "criteria": [
+            r#"{"id": "t", "title": "t", "text": "t", "preset": "mr-patch-h2hinf", "duration_s": 10, "criteria": [
                 {"metric": "gain_reduction_db[0]", "min": 20},
                 {"metric": "mean_power_w", "max": 3},
                 {"metric": "gain_reduction_db[1]", "min": 10},
@@ -306,7 +325,7 @@ mod tests {
             r#"{"metric": "stable", "equals": true, "min": 1}"#,
         ] {
             let text = format!(
-                r#"{{"id": "t", "title": "t", "text": "t", "preset": "p", "criteria": [{bad}]}}"#
+                r#"{{"id": "t", "title": "t", "text": "t", "preset": "p", "duration_s": 10, "criteria": [{bad}]}}"#
             );
             let e = Challenge::from_json_str(&text).unwrap_err();
             assert!(

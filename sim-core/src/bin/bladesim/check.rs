@@ -5,7 +5,7 @@ use std::path::PathBuf;
 
 use anyhow::Context as _;
 use sim_core::scenario::Recording;
-use sim_core::scenario::challenge::{CHALLENGE_IDS, Challenge, evaluate, observed};
+use sim_core::scenario::challenge::{CHALLENGE_IDS, Challenge, design_values, evaluate, observed};
 use sim_core::scenario::design::design;
 
 use crate::{Report, ScenarioArgs};
@@ -50,10 +50,12 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         sensor_position_m: None,
         controller: args.controller.clone(),
     };
-    let sc = scenario.load()?;
+    let mut sc = scenario.load()?;
+    sc.duration_s = challenge.duration_s;
     let d = design(&sc)?;
     let run = sc.run(Recording::MetricsOnly)?;
-    let obs = observed(&run.recorder.metrics(), d.as_deref());
+    let values = d.as_deref().map(design_values);
+    let obs = observed(&run.recorder.metrics(), values.as_ref());
     let result = evaluate(&challenge, &obs)?;
     let mut text = format!(
         "{} ({}): {}\n",
