@@ -757,6 +757,8 @@ impl BladeApp {
                 .frame(no_fill(egui::Frame::side_top_panel(&style)))
                 .resizable(true)
                 .default_size(270.0)
+                // Content never pushes the controls wider than this (the page keeps its width).
+                .size_range(200.0..=420.0)
                 .show(ui, |ui| {
                     egui::ScrollArea::vertical().show(ui, |ui| {
                         let (r, s) = controls_ui(ui, self);

@@ -465,6 +465,12 @@ await test("presentation mode at 1920x1080 shows the run's key numbers large", a
   assert(close(k.tip_rms_uncontrolled_mm, s.tip_rms_1s_uncontrolled_m * 1e3), `twin ${k.tip_rms_uncontrolled_mm}`);
   await p2.waitForTimeout(300);
   writeFileSync(artifact("presentation-1920x1080.png"), await p2.screenshot());
+  // One screen holds the key numbers, the blade and the tip plot (points: pixels / 1.6).
+  const shown = await state(p2);
+  const tip = shown.plots.find((q) => q.id === "tip_controlled");
+  const blade = shown.panels.find((q) => q.id === "Blade view");
+  assert(blade && blade.on_screen, `blade view on screen: ${JSON.stringify(blade)}`);
+  assert(tip && tip.rect[3] <= 1080 / 1.6 + 1, `tip plot ends at ${tip && tip.rect[3]} pt, the screen at ${1080 / 1.6} pt`);
   err = await set(p2, { presentation: false });
   assert(err === "", `set presentation off -> ${err}`);
   await p2.close();

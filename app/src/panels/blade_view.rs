@@ -484,7 +484,10 @@ impl Panel for BladeView {
             }
         });
         let width = ui.available_width().max(200.0);
-        let height = (width * 0.45).clamp(160.0, 360.0);
+        // At most a third of the window, so the tip plots fit under it (presentation mode at
+        // 1920x1080 keeps the key numbers, the blade and the tip plot on one screen).
+        let max_h = (ui.ctx().content_rect().height() * 0.32).max(160.0);
+        let height = (width * 0.45).clamp(160.0, 360.0).min(max_h);
         let (rect, response) = ui.allocate_exact_size(Vec2::new(width, height), Sense::drag());
         if response.dragged() {
             let d = response.drag_delta();

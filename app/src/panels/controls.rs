@@ -275,7 +275,8 @@ pub fn design_status_ui(ui: &mut egui::Ui, model: &crate::model::Model) {
                     });
             }
             S::Pending { what, since, .. } => {
-                ui.horizontal(|ui| {
+                // Wrapped: a long line would widen the side panel for good.
+                ui.horizontal_wrapped(|ui| {
                     ui.spinner();
                     ui.colored_label(
                         ui.visuals().warn_fg_color,

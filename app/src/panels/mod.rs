@@ -123,6 +123,24 @@ pub fn plot(id: impl egui::AsIdSalt) -> egui_plot::Plot<'static> {
         .allow_boxed_zoom(false)
         .x_grid_spacer(nice_grid_spacer(X_LABEL_PT))
         .y_grid_spacer(nice_grid_spacer(Y_LABEL_PT))
+        .x_axis_formatter(|m, _| tick_label(m.value, m.step_size))
+        .y_axis_formatter(|m, _| tick_label(m.value, m.step_size))
+}
+
+/// A tick's label with the decimals its step needs (egui_plot's default rounds the decimals
+/// of a step of 0.5 to none, so 0.5 read "0").
+pub fn tick_label(value: f64, step: f64) -> String {
+    let decimals = if step > 0.0 && step.is_finite() {
+        (-(step.log10() + 1e-9).floor()).max(0.0) as usize
+    } else {
+        0
+    };
+    let v = if value.abs() < step * 1e-6 {
+        0.0
+    } else {
+        value
+    };
+    format!("{v:.decimals$}")
 }
 
 /// Room a tick label needs along the axis, points: egui_plot hides labels closer than 60 (x)
@@ -220,6 +238,15 @@ pub fn config_colour(blade: crate::settings::BladeConfig) -> egui::Color32 {
 mod tests {
     use super::*;
     use crate::settings::BladeConfig;
+
+    #[test]
+    fn tick_labels_keep_the_decimals_of_their_step() {
+        assert_eq!(tick_label(0.5, 0.5), "0.5");
+        assert_eq!(tick_label(0.4, 0.2), "0.4");
+        assert_eq!(tick_label(0.05, 0.05), "0.05");
+        assert_eq!(tick_label(20.0, 5.0), "20");
+        assert_eq!(tick_label(-1e-17, 0.1), "0.0");
+    }
 
     #[test]
     fn ticks_are_1_2_5_at_least_four_where_they_fit() {
