@@ -326,17 +326,14 @@ impl BladeApp {
             self.model.rebuild(&self.settings);
         }
         if leave {
-            match self.settings.patched(r#"{"challenge": ""}"#) {
-                Ok(s) => self.apply_settings(s),
-                Err(e) => self.message = Some(e),
-            }
+            self.apply_patch(&serde_json::json!({ "challenge": "" }));
         }
     }
 
-    /// Starts challenge `id`, as `set({"challenge": id})` would.
-    fn go_to_challenge(&mut self, id: &str) {
-        let patch = serde_json::json!({ "challenge": id }).to_string();
-        match self.settings.patched(&patch) {
+    /// Applies a settings patch as `set` would (a lesson step, a challenge); an error becomes
+    /// the message.
+    fn apply_patch(&mut self, patch: &serde_json::Value) {
+        match self.settings.patched(&patch.to_string()) {
             Ok(s) => self.apply_settings(s),
             Err(e) => self.message = Some(e),
         }
@@ -344,11 +341,7 @@ impl BladeApp {
 
     /// Goes to step `k` of lesson `id` (`""`: leaves the lesson), as `set` would.
     fn go_to_lesson(&mut self, id: &str, k: usize) {
-        let patch = serde_json::json!({ "lesson": id, "lesson_step": k }).to_string();
-        match self.settings.patched(&patch) {
-            Ok(s) => self.apply_settings(s),
-            Err(e) => self.message = Some(e),
-        }
+        self.apply_patch(&serde_json::json!({ "lesson": id, "lesson_step": k }));
     }
 
     /// Opens the panels of the current lesson step when the step changed (and closes the
@@ -689,7 +682,7 @@ impl BladeApp {
                         }
                     });
                     if let Some(id) = challenge_go {
-                        self.go_to_challenge(id);
+                        self.apply_patch(&serde_json::json!({ "challenge": id }));
                     }
                     ui.menu_button("Panels", |ui| {
                         for (i, p) in self.panels.iter().enumerate() {
