@@ -51,9 +51,16 @@ pub fn h2_norm(sys: &StateSpace) -> Result<f64, ControlError> {
         return Ok(sys.d.norm());
     }
     // Scaled first, so B B' and C P C' neither underflow nor overflow.
-    let (scaled, alpha, gain) = rescaled(sys)?;
-    if alpha != 1.0 || gain != 1.0 {
-        return Ok(gain * alpha.sqrt() * h2_norm(&scaled)?);
+    let (scaled, k) = rescaled(sys)?;
+    if k.time_exp != 0 || k.gain_exp != 0 {
+        // sqrt(2^ea) = 2^(ea / 2), and an odd ea leaves a factor sqrt(2).
+        let h = h2_norm(&scaled)?;
+        let h = if k.time_exp % 2 == 0 {
+            h
+        } else {
+            h * std::f64::consts::SQRT_2.powi(k.time_exp.signum())
+        };
+        return Ok(times_pow2(h, k.gain_exp + k.time_exp / 2));
     }
     let (a, b, c) = balanced(sys);
     let bb = &b * b.transpose();
@@ -127,46 +134,73 @@ pub fn hinf_norm_tol(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), Contr
     }
 }
 
-/// The power of two nearest the largest |entry| of `m` (1 for an empty or zero matrix).
-fn pow2_scale(m: &DMatrix<f64>) -> f64 {
+/// The exponent of the power of two nearest the largest |entry| of `m` (0 for an empty, zero
+/// or non-finite matrix).
+fn pow2_exponent(m: &DMatrix<f64>) -> i32 {
     let big = m.iter().fold(0.0f64, |a, v| a.max(v.abs()));
     if big > 0.0 && big.is_finite() {
-        2f64.powi(big.log2().round() as i32)
+        big.log2().round() as i32
     } else {
-        1.0
+        0
     }
 }
 
-/// `sys` rescaled so that A, B and C have entries near 1, before any squaring: time by
-/// `alpha` (continuous only: `(A / alpha, B / alpha)`, frequencies times `alpha`), input by
-/// `beta` and output by `gamma` (`D / (beta gamma)`), all powers of two (exact). The norms of
-/// `sys` are `beta gamma` times those of the result (H2 also times `sqrt(alpha)`).
-fn rescaled(sys: &StateSpace) -> Result<(StateSpace, f64, f64), ControlError> {
-    let alpha = if sys.dt.is_none() {
-        pow2_scale(&sys.a)
+/// `x * 2^e` in two halves, so a result that fits is not lost to an overflowing factor (0
+/// stays 0 whatever `e`).
+fn times_pow2(x: f64, e: i32) -> f64 {
+    if x == 0.0 {
+        return 0.0;
+    }
+    let half = e / 2;
+    x * 2f64.powi(half) * 2f64.powi(e - half)
+}
+
+/// How [`rescaled`] scaled a system: time by `2^time_exp` (continuous only), and the gain
+/// `B C` by `2^gain_exp` in all.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct Scaling {
+    time_exp: i32,
+    gain_exp: i32,
+}
+
+/// `sys` rescaled so that A, B and C have entries near 1, before any squaring, by exact powers
+/// of two taken from each matrix itself (no intermediate product can overflow): time by
+/// `alpha = 2^ea` (continuous only: `A / alpha`, frequencies times `alpha`), B by `2^eb`, C by
+/// `2^ec`, D by `2^(eb + ec - ea)`. The Hinf norm of `sys` is `2^gain_exp` times the result's
+/// (`gain_exp = eb + ec - ea`), the H2 norm also times `sqrt(alpha)`.
+fn rescaled(sys: &StateSpace) -> Result<(StateSpace, Scaling), ControlError> {
+    let ea = if sys.dt.is_none() {
+        pow2_exponent(&sys.a)
     } else {
-        1.0
+        0
     };
-    let b = &sys.b / alpha;
-    let (beta, gamma) = (pow2_scale(&b), pow2_scale(&sys.c));
+    let (eb, ec) = (pow2_exponent(&sys.b), pow2_exponent(&sys.c));
+    let gain_exp = eb + ec - ea;
+    let scale = |m: &DMatrix<f64>, e: i32| m.map(|v| times_pow2(v, -e));
     let scaled = StateSpace::new(
-        &sys.a / alpha,
-        b / beta,
-        &sys.c / gamma,
-        &sys.d / (beta * gamma),
+        scale(&sys.a, ea),
+        scale(&sys.b, eb),
+        scale(&sys.c, ec),
+        scale(&sys.d, gain_exp),
         sys.dt,
     )?;
-    Ok((scaled, alpha, beta * gamma))
+    Ok((
+        scaled,
+        Scaling {
+            time_exp: ea,
+            gain_exp,
+        },
+    ))
 }
 
 fn hinf_continuous(sys: &StateSpace, rel_tol: f64) -> Result<(f64, f64), ControlError> {
     if sys.nstates() > 0 {
         // Entries like 1e-200 or 1e200 underflow or overflow once squared: solve the scaled
         // system (its peak at w / alpha) and scale back.
-        let (scaled, alpha, gain) = rescaled(sys)?;
-        if alpha != 1.0 || gain != 1.0 {
+        let (scaled, k) = rescaled(sys)?;
+        if k.time_exp != 0 || k.gain_exp != 0 {
             let (norm, w) = hinf_scaled(&scaled, rel_tol)?;
-            return Ok((gain * norm, alpha * w));
+            return Ok((times_pow2(norm, k.gain_exp), times_pow2(w, k.time_exp)));
         }
     }
     hinf_scaled(sys, rel_tol)
@@ -291,6 +325,36 @@ mod tests {
         let (n, w) = hinf_norm(&sys).unwrap();
         assert!((n - k / a).abs() < 1e-12);
         assert_eq!(w, 0.0);
+    }
+
+    #[test]
+    fn scales_from_each_matrix_never_overflow_in_between() {
+        // c b / (s + a) with a = 1e-300, b = 1e308, c = 1e-300: H2 = |c b| / sqrt(2 a) =
+        // 7.07e157 and Hinf = |c b| / a = 1e308, finite, though b / a overflows (a fuzz case
+        // gave NaN when B was scaled by A's scale first).
+        let sys = StateSpace::new(
+            DMatrix::from_element(1, 1, -1e-300),
+            DMatrix::from_element(1, 1, 1e308),
+            DMatrix::from_element(1, 1, 1e-300),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        let h2 = h2_norm(&sys).unwrap();
+        let want = 1e8 / (2e-300f64).sqrt();
+        assert!((h2 / want - 1.0).abs() < 1e-9, "H2 {h2} vs {want}");
+        let (hinf, _) = hinf_norm(&sys).unwrap();
+        assert!((hinf / 1e308 - 1.0).abs() < 1e-9, "Hinf {hinf}");
+        // An uncontrollable state with huge B and C: 0, not 0 * inf.
+        let zero = StateSpace::new(
+            DMatrix::from_element(1, 1, -1.0),
+            DMatrix::from_element(1, 1, 0.0),
+            DMatrix::from_element(1, 1, 1e308),
+            DMatrix::zeros(1, 1),
+            None,
+        )
+        .unwrap();
+        assert_eq!(h2_norm(&zero).unwrap(), 0.0);
     }
 
     #[test]
