@@ -27,10 +27,14 @@ pub struct ChallengeState {
 }
 
 /// The challenge's state for the model as it is; the design's values are cached by design (the
-/// small-gain margin takes a frequency sweep), keyed by the design's address.
+/// small-gain margin takes a frequency sweep). The cache holds the design itself, so its
+/// address cannot be reused by another design while it is the key.
 #[derive(Debug, Default)]
 pub struct ChallengeTracker {
-    values: Option<(usize, serde_json::Map<String, serde_json::Value>)>,
+    values: Option<(
+        Arc<sim_core::scenario::design::ControllerDesign>,
+        serde_json::Map<String, serde_json::Value>,
+    )>,
 }
 
 impl ChallengeTracker {
@@ -46,9 +50,13 @@ impl ChallengeTracker {
             .first()
             .ok_or_else(|| model.error.clone().unwrap_or_else(|| "no run".to_owned()))?;
         let design = model.main_design();
-        let key = design.map(|d| Arc::as_ptr(d) as usize);
-        if self.values.as_ref().map(|v| v.0) != key {
-            self.values = design.map(|d| (Arc::as_ptr(d) as usize, design_values(d)));
+        let cached = match (&self.values, design) {
+            (Some((held, _)), Some(d)) => Arc::ptr_eq(held, d),
+            (None, None) => true,
+            _ => false,
+        };
+        if !cached {
+            self.values = design.map(|d| (d.clone(), design_values(d)));
         }
         let obs = observed(
             &run.recorder().metrics(),
