@@ -234,15 +234,9 @@ impl BladeApp {
     /// Makes `s` the settings: new runs or a new controller when they need them.
     fn apply_settings(&mut self, s: Settings) {
         let s = s.weights_for_design(&self.settings);
-        let rebuild = self.settings.needs_rebuild(&s);
-        let controller_changed = self.settings.controller_changed(&s);
-        self.settings = s;
+        let before = std::mem::replace(&mut self.settings, s);
         self.settings_error = None;
-        if rebuild {
-            self.model.rebuild(&self.settings);
-        } else if controller_changed {
-            self.model.set_controller(&self.settings);
-        }
+        self.model.apply(&before, &self.settings);
     }
 
     /// The challenge of the settings judged on the runs as they are; the runs stop at its
@@ -992,6 +986,8 @@ impl BladeApp {
             }),
             air_speed_m_s: self.settings.air_speed_m_s,
             sensor_position_m: self.settings.sensor_position_m,
+            bias_current_a: self.settings.bias_current_a,
+            added_mass_pct: self.settings.added_mass_pct,
             blade_model: match self.settings.blade_model {
                 sim_core::scenario::StructuralModel::Beam => "beam".to_owned(),
                 sim_core::scenario::StructuralModel::Lumped => {

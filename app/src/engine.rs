@@ -49,6 +49,11 @@ pub trait EngineRun {
     /// Changes the air speed and angle of attack of the running simulation (no restart: the
     /// change of the steady force acts as a step on both plants); on error nothing changes.
     fn set_load(&mut self, air_speed_m_s: f64, aoa_deg: f64) -> Result<(), String>;
+    /// Continues the running simulation on the plant of `sc` (a new bias, added mass or
+    /// sensor position) without a restart: time goes on, the blade keeps its deflection and
+    /// velocity and the running controller keeps running. On error nothing changes (the
+    /// caller restarts the run).
+    fn retarget(&mut self, sc: Scenario) -> Result<(), String>;
 }
 
 /// Builds one run of `blade` with the settings, without a controller (the model installs
@@ -173,6 +178,10 @@ impl SimRun {
         let sim = Simulation::new(sc.sim_config().map_err(|e| e.to_string())?)
             .map_err(|e| e.to_string())?;
         let state = sim.initial_state(None);
+        Self::with_state(sc, sim, state)
+    }
+
+    fn with_state(sc: Scenario, sim: Simulation, state: SimState) -> Result<Self, String> {
         // The blade model the engine's modal data come from (sim_core::plant::PlantModel).
         let modes = sim
             .blade_model()
@@ -263,6 +272,17 @@ impl EngineRun for SimRun {
             .map_err(|e| e.to_string())?;
         self.sc.load.air_speed_m_s = air_speed_m_s;
         self.sc.load.aoa_deg = aoa_deg;
+        Ok(())
+    }
+
+    fn retarget(&mut self, sc: Scenario) -> Result<(), String> {
+        let sim = Simulation::new(sc.sim_config().map_err(|e| e.to_string())?)
+            .map_err(|e| e.to_string())?;
+        sim.carry_over(&self.sim, &mut self.state)
+            .map_err(|e| e.to_string())?;
+        let placeholder = sim.initial_state(None);
+        let state = std::mem::replace(&mut self.state, placeholder);
+        *self = Self::with_state(sc, sim, state)?;
         Ok(())
     }
 }

@@ -224,6 +224,35 @@ impl Model {
         self.set_controller(settings);
     }
 
+    /// Takes the runs from settings `before` to `after`, the one place a settings change
+    /// reaches them: new runs when the system changes, the running simulation moved onto the
+    /// new plant when only the bias, added mass or sensor position moved, the new controller
+    /// switched in. The air jet follows every frame ([`Self::set_load`]).
+    pub fn apply(&mut self, before: &Settings, after: &Settings) {
+        if before.needs_rebuild(after) {
+            self.rebuild(after);
+        } else if before.plant_changed(after) {
+            self.retarget(after);
+        } else if before.controller_changed(after) {
+            self.set_controller(after);
+        }
+    }
+
+    /// Moves every run onto the plant of `settings` without a restart (time, histories and
+    /// the blade's motion go on; the running controller runs until the design for the new
+    /// plant is installed); a run that cannot be moved restarts them all.
+    pub fn retarget(&mut self, settings: &Settings) {
+        for run in &mut self.runs {
+            let moved = crate::engine::scenario(settings, run.blade)
+                .and_then(|sc| run.engine.retarget(sc));
+            if moved.is_err() {
+                self.rebuild(settings);
+                return;
+            }
+        }
+        self.set_controller(settings);
+    }
+
     /// Switches every run's controller to the one of `settings` (with its edited weights)
     /// without restarting: designs that are cached or fast are installed
     /// now; natively a mixed LMI design runs on a worker thread and is installed by

@@ -514,9 +514,13 @@ impl Settings {
         let strip = |s: &Self| Self {
             paused: false,
             control_on: true,
-            // The load changes the running simulation (`Model::set_load`).
+            // The load changes the running simulation (`Model::set_load`), and so do the bias,
+            // the added mass and the sensor position (`Model::retarget`).
             air_speed_m_s: 0.0,
             aoa_deg: 0.0,
+            bias_current_a: 0.0,
+            added_mass_pct: 0.0,
+            sensor_position_m: 0.0,
             sim_speed: 1.0,
             exaggeration: 1.0,
             auto_exaggeration: true,
@@ -536,9 +540,18 @@ impl Settings {
             challenge: String::new(),
             ..s.clone()
         };
-        // A challenge judges one run from t = 0: a new controller starts it again.
-        (!other.challenge.is_empty() && self.controller_changed(other))
+        // A challenge judges one run from t = 0: a new controller or plant starts it again.
+        (!other.challenge.is_empty()
+            && (self.controller_changed(other) || self.plant_changed(other)))
             || strip(self) != strip(other)
+    }
+
+    /// Whether going from `self` to `other` changes the bias, the added mass or the sensor
+    /// position: the running simulation moves onto the new plant without a restart.
+    pub fn plant_changed(&self, other: &Self) -> bool {
+        self.bias_current_a != other.bias_current_a
+            || self.added_mass_pct != other.added_mass_pct
+            || self.sensor_position_m != other.sensor_position_m
     }
 
     /// Whether going from `self` to `other` changes the air jet (air speed, angle of attack):
@@ -700,7 +713,10 @@ impl Settings {
         }
         // Changing the run without naming a preset leaves the preset (as the controls do).
         if !with_preset
-            && (self.needs_rebuild(&s) || self.controller_changed(&s) || self.load_changed(&s))
+            && (self.needs_rebuild(&s)
+                || self.controller_changed(&s)
+                || self.load_changed(&s)
+                || self.plant_changed(&s))
         {
             s.preset = Preset::Custom;
         }

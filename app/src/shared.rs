@@ -67,6 +67,10 @@ pub struct StateSnapshot {
     pub air_speed_m_s: f64,
     /// Sensor position along the blade [m].
     pub sensor_position_m: f64,
+    /// Bias current of the electromagnet [A].
+    pub bias_current_a: f64,
+    /// Added mass [% of the blade's mass].
+    pub added_mass_pct: f64,
     /// The structural model the runs step: `beam` or `lumped-N` (N elements).
     pub blade_model: String,
     /// Disturbance seed (a new seed restarts the runs).

@@ -172,6 +172,55 @@ fn switching_the_controller_on_lowers_the_tip_rms() {
     );
 }
 
+/// Tip deflection of the main run now, m.
+fn tip_now_m(h: &Harness<'static, BladeApp>) -> f64 {
+    let e = &h.state().model.runs[0].engine;
+    let mut out = [0.0];
+    e.deflection_m(&[e.length_m()], &mut out);
+    out[0]
+}
+
+#[test]
+fn bias_added_mass_and_sensor_change_the_running_simulation() {
+    let mut h = harness([1280.0, 720.0]);
+    run_sim(&mut h, 1.5);
+    for (label, value) in [
+        (labels::BIAS, 3.0),
+        (labels::ADDED_MASS, 10.0),
+        (labels::SENSOR, 0.6),
+    ] {
+        // Paused, so the deflection is compared at one instant.
+        h.state_mut().settings.paused = true;
+        let t_before = h.state().model.time_s();
+        let tip_before = tip_now_m(&h);
+        h.get_by_role_and_label(egui::accesskit::Role::Slider, label)
+            .set_value_accesskit(value);
+        h.run_steps(1);
+        let s = h.state();
+        assert!(s.model.error.is_none(), "{label}: {:?}", s.model.error);
+        assert_eq!(s.model.time_s(), t_before, "{label}: no restart");
+        let sc = s.model.runs[0].engine.scenario();
+        let moved = match label {
+            labels::BIAS => matches!(sc.actuator,
+                sim_core::scenario::ActuatorSection::Electromagnet { bias_current_a, .. }
+                    if bias_current_a == 3.0),
+            labels::ADDED_MASS => (sc.blade.added_mass_fraction - 0.10).abs() < 1e-12,
+            _ => sc.sensor.position_m == 0.6,
+        };
+        assert!(moved, "{label}: the running engine has the new plant");
+        // The blade is where it was: its deflection carries over to the new modes.
+        let tip_after = tip_now_m(&h);
+        assert!(
+            (tip_after - tip_before).abs() <= 0.02 * tip_before.abs() + 1e-7,
+            "{label}: tip {tip_before} -> {tip_after} m"
+        );
+        h.state_mut().settings.paused = false;
+        run_sim(&mut h, 0.5);
+        assert!(h.state().model.time_s() > t_before + 0.4, "{label}: time goes on");
+        assert!(h.state().model.error.is_none(), "{label}: {:?}", h.state().model.error);
+    }
+}
+
 #[test]
 fn air_speed_slider_changes_the_load() {
     let mut h = harness([1280.0, 720.0]);

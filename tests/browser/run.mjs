@@ -492,6 +492,26 @@ await test("a new air speed changes the running simulation: time goes on", async
   return `t = ${before.sim_time_s.toFixed(2)} s at 10 m/s -> ${after.sim_time_s.toFixed(2)} s at 12 m/s, no restart`;
 });
 
+await test("a new bias, added mass or sensor position changes the running simulation", async () => {
+  let err = await set(page, { preset: "mr-patch-h2hinf", lesson: "", paused: false });
+  assert(err === "", `set preset -> ${err}`);
+  await waitSim(page, 1.0);
+  const out = [];
+  for (const patch of [{ bias_current_a: 3 }, { added_mass_pct: 10 }, { sensor_position_m: 0.6 }]) {
+    const before = await state(page);
+    err = await set(page, patch);
+    assert(err === "", `set ${JSON.stringify(patch)} -> ${err}`);
+    const [key, value] = Object.entries(patch)[0];
+    const after = await until(async () => {
+      const t = await state(page);
+      return t[key] === value && t.sim_time_s > before.sim_time_s + 0.2 && t;
+    }, `${key} ${value} with time going on`);
+    assert(after.engine_available, `${key}: engine stopped: ${after.error}`);
+    out.push(`${key} ${value}: t ${before.sim_time_s.toFixed(2)} -> ${after.sim_time_s.toFixed(2)} s`);
+  }
+  return `${out.join("; ")}, no restart`;
+});
+
 await test("the controlled and twin tip traces share one y range that holds their data", async () => {
   let err = await set(page, { all_panels: true });
   assert(err === "", `set all panels -> ${err}`);

@@ -236,16 +236,14 @@ impl Panel for ControlsPanel {
         // Changes that only affect the view or the stepping do not rebuild the runs; a new
         // controller is switched in the running simulation.
         *s = std::mem::take(s).weights_for_design(&before);
-        let rebuild = before.needs_rebuild(s);
-        let controller_changed = before.controller_changed(s);
-        if (rebuild || controller_changed || before.load_changed(s)) && s.preset == before.preset {
+        let changed = before.needs_rebuild(s)
+            || before.controller_changed(s)
+            || before.load_changed(s)
+            || before.plant_changed(s);
+        if changed && s.preset == before.preset {
             s.preset = Preset::Custom;
         }
-        if rebuild {
-            cx.rebuild = true;
-        } else if controller_changed {
-            cx.model.set_controller(cx.settings);
-        }
+        cx.model.apply(&before, cx.settings);
     }
 }
 

@@ -37,6 +37,7 @@
 //! force and the blade settles at its new mean position (as the real blade does when the nozzle
 //! speed changes).
 
+mod carry;
 mod modal;
 mod recorder;
 pub mod spectrum;
