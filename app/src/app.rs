@@ -683,7 +683,9 @@ impl BladeApp {
                             ui.checkbox(&mut self.open[i], p.name());
                         }
                     });
-                    let status = if self.settings.paused {
+                    let status = if self.model.stopped() {
+                        "stopped: the challenge's run is over"
+                    } else if self.settings.paused {
                         "paused"
                     } else {
                         "running"

@@ -192,6 +192,9 @@ pub struct Model {
     pub robustness: crate::robustness::RobustnessMap,
     /// Simulated time at which the runs stop (a challenge's duration; `None`: they go on).
     pub stop_at_s: Option<f64>,
+    /// The exaggeration the blade view drew last (the automatic one while "auto" is on), so
+    /// the slider shows the factor the student sees.
+    pub drawn_exaggeration: Option<f64>,
 }
 
 impl Model {
@@ -243,8 +246,8 @@ impl Model {
     /// plant is installed); a run that cannot be moved restarts them all.
     pub fn retarget(&mut self, settings: &Settings) {
         for run in &mut self.runs {
-            let moved = crate::engine::scenario(settings, run.blade)
-                .and_then(|sc| run.engine.retarget(sc));
+            let moved =
+                crate::engine::scenario(settings, run.blade).and_then(|sc| run.engine.retarget(sc));
             if moved.is_err() {
                 self.rebuild(settings);
                 return;
@@ -434,6 +437,13 @@ impl Model {
         self.runs.first().map(|r| r.engine.dt_s())
     }
 
+    /// Whether the runs have reached [`Self::stop_at_s`] (a challenge's run is over).
+    pub fn stopped(&self) -> bool {
+        let dt = self.runs.first().map_or(0.0, |r| r.engine.dt_s());
+        self.stop_at_s
+            .is_some_and(|stop| self.time_s() >= stop - 0.5 * dt)
+    }
+
     /// Simulated time of the main run [s].
     pub fn time_s(&self) -> f64 {
         self.runs.first().map_or(0.0, |r| r.last().t_s)
@@ -466,10 +476,7 @@ impl Model {
         let mut steps = 0u64;
         while self.accumulator_s >= dt {
             // A challenge's run ends at its duration, the step `bladesim check` ends on.
-            if self
-                .stop_at_s
-                .is_some_and(|stop| self.time_s() >= stop - 0.5 * dt)
-            {
+            if self.stopped() {
                 self.accumulator_s = 0.0;
                 break;
             }

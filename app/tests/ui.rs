@@ -216,8 +216,15 @@ fn bias_added_mass_and_sensor_change_the_running_simulation() {
         );
         h.state_mut().settings.paused = false;
         run_sim(&mut h, 0.5);
-        assert!(h.state().model.time_s() > t_before + 0.4, "{label}: time goes on");
-        assert!(h.state().model.error.is_none(), "{label}: {:?}", h.state().model.error);
+        assert!(
+            h.state().model.time_s() > t_before + 0.4,
+            "{label}: time goes on"
+        );
+        assert!(
+            h.state().model.error.is_none(),
+            "{label}: {:?}",
+            h.state().model.error
+        );
     }
 }
 

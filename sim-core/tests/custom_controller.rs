@@ -281,3 +281,25 @@ fn the_cli_runs_a_custom_controller_and_names_the_flag_when_it_cannot() {
         "{err}"
     );
 }
+
+#[test]
+fn matlab_and_python_control_text_give_the_json_transfer_functions_controller() {
+    let json = CustomSystem::from_json_text(
+        r#"{"num": [-180000, 0], "den": [1, 264, 35530], "dt": null}"#,
+    )
+    .unwrap();
+    for text in [
+        "tf([-1.8e5 0], [1 264 35530])",
+        "tf([-1.8e5, 0], [1, 264, 35530])",
+        r#""tf([-1.8e5, 0], [1, 264, 35530])""#,
+    ] {
+        let read = if text.starts_with('"') {
+            CustomSystem::from_json_text(text).unwrap()
+        } else {
+            CustomSystem::from_text(text).unwrap()
+        };
+        assert_eq!(read, json, "{text}");
+    }
+    let e = CustomSystem::from_json_text(r#""not a call""#).unwrap_err();
+    assert!(e.contains("tf([num], [den]"), "{e}");
+}

@@ -110,16 +110,33 @@ struct Camera {
 }
 
 impl Camera {
-    /// The view of a blade of length `l` [m] filling `rect`, from yaw and pitch [rad].
-    fn new(yaw: f32, pitch: f32, l: f32, rect: Rect) -> Self {
-        Self {
+    /// The view of the world box `lo..hi` [m] (clamp, blade and its swing, magnet, nozzle)
+    /// filling `rect` in width and in height, so nothing of it is cut whatever the panel's
+    /// shape, from yaw and pitch [rad].
+    fn fit(yaw: f32, pitch: f32, lo: [f32; 3], hi: [f32; 3], rect: Rect) -> Self {
+        let span = (hi[0] - lo[0]).max(0.1);
+        let mut cam = Self {
             yaw,
             pitch,
-            center: [l * 0.5, 0.0, CHORD_M as f32 * 0.5],
-            scale: rect.width() * 0.85 / (l * 1.1),
+            center: [
+                0.5 * (lo[0] + hi[0]),
+                0.5 * (lo[1] + hi[1]),
+                0.5 * (lo[2] + hi[2]),
+            ],
+            scale: 1.0,
             origin: rect.center(),
-            dist: 2.0 * l,
+            dist: 2.0 * span,
+        };
+        let (mut ex, mut ey) = (1e-6f32, 1e-6f32);
+        for corner in 0..8 {
+            let pick = |k: usize| if corner >> k & 1 == 0 { lo[k] } else { hi[k] };
+            let c = cam.to_cam([pick(0), pick(1), pick(2)]);
+            let f = cam.dist / (cam.dist + c[2]).max(0.05);
+            ex = ex.max((c[0] * f).abs());
+            ey = ey.max((c[1] * f).abs());
         }
+        cam.scale = (0.47 * rect.width() / ex).min(0.45 * rect.height() / ey);
+        cam
     }
 
     /// World (x span, y up, z chord) to camera space (x right, y up, z depth away).
@@ -430,6 +447,8 @@ impl Panel for BladeView {
             self.auto_exaggeration = None;
             settings.exaggeration as f32
         };
+        cx.model.drawn_exaggeration = Some(f64::from(exaggeration));
+        let run = cx.model.runs.first();
         let actuator_x = run
             .and_then(|r| r.engine.actuator_position_m())
             .unwrap_or(MAGNET_X_M);
@@ -497,11 +516,22 @@ impl Panel for BladeView {
         let painter = ui.painter_at(rect);
         painter.rect_filled(rect, 4.0, ui.visuals().extreme_bg_color);
         let l = length_m as f32;
-        let cam = Camera::new(self.yaw_rad, self.pitch_rad, l, rect);
         let deflect = |i: usize| -(self.w[i] as f32) * exaggeration; // positive w: towards the magnet (down)
         let c = CHORD_M as f32;
         let magnet = matches!(settings.blade, BladeConfig::MrPatch | BladeConfig::MrFilled);
         let ax = actuator_x as f32;
+        // The camera frames the clamp, the blade with a swing of a tenth of its length, the
+        // magnet at the drawn gap and the nozzle.
+        let swing = 0.12 * l;
+        let magnet_low = BOTTOM_Y_CHORDS * c - gap_m as f32 * exaggeration - 0.05;
+        let low = if magnet {
+            magnet_low.min(-swing)
+        } else {
+            -swing
+        };
+        let lo = [-0.05, low, NOZZLE_Z_M - 0.04];
+        let hi = [l, swing, c + 0.02];
+        let cam = Camera::fit(self.yaw_rad, self.pitch_rad, lo, hi, rect);
         let quads = build_quads(&Scene {
             blade: settings.blade,
             xs: &self.xs,
@@ -626,8 +656,44 @@ mod tests {
         Rect::from_min_size(Pos2::ZERO, Vec2::new(W as f32, H as f32))
     }
 
+    /// The world box the view frames in the tests [m].
+    const LO: [f32; 3] = [-0.05, -0.12, -0.16];
+    const HI: [f32; 3] = [LENGTH_M as f32, 0.1, 0.12];
+
     fn test_camera() -> Camera {
-        Camera::new(-0.5, 0.35, LENGTH_M as f32, test_rect())
+        Camera::fit(-0.5, 0.35, LO, HI, test_rect())
+    }
+
+    #[test]
+    fn the_camera_frames_the_whole_box_in_wide_and_tall_panels() {
+        for size in [
+            Vec2::new(1200.0, 230.0),
+            Vec2::new(320.0, 300.0),
+            Vec2::new(900.0, 160.0),
+        ] {
+            let rect = Rect::from_min_size(Pos2::new(10.0, 20.0), size);
+            for (yaw, pitch) in [(-0.5, 0.35), (0.0, 0.0), (0.8, -0.6)] {
+                let cam = Camera::fit(yaw, pitch, LO, HI, rect);
+                let mut touches = false;
+                for corner in 0..8 {
+                    let pick = |k: usize| if corner >> k & 1 == 0 { LO[k] } else { HI[k] };
+                    let p = cam.project(cam.to_cam([pick(0), pick(1), pick(2)]));
+                    assert!(
+                        rect.contains(p),
+                        "{size:?} yaw {yaw}: corner {p:?} outside {rect:?}"
+                    );
+                    touches |= p.x < rect.left() + 0.1 * size.x
+                        || p.x > rect.right() - 0.1 * size.x
+                        || p.y < rect.top() + 0.1 * size.y
+                        || p.y > rect.bottom() - 0.1 * size.y;
+                }
+                // It fills the panel, not a corner of it.
+                assert!(
+                    touches,
+                    "{size:?} yaw {yaw}: the box does not fill the view"
+                );
+            }
+        }
     }
 
     /// The MR-patch blade in the cantilever's static deflection shape, tip `tip_m`, drawn 20x.

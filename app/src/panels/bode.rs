@@ -1,6 +1,6 @@
 //! Bode magnitude and phase, open vs closed loop, on a log-frequency axis.
 
-use egui_plot::{GridMark, Legend, Line, PlotPoints, VLine};
+use egui_plot::{GridMark, Line, PlotPoints, VLine};
 
 use sim_core::scenario::design::open_loop_response;
 use sim_core::synthesis::{DeltaMCheck, DeltaMCover, LoopResponse, log_frequencies_hz};
@@ -226,27 +226,42 @@ impl Panel for BodePanel {
                 );
             }
         };
+        let mut keys = vec![("open loop", super::series_colour(0), false)];
+        if !data.closed_mag_db.is_empty() {
+            keys.push(("closed loop", super::series_colour(1), false));
+        }
+        if let Some((label, _)) = reference {
+            keys.push((label.as_str(), super::series_colour(2), true));
+        }
+        let mode_names: Vec<String> = (1..=modes.len()).map(|k| format!("mode {k}")).collect();
+        for (i, n) in mode_names.iter().enumerate() {
+            keys.push((n.as_str(), super::mode_colour(i), false));
+        }
+        super::legend_above(ui, &keys);
         let mag = super::plot("bode_mag")
             .height(h)
-            .legend(Legend::default())
             .x_axis_formatter(log_axis)
             .x_grid_spacer(egui_plot::log_grid_spacer(10))
             .y_axis_label("magnitude [dB]")
             .link_axis(link, [true, false])
             .show(ui, |p| {
-                p.line(Line::new(
-                    "open loop",
-                    log_points(&data.freq_hz, &data.open_mag_db),
-                ));
+                p.line(
+                    Line::new("open loop", log_points(&data.freq_hz, &data.open_mag_db))
+                        .color(super::series_colour(0)),
+                );
                 if !data.closed_mag_db.is_empty() {
-                    p.line(Line::new(
-                        "closed loop",
-                        log_points(&data.freq_hz, &data.closed_mag_db),
-                    ));
+                    p.line(
+                        Line::new(
+                            "closed loop",
+                            log_points(&data.freq_hz, &data.closed_mag_db),
+                        )
+                        .color(super::series_colour(1)),
+                    );
                 }
                 if let Some((label, mag)) = reference {
                     p.line(
                         Line::new(label.as_str(), log_points(&data.freq_hz, mag))
+                            .color(super::series_colour(2))
                             .style(egui_plot::LineStyle::dashed_loose()),
                     );
                 }
@@ -255,20 +270,32 @@ impl Panel for BodePanel {
         let x_data = super::report::range_of(data.freq_hz.iter().map(|f| f.log10()));
         // Delta_m and W1 are ratios: their own axis, not the plant's m/N.
         if self.show_uncertainty && !data.delta_m_db.is_empty() {
+            super::legend_above(
+                ui,
+                &[
+                    ("|Delta_m| (4.7)", super::series_colour(0), false),
+                    ("|W1|", super::series_colour(1), false),
+                ],
+            );
             let unc = super::plot("bode_uncertainty")
                 .height(h)
-                .legend(Legend::default())
                 .x_axis_formatter(log_axis)
                 .x_grid_spacer(egui_plot::log_grid_spacer(10))
                 .y_axis_label("ratio [dB]")
                 .link_axis(link, [true, false])
                 .show(ui, |p| {
-                    p.line(Line::new(
-                        "|Delta_m| (4.7)",
-                        log_points(&data.freq_hz, &data.delta_m_db),
-                    ));
+                    p.line(
+                        Line::new(
+                            "|Delta_m| (4.7)",
+                            log_points(&data.freq_hz, &data.delta_m_db),
+                        )
+                        .color(super::series_colour(0)),
+                    );
                     if !data.w1_db.is_empty() {
-                        p.line(Line::new("|W1|", log_points(&data.freq_hz, &data.w1_db)));
+                        p.line(
+                            Line::new("|W1|", log_points(&data.freq_hz, &data.w1_db))
+                                .color(super::series_colour(1)),
+                        );
                     }
                     mark_modes(p);
                 });

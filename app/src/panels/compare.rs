@@ -1,7 +1,5 @@
 //! Compare mode: two or three configurations on the same disturbance.
 
-use egui_plot::Legend;
-
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::model::RECENT_S;
 use crate::settings::{BladeConfig, BladeLabels};
@@ -81,9 +79,14 @@ impl Panel for ComparePanel {
             if !runs.iter().any(pick) {
                 continue;
             }
+            let keys: Vec<(&str, egui::Color32, bool)> = runs
+                .iter()
+                .filter(|r| pick(r))
+                .map(|r| (r.label.as_str(), super::config_colour(r.blade), false))
+                .collect();
+            super::legend_above(ui, &keys);
             let response = super::plot(id)
                 .height(h)
-                .legend(Legend::default())
                 .y_axis_label(y)
                 .link_axis(link, [true, false])
                 .show(ui, |p| {

@@ -207,15 +207,21 @@ impl Panel for ControlsPanel {
                 .text(labels::SPEED),
         );
         ui.horizontal(|ui| {
+            // While "auto" is on the slider shows the factor the view draws; moving it
+            // overrides the automatic factor.
+            let mut shown = match (s.auto_exaggeration, cx.model.drawn_exaggeration) {
+                (true, Some(e)) => e.round().clamp(1.0, 500.0),
+                _ => s.exaggeration,
+            };
             let moved = ui
                 .add(
-                    egui::Slider::new(&mut s.exaggeration, 1.0..=500.0)
+                    egui::Slider::new(&mut shown, 1.0..=500.0)
                         .logarithmic(true)
                         .text(labels::EXAGGERATION),
                 )
                 .changed();
-            // Moving the slider overrides the automatic factor.
             if moved {
+                s.exaggeration = shown;
                 s.auto_exaggeration = false;
             }
             ui.checkbox(&mut s.auto_exaggeration, "auto");

@@ -82,8 +82,10 @@ impl DesignPanel {
             "u = K y: input the sensor displacement [m], output the command (coil current \
              about the bias [A], or PZT voltage [V]), positive feedback. A SYS.json {\"a\", \
              \"b\", \"c\", \"d\", \"dt\"} (continuous with dt null, or discrete at the \
-             control rate) or a transfer function {\"num\": [..], \"den\": [..], \"dt\": \
-             null}, as `bladesim simulate --controller` reads; `bladesim design --json` gives \
+             control rate), a transfer function {\"num\": [..], \"den\": [..], \"dt\": \
+             null}, or the same as MATLAB or python-control write it, tf([-1.8e5 0], [1 264 \
+             35530]) or tf([-1.8e5, 0], [1, 264, 35530]), as `bladesim simulate --controller` \
+             reads; `bladesim design --json` gives \
              the plant (`plant`) and the thesis's designs in this form.",
         );
         // A dropped .json file (the window natively, the page's canvas on the web) fills the box.
@@ -109,12 +111,15 @@ impl DesignPanel {
                 .lock_focus(false)
                 .desired_rows(4)
                 .desired_width(f32::INFINITY)
-                .hint_text(r#"{"num": [-180000, 0], "den": [1, 264, 35530], "dt": null}"#),
+                .hint_text(
+                    "tf([-1.8e5 0], [1 264 35530])  (MATLAB, python-control with commas, or \
+                     the JSON {\"num\", \"den\", \"dt\"} / SYS.json)",
+                ),
         )
         .labelled_by(l.id);
         ui.horizontal_wrapped(|ui| {
             if ui.button(labels::RUN_CUSTOM).clicked() {
-                let next = CustomSystem::from_json_text(text).and_then(|sys| {
+                let next = CustomSystem::from_text(text).and_then(|sys| {
                     let mut next = cx.settings.clone();
                     next.controller = DesignMethod::Custom;
                     next.custom_controller = Some(sys);
@@ -142,6 +147,13 @@ impl DesignPanel {
                 ui.visuals().warn_fg_color,
                 format!("Not run (the blade keeps its controller): {e}"),
             );
+        } else if cx.settings.controller == DesignMethod::Custom
+            && let Some(d) = cx.model.main_design()
+        {
+            ui.label(format!(
+                "Running your controller on the blade: {}",
+                crate::control::reductions(d)
+            ));
         }
     }
 }

@@ -1,7 +1,7 @@
 //! The thesis's figures made by the model, on request: the data of `sim_core::figures` (the
 //! same `bladesim reproduce --figures` draws as PNG), plotted here with egui_plot.
 
-use egui_plot::{Bar, BarChart, Legend};
+use egui_plot::{Bar, BarChart};
 use sim_core::figures::{self, CATALOGUE, Figure, MORE, NOT_MADE};
 
 use super::{Panel, PanelContext};
@@ -45,7 +45,6 @@ fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
     let log = p.log_x;
     let mut plot = super::plot(format!("figure_{id}_{k}"))
         .height(220.0)
-        .legend(Legend::default())
         .x_axis_label(if log {
             format!("{} (log)", p.x_label)
         } else {
@@ -56,6 +55,15 @@ fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
         plot = plot
             .x_axis_formatter(|m, _| format!("{:.3}", 10f64.powf(m.value)))
             .x_grid_spacer(egui_plot::log_grid_spacer(10));
+    }
+    if !p.bars {
+        let keys: Vec<(&str, egui::Color32, bool)> = p
+            .series
+            .iter()
+            .enumerate()
+            .map(|(i, s)| (s.name.as_str(), super::series_colour(i), false))
+            .collect();
+        super::legend_above(ui, &keys);
     }
     let response = plot.show(ui, |pu| {
         if p.bars {
@@ -72,15 +80,26 @@ fn plot_panel(ui: &mut egui::Ui, id: &str, k: usize, p: &figures::Panel) {
                 })
                 .collect();
             pu.bar_chart(BarChart::new(&p.title, bars));
+            // Each bar named over it (the legend would cover the bars).
+            for s in &p.series {
+                let (x, y) = (
+                    s.x.first().copied().unwrap_or(0.0),
+                    s.y.first().copied().unwrap_or(0.0),
+                );
+                pu.text(
+                    egui_plot::Text::new("", egui_plot::PlotPoint::new(x, y), s.name.as_str())
+                        .anchor(egui::Align2::CENTER_BOTTOM),
+                );
+            }
             return;
         }
-        for s in &p.series {
+        for (i, s) in p.series.iter().enumerate() {
             let pts =
                 s.x.iter()
                     .zip(&s.y)
                     .filter(|(x, y)| x.is_finite() && y.is_finite() && (!log || **x > 0.0))
                     .map(|(x, y)| [if log { x.log10() } else { *x }, *y]);
-            pu.line(super::column_line(pu, s.name.clone(), pts));
+            pu.line(super::column_line(pu, s.name.clone(), pts).color(super::series_colour(i)));
         }
     });
     super::report::record_plot(ui, &format!("figure_{id}_{k}"), &response, None);

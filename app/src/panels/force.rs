@@ -1,7 +1,7 @@
 //! Force characterisation: thesis Table 3.1 against sim-core's electromagnet law (the one the
 //! engine steps and the design plant linearises).
 
-use egui_plot::{Legend, Line, PlotPoints, Points};
+use egui_plot::{Line, PlotPoints, Points};
 use sim_core::actuator::{Electromagnet, TABLE_3_1};
 
 use super::{Panel, PanelContext};
@@ -44,20 +44,44 @@ impl Panel for ForcePanel {
         ));
         let h = (ui.available_width() / 3.0).clamp(120.0, 220.0);
         let curves = model_curves();
+        super::legend_above(
+            ui,
+            &[
+                ("Table 3.1 electromagnet", super::series_colour(0), false),
+                ("Table 3.1 at MR patch", super::series_colour(1), false),
+                ("model k i^2/g^2", super::series_colour(0), true),
+                ("model at the blade", super::series_colour(1), true),
+            ],
+        );
         let response = super::plot("force_plot")
             .height(h)
-            .legend(Legend::default())
             .x_axis_label("coil current [A]")
             .y_axis_label("force [N]")
             .show(ui, |p| {
                 let em: PlotPoints<'_> = TABLE_3_1.iter().map(|r| [r.0, r.2]).collect();
                 let patch: PlotPoints<'_> = TABLE_3_1.iter().map(|r| [r.0, r.1]).collect();
-                p.points(Points::new("Table 3.1 electromagnet", em).radius(4.0));
-                p.points(Points::new("Table 3.1 at MR patch", patch).radius(4.0));
+                p.points(
+                    Points::new("Table 3.1 electromagnet", em)
+                        .radius(4.0)
+                        .color(super::series_colour(0)),
+                );
+                p.points(
+                    Points::new("Table 3.1 at MR patch", patch)
+                        .radius(4.0)
+                        .color(super::series_colour(1)),
+                );
                 let em: PlotPoints<'_> = curves.iter().map(|c| [c.0, c.1]).collect();
                 let tr: PlotPoints<'_> = curves.iter().map(|c| [c.0, c.2]).collect();
-                p.line(Line::new("model k i^2/g^2", em));
-                p.line(Line::new("model at the blade", tr));
+                p.line(
+                    Line::new("model k i^2/g^2", em)
+                        .color(super::series_colour(0))
+                        .style(egui_plot::LineStyle::dashed_loose()),
+                );
+                p.line(
+                    Line::new("model at the blade", tr)
+                        .color(super::series_colour(1))
+                        .style(egui_plot::LineStyle::dashed_loose()),
+                );
             });
         super::report::record_plot(ui, "force_plot", &response, None);
     }

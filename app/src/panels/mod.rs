@@ -222,6 +222,51 @@ pub fn mode_colour(k: usize) -> egui::Color32 {
     C[k % C.len()]
 }
 
+/// Colour of the `i`-th series of a plot that is not a mode or a blade configuration
+/// (open / closed loop, measured / model), so a legend above the plot can name it.
+pub fn series_colour(i: usize) -> egui::Color32 {
+    const C: [egui::Color32; 4] = [
+        egui::Color32::from_rgb(0, 114, 178),   // blue
+        egui::Color32::from_rgb(230, 159, 0),   // orange
+        egui::Color32::from_rgb(120, 120, 120), // grey
+        egui::Color32::from_rgb(204, 121, 167), // reddish purple
+    ];
+    C[i % C.len()]
+}
+
+/// A plot's legend as one wrapped row above it, outside the data (egui_plot draws its legend
+/// over the plot area): a short stroke in each series' colour, dashed where the series is,
+/// then its name.
+pub fn legend_above(ui: &mut egui::Ui, keys: &[(&str, egui::Color32, bool)]) {
+    ui.horizontal_wrapped(|ui| {
+        ui.spacing_mut().item_spacing.x = 4.0;
+        for (name, colour, dashed) in keys {
+            let (rect, _) = ui.allocate_exact_size(egui::vec2(18.0, 10.0), egui::Sense::hover());
+            let y = rect.center().y;
+            let stroke = egui::Stroke::new(2.0, *colour);
+            if *dashed {
+                for k in 0..3 {
+                    let x0 = rect.left() + 7.0 * k as f32;
+                    ui.painter().line_segment(
+                        [
+                            egui::pos2(x0, y),
+                            egui::pos2((x0 + 4.0).min(rect.right()), y),
+                        ],
+                        stroke,
+                    );
+                }
+            } else {
+                ui.painter().line_segment(
+                    [egui::pos2(rect.left(), y), egui::pos2(rect.right(), y)],
+                    stroke,
+                );
+            }
+            ui.small(*name);
+            ui.add_space(6.0);
+        }
+    });
+}
+
 /// Okabe-Ito colours (distinct under the common colour-blindnesses), one per blade
 /// configuration, so a configuration has the same colour in every plot.
 pub fn config_colour(blade: crate::settings::BladeConfig) -> egui::Color32 {

@@ -2,7 +2,7 @@
 //! run, with or without the magnet's negative stiffness (`PlantModel::linear_modes`: the
 //! modes of the linearised plant the controllers are designed on).
 
-use egui_plot::{Legend, Line, PlotPoints};
+use egui_plot::{Line, PlotPoints};
 
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::settings::BladeLabels;
@@ -109,9 +109,16 @@ impl Panel for ModeShapesPanel {
                 .collect()
         };
         let h = (ui.available_width() / 4.0).clamp(120.0, 220.0);
+        let name = format!("mode {}", k + 1);
+        super::legend_above(
+            ui,
+            &[
+                (name.as_str(), super::mode_colour(k), false),
+                ("envelope", egui::Color32::GRAY, false),
+            ],
+        );
         let response = super::plot("mode_shape")
             .height(h)
-            .legend(Legend::default())
             .x_axis_label("x along the blade [m]")
             .y_axis_label("deflection (tip = 1)")
             .include_y(-1.2)

@@ -1,6 +1,6 @@
 //! Actuator power and energy, MR vs PZT, as bars and over time.
 
-use egui_plot::{Bar, BarChart, Legend};
+use egui_plot::{Bar, BarChart};
 
 use super::{Panel, PanelContext, engine_state_ui};
 use crate::settings::BladeLabels;
@@ -84,8 +84,7 @@ impl Panel for PowerPanel {
                     }
                 })
                 .include_y(scale.floor())
-                .include_y(y_top)
-                .legend(Legend::default());
+                .include_y(y_top);
             let bars_response = if scale.log {
                 bars_response
                     .y_grid_spacer(egui_plot::log_grid_spacer(10))
@@ -108,10 +107,14 @@ impl Panel for PowerPanel {
                 }
             });
             super::report::record_plot(&cols[0], "power_bars", &bars_response, None);
+            let keys: Vec<(&str, egui::Color32, bool)> = runs
+                .iter()
+                .map(|r| (r.label.as_str(), super::config_colour(r.blade), false))
+                .collect();
+            super::legend_above(&mut cols[1], &keys);
             let time_response = super::plot("power_time")
                 .height(h)
                 .y_axis_label("power [W]")
-                .legend(Legend::default())
                 .show(&mut cols[1], |p| {
                     for r in runs {
                         let pts = r

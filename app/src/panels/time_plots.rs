@@ -1,8 +1,6 @@
 //! Tip displacement and control input against time, controlled and uncontrolled twin side
 //! by side.
 
-use egui_plot::Legend;
-
 use sim_core::sim::StepOutput;
 
 use super::report::{range_of, record_plot};
@@ -68,7 +66,6 @@ impl Panel for TimePlots {
                 .height(h)
                 .link_axis(link, [true, false])
                 .link_cursor(link, [true, false])
-                .legend(Legend::default())
                 .x_axis_label("t [s]")
                 .y_axis_label(y.to_owned())
                 .allow_scroll(false)

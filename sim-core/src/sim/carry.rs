@@ -83,8 +83,14 @@ impl ModeMap {
     fn new(old: &ModalModel, n_old: usize, new: &ModalModel, n_new: usize) -> Self {
         let old_t = old.shape_table(STATIONS);
         let new_t = new.shape_table(STATIONS);
-        let p_old = old_t.psi.columns(0, n_old.min(old_t.psi.ncols())).into_owned();
-        let p_new = new_t.psi.columns(0, n_new.min(new_t.psi.ncols())).into_owned();
+        let p_old = old_t
+            .psi
+            .columns(0, n_old.min(old_t.psi.ncols()))
+            .into_owned();
+        let p_new = new_t
+            .psi
+            .columns(0, n_new.min(new_t.psi.ncols()))
+            .into_owned();
         if p_old == p_new {
             return Self::Same(n_new);
         }
@@ -179,6 +185,10 @@ mod tests {
         }
         let q = st.modal_state().0.to_vec();
         assert!(b.carry_over(&a, &mut st).is_err());
-        assert_eq!(st.modal_state().0, q.as_slice(), "a refusal changes nothing");
+        assert_eq!(
+            st.modal_state().0,
+            q.as_slice(),
+            "a refusal changes nothing"
+        );
     }
 }

@@ -20,6 +20,7 @@ pub mod lmi;
 pub mod lmi_job;
 pub mod lqg;
 pub mod spec;
+pub mod tf_text;
 pub mod weights;
 
 pub use analysis::{

@@ -269,6 +269,15 @@ impl TryFrom<serde_json::Value> for CustomSystem {
 
     /// A transfer function when the object has `num`, else SYS.json: the error is that form's.
     fn try_from(v: serde_json::Value) -> Result<Self, String> {
+        // A string is the text of a MATLAB or python-control call, `"tf([..], [..])"`.
+        if let serde_json::Value::String(text) = &v {
+            return match super::tf_text::parse_tf_call(text) {
+                Some(tf) => tf.map(Self::TransferFunction),
+                None => Err(format!(
+                    "'{text}': a controller as text is a call tf([num], [den][, dt])"
+                )),
+            };
+        }
         if v.get("num").is_some() || v.get("den").is_some() {
             serde_json::from_value(v)
                 .map(Self::TransferFunction)
@@ -282,6 +291,15 @@ impl TryFrom<serde_json::Value> for CustomSystem {
 }
 
 impl CustomSystem {
+    /// Parses a pasted controller: a MATLAB or python-control call `tf([..], [..][, dt])`
+    /// ([`super::tf_text`]), else the JSON of a SYS.json or a transfer function.
+    pub fn from_text(text: &str) -> Result<Self, String> {
+        match super::tf_text::parse_tf_call(text) {
+            Some(tf) => tf.map(Self::TransferFunction),
+            None => Self::from_json_text(text),
+        }
+    }
+
     /// Parses the JSON text of a SYS.json or a transfer function (a file, a pasted text).
     pub fn from_json_text(text: &str) -> Result<Self, String> {
         let v: serde_json::Value =

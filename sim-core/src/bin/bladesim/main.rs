@@ -78,7 +78,7 @@ impl ScenarioArgs {
         if let Some(path) = &self.controller {
             let text = std::fs::read_to_string(path)
                 .with_context(|| format!("reading controller file {}", path.display()))?;
-            let system = sim_core::synthesis::CustomSystem::from_json_text(&text)
+            let system = sim_core::synthesis::CustomSystem::from_text(&text)
                 .map_err(|e| anyhow::anyhow!("--controller {}: {e}", path.display()))?;
             sc = sc
                 .with_custom_controller(system)
