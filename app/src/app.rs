@@ -76,6 +76,8 @@ pub struct BladeApp {
     /// The shown step's text, look-at, question and answer with the model's numbers filled in
     /// ([`crate::lesson_numbers`]), made when the step is shown.
     lesson_texts: [String; 4],
+    /// The step's action tried on its set-up (`None`: the step has none).
+    lesson_action: Option<Result<Vec<crate::lessons::ActionOutcome>, String>>,
     /// The student's typed answer to the step's check, and the check of the settings'
     /// `lesson_answer` with the settings it was made for (made again when they change).
     answer_text: String,
@@ -181,6 +183,7 @@ impl BladeApp {
             plots_drawn: Vec::new(),
             panels_drawn: Vec::new(),
             lesson_texts: Default::default(),
+            lesson_action: None,
             answer_text: String::new(),
             lesson_check: None,
             show_answer: false,
@@ -357,6 +360,9 @@ impl BladeApp {
                 .at_lesson_step()
                 .unwrap_or_else(|_| self.settings.clone());
             self.lesson_texts = crate::lessons::filled(step, &at_step);
+            self.lesson_action = crate::lessons::try_action(step, &at_step);
+        } else {
+            self.lesson_action = None;
         }
     }
 
@@ -482,6 +488,9 @@ impl BladeApp {
             if self.show_answer {
                 ui.label(format!("Answer: {answer}"));
             }
+            if let Some(state) = self.action_state() {
+                action_ui(ui, &state);
+            }
             if let Some(check) = &step.check {
                 ui.horizontal_wrapped(|ui| {
                     ui.label(format!("{} [{}]:", check.prompt, check.unit));
@@ -527,6 +536,22 @@ impl BladeApp {
                 }
             }
         }
+    }
+
+    /// The step's action: what it changes (before and after, on the step's set-up) and
+    /// whether the student has done it.
+    fn action_state(&self) -> Option<crate::lessons::ActionState> {
+        let step = crate::lessons::step(&self.settings.lesson, self.settings.lesson_step).ok()?;
+        let tried = self.lesson_action.as_ref()?;
+        let (outcomes, error) = match tried {
+            Ok(o) => (o.clone(), None),
+            Err(e) => (Vec::new(), Some(e.clone())),
+        };
+        Some(crate::lessons::ActionState {
+            done: crate::lessons::action_done(step, &self.settings),
+            outcomes,
+            error,
+        })
     }
 
     fn shortcuts(&mut self, ctx: &egui::Context) -> (bool, bool) {
@@ -1011,6 +1036,7 @@ impl BladeApp {
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,
             lesson_texts: (!self.settings.lesson.is_empty()).then(|| self.lesson_texts.clone()),
+            lesson_action: self.action_state(),
             challenge: self.challenge.clone().and_then(Result::ok),
             plots: self.plots_drawn.clone(),
             panels: self.panels_drawn.clone(),
@@ -1082,4 +1108,43 @@ impl eframe::App for BladeApp {
     fn as_any_mut(&mut self) -> Option<&mut dyn std::any::Any> {
         Some(&mut *self)
     }
+}
+
+/// The step's action in the lesson bar: once the student has done it, each number before
+/// and after with whether it moved as the step says.
+fn action_ui(ui: &mut egui::Ui, state: &crate::lessons::ActionState) {
+    if let Some(e) = &state.error {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("This step's task: {e}"));
+        return;
+    }
+    if !state.done {
+        ui.small("Your turn: make the change the step asks for; the page then shows what moved.");
+        return;
+    }
+    let good = egui::Color32::from_rgb(0, 140, 70);
+    ui.colored_label(
+        good,
+        egui::RichText::new("You did it. What changed:").strong(),
+    );
+    for o in &state.outcomes {
+        let what = crate::lesson_numbers::describe(&o.value);
+        let text = match o.before {
+            Some(b) => format!("{what}: {} -> {}", short(b), short(o.after)),
+            None => format!("{what}: now {}", short(o.after)),
+        };
+        if o.holds {
+            ui.colored_label(good, format!("{text} (as expected)"));
+        } else {
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("{text} (not as the step says)"),
+            );
+        }
+    }
+}
+
+/// A number as the lesson bar prints it: 4 significant digits.
+fn short(x: f64) -> String {
+    let digits = (3 - x.abs().max(1e-12).log10().floor() as i32).clamp(0, 6) as usize;
+    format!("{x:.digits$}")
 }

@@ -33,6 +33,21 @@ pub const QUANTITIES: [(&str, &str); 6] = [
     ),
 ];
 
+/// What a placeholder is, in words: `{mode_hz:1}` is "natural frequency of mode 1, Hz, ...".
+pub fn describe(placeholder: &str) -> String {
+    let inside = placeholder
+        .trim()
+        .trim_start_matches('{')
+        .trim_end_matches('}');
+    let head = inside.split_once('|').map_or(inside, |(h, _)| h);
+    let (name, mode) = head.split_once(':').unwrap_or((head, ""));
+    let what = QUANTITIES
+        .iter()
+        .find(|(q, _)| *q == name.trim())
+        .map_or(name.trim(), |(_, d)| *d);
+    what.replace("mode N", &format!("mode {}", mode.trim()))
+}
+
 /// Why a placeholder could not be filled.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum LessonNumberError {

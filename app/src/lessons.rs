@@ -77,7 +77,7 @@ pub enum Direction {
 }
 
 /// One number of an action, before and after it.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ActionOutcome {
     /// The placeholder.
     pub value: String,
@@ -131,6 +131,37 @@ pub fn try_action(
             .collect()
     };
     Some(run())
+}
+
+/// Whether `settings` have done the action of `step`: every field of its patch has the
+/// patch's value (numbers compared as numbers).
+pub fn action_done(step: &LessonStep, settings: &crate::settings::Settings) -> bool {
+    let Some(action) = &step.action else {
+        return false;
+    };
+    let Ok(serde_json::Value::Object(now)) = serde_json::to_value(settings) else {
+        return false;
+    };
+    action
+        .patch
+        .iter()
+        .all(|(k, want)| match (now.get(k), want.as_f64()) {
+            (Some(have), Some(w)) => have.as_f64() == Some(w),
+            (Some(have), None) => have == want,
+            (None, _) => false,
+        })
+}
+
+/// `state().lesson_action`: the step's action tried on its set-up (each number before and
+/// after, or why it cannot be tried) and whether the student has done it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ActionState {
+    /// The running settings have the action's values.
+    pub done: bool,
+    /// The expected numbers before and after the action (on the step's set-up).
+    pub outcomes: Vec<ActionOutcome>,
+    /// Why the action could not be tried, if it could not.
+    pub error: Option<String>,
 }
 
 /// A number a step asks for: the model's value of `value` (a placeholder of
@@ -345,10 +376,26 @@ mod tests {
                 for o in &outcome {
                     assert!(o.holds, "{} step {}: {o:?}", l.id, k + 1);
                 }
+                // The page says "you did it" once the student's settings have the action's
+                // values, and not before.
+                let patch = serde_json::Value::Object(st.action.as_ref().unwrap().patch.clone());
+                let done = setup.patched(&patch.to_string()).unwrap();
+                assert!(
+                    !action_done(st, &setup),
+                    "{} step {}: done at set-up",
+                    l.id,
+                    k + 1
+                );
+                assert!(
+                    action_done(st, &done),
+                    "{} step {}: not seen as done",
+                    l.id,
+                    k + 1
+                );
                 tried += 1;
             }
         }
-        assert!(tried >= 4, "{tried} steps declare an action");
+        assert!(tried >= 6, "{tried} steps declare an action");
     }
 
     #[test]

@@ -109,6 +109,9 @@ pub struct StateSnapshot {
     /// The check of the student's answer (`set({"lesson_answer": x})`): `{expected, given,
     /// correct}`, the expected value the model's for the running settings.
     pub lesson_check: Option<crate::lessons::CheckResult>,
+    /// The step's action (what the student is asked to change): `{done, outcomes: [{value,
+    /// before, after, holds}], error}`; `null` when the step has none.
+    pub lesson_action: Option<crate::lessons::ActionState>,
     /// The design challenge being worked on (`set({"challenge": ID})`): `{id, passed,
     /// criteria: [{metric, value, limit, passed}], done, t_s, duration_s}`, the result of
     /// `bladesim check --json` once `done`; `null` without a challenge (or while its design is

@@ -666,6 +666,45 @@ fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
 }
 
 #[test]
+fn a_steps_action_done_by_the_student_shows_what_moved() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared
+        .set_json(r#"{"lesson": "robust", "lesson_step": 2}"#)
+        .unwrap();
+    h.run_steps(3);
+    let state = |_: &Harness<'static, BladeApp>| -> serde_json::Value {
+        serde_json::from_str(&shared.state_json()).unwrap()
+    };
+    let before = state(&h);
+    assert_eq!(
+        before["lesson_action"]["done"], false,
+        "{}",
+        before["lesson_action"]
+    );
+    assert!(h.query_by_label_contains("Your turn").is_some());
+    // The student switches to Design 2, as the step asks.
+    shared.set_json(r#"{"design": 2}"#).unwrap();
+    h.run_steps(3);
+    let after = state(&h);
+    let a = &after["lesson_action"];
+    assert_eq!(a["done"], true, "{a}");
+    let outcomes = a["outcomes"].as_array().unwrap();
+    assert_eq!(outcomes.len(), 2);
+    for o in outcomes {
+        assert_eq!(o["holds"], true, "{o}");
+    }
+    // Mode 2's peak reduction rose: the page prints before -> after.
+    let (b, x) = (
+        outcomes[1]["before"].as_f64().unwrap(),
+        outcomes[1]["after"].as_f64().unwrap(),
+    );
+    assert!(x > b, "{b} -> {x}");
+    assert!(h.query_by_label_contains("You did it").is_some());
+    assert_eq!(h.query_all_by_label_contains("(as expected)").count(), 2);
+}
+
+#[test]
 fn a_lesson_link_opens_its_step() {
     let s = Settings::from_fragment("#lesson=electromagnet&step=2").unwrap();
     assert_eq!((s.lesson.as_str(), s.lesson_step), ("electromagnet", 2));
