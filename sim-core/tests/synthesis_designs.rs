@@ -191,8 +191,8 @@ fn a_design_that_destabilises_the_full_order_plant_is_an_error() {
 
 #[test]
 fn every_mixed_preset_runs_a_checked_shipped_design() {
-    // The web build has no LMI solver: every preset using `mixed` must name a shipped design
-    // that passes the full-order stability check on that preset's own plant.
+    // Every preset using `mixed` names a shipped design (the page starts without waiting for
+    // its design worker) that passes the full-order stability check on its own plant.
     let mut n = 0;
     for name in Scenario::preset_names() {
         let sc = Scenario::preset(name).unwrap();
@@ -242,7 +242,8 @@ fn a_controller_switched_to_a_shipped_design_reports_the_weights_it_was_made_wit
 
 #[test]
 fn shipped_designs_2_and_3_stabilise_and_attenuate_on_the_full_order_plant() {
-    // The web app runs mixed Designs 2 and 3 from these files (no LMI solver on wasm32).
+    // The web app runs mixed Designs 2 and 3 from these files without waiting for its design
+    // worker.
     // Recomputed here on the full-order plant, independently of the numbers in the file.
     for preset in BLADES {
         let plant = design_plant(&Scenario::preset(preset).unwrap()).unwrap();
