@@ -216,7 +216,9 @@ impl Panel for BodePanel {
                 }
             ));
         }
-        let h = (ui.available_width() / 4.0).clamp(100.0, 200.0);
+        // 180 at most: the legend row above and both plots leave room for a second panel at
+        // 1280x720 (the modes lesson shows the Bode and the mode shapes together).
+        let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);
         let link = egui::Id::unique("bode_link");
         let modes = data.modes_hz.clone();
         let mark_modes = |p: &mut egui_plot::PlotUi<'_>| {
