@@ -108,25 +108,30 @@ impl BladeApp {
         let stored_raw = cc.storage.and_then(|s| s.get_string(APP_KEY));
         let (stored, mut warnings) = match &stored_raw {
             Some(json) => {
-                let (s, w) = Settings::from_json_fieldwise(json);
+                let (s, mut w) = Settings::from_json_fieldwise(json);
+                let (s, more) = crate::engine::admit_stored(s);
+                w.extend(more);
                 (Some(s), w)
             }
             None => (None, Vec::new()),
         };
         let mut from_storage = true;
-        let settings =
-            match crate::platform::initial_fragment().map(|f| Settings::from_fragment(&f)) {
-                Some(Ok(s)) => {
-                    from_storage = false;
-                    warnings.clear();
-                    s
-                }
-                Some(Err(e)) => {
-                    warnings.insert(0, e);
-                    stored.unwrap_or_default()
-                }
-                None => stored.unwrap_or_default(),
-            };
+        let settings = match crate::platform::initial_fragment().map(|f| {
+            Settings::from_fragment(&f)
+                .and_then(|s| crate::engine::admit(&s).map(|()| s))
+                .map_err(|e| format!("link: {e}"))
+        }) {
+            Some(Ok(s)) => {
+                from_storage = false;
+                warnings.clear();
+                s
+            }
+            Some(Err(e)) => {
+                warnings.insert(0, e);
+                stored.unwrap_or_default()
+            }
+            None => stored.unwrap_or_default(),
+        };
         let error = (!warnings.is_empty()).then(|| warnings.join("; "));
         let gpu = crate::panels::blade_gpu::init(cc.wgpu_render_state.as_ref());
         crate::panels::blade_gpu::set_available(&cc.egui_ctx, gpu);
@@ -330,7 +335,11 @@ impl BladeApp {
     /// Applies a settings patch as `set` would (a lesson step, a challenge); an error becomes
     /// the message.
     fn apply_patch(&mut self, patch: &serde_json::Value) {
-        match self.settings.patched(&patch.to_string()) {
+        match self
+            .settings
+            .patched(&patch.to_string())
+            .and_then(|s| crate::engine::admit(&s).map(|()| s))
+        {
             Ok(s) => self.apply_settings(s),
             Err(e) => self.message = Some(e),
         }
@@ -359,8 +368,8 @@ impl BladeApp {
                 .settings
                 .at_lesson_step()
                 .unwrap_or_else(|_| self.settings.clone());
-            self.lesson_texts = crate::lessons::filled(step, &at_step);
-            self.lesson_action = crate::lessons::try_action(step, &at_step);
+            self.lesson_texts = crate::lesson_numbers::filled(step, &at_step);
+            self.lesson_action = crate::lesson_numbers::try_action(step, &at_step);
         } else {
             self.lesson_action = None;
         }
@@ -378,7 +387,7 @@ impl BladeApp {
         }
         let step = crate::lessons::step(&self.settings.lesson, self.settings.lesson_step).ok();
         self.lesson_check = step
-            .and_then(|st| crate::lessons::check_answer(st, &self.settings))
+            .and_then(|st| crate::lesson_numbers::check_answer(st, &self.settings))
             .map(|r| (self.settings.clone(), r));
     }
 
@@ -548,7 +557,7 @@ impl BladeApp {
             Err(e) => (Vec::new(), Some(e.clone())),
         };
         Some(crate::lessons::ActionState {
-            done: crate::lessons::action_done(step, &self.settings),
+            done: crate::lesson_numbers::action_done(step, &self.settings),
             outcomes,
             error,
         })

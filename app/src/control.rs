@@ -9,31 +9,10 @@ use std::collections::HashMap;
 use std::sync::{Arc, Mutex, OnceLock};
 
 use sim_core::scenario::Scenario;
-use sim_core::scenario::design::{
-    ControllerChoice, ControllerDesign, DesignSource, design, design_if_fast,
-};
+use sim_core::scenario::design::{ControllerDesign, DesignSource, design_if_fast};
 use sim_core::synthesis::DesignMethod;
 
-use crate::settings::{MethodLabels, Settings, design_label};
-
-/// The settings' controller (method, weighting design, edited weights, your controller) as
-/// sim-core's choice ([`crate::engine::choices`] applies it with the rest).
-pub fn controller_choice(settings: &Settings) -> ControllerChoice {
-    ControllerChoice {
-        method: settings.controller,
-        design: settings.design,
-        weights: settings.weights,
-        lqg: settings.lqg_weights,
-        custom: settings.custom_controller.clone(),
-    }
-}
-
-/// Checks the settings' custom controller on the main blade's plant (the design service's
-/// checks); the error says why it cannot run.
-pub fn check_custom(settings: &Settings) -> Result<(), String> {
-    let sc = crate::engine::scenario(settings, settings.blade)?;
-    design(&sc).map(|_| ()).map_err(|e| e.to_string())
-}
+use crate::settings::{MethodLabels, design_label};
 
 /// Result of a design: the checked design (`None`: no controller) or a readable error.
 pub type DesignResult = Result<Option<Arc<ControllerDesign>>, String>;
@@ -69,12 +48,13 @@ fn in_flight() -> &'static Mutex<Slots> {
 /// What a cancelled design reports.
 pub const CANCELLED: &str = "design cancelled";
 
-pub(crate) fn run(sc: &Scenario) -> DesignResult {
-    design(sc).map_err(|e| e.to_string())
+#[cfg(not(target_arch = "wasm32"))]
+fn run(sc: &Scenario) -> DesignResult {
+    sim_core::scenario::design::design(sc).map_err(|e| e.to_string())
 }
 
 /// Fills the slot of `key` with `result` and forgets the key.
-pub(crate) fn finish(key: &str, slot: &Arc<OnceLock<DesignResult>>, result: DesignResult) {
+fn finish(key: &str, slot: &Arc<OnceLock<DesignResult>>, result: DesignResult) {
     let _ = slot.set(result);
     if let Ok(mut f) = in_flight().lock() {
         f.remove(key);
@@ -102,7 +82,8 @@ pub fn start(sc: &Scenario) -> Job {
     drop(flying);
     #[cfg(target_arch = "wasm32")]
     {
-        crate::design_worker::start(sc, key, slot.clone());
+        let out = slot.clone();
+        crate::design_worker::start(sc, Box::new(move |r| finish(&key, &out, r)));
     }
     #[cfg(not(target_arch = "wasm32"))]
     {
@@ -284,7 +265,8 @@ pub fn norms(d: &ControllerDesign) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::settings::BladeConfig;
+    use crate::settings::{BladeConfig, Settings};
+    use sim_core::scenario::design::design;
 
     fn scenario(controller: DesignMethod, weights: bool) -> Scenario {
         edited(controller, weights, 1.01)

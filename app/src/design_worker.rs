@@ -2,28 +2,36 @@
 //! solve (the page's bundle has no solver) sends the LMI request to `web/design-worker.js`, a
 //! Web Worker running sim-core's solver module; the solution comes back, is handed to the
 //! design service ([`lmi_job::supply`]) and the design is finished by the same path as natively
-//! ([`crate::control::run`]). The page keeps drawing meanwhile.
+//! (the design service again). The page keeps drawing meanwhile. The caller (the app's design
+//! jobs) hands in what to do with the result, so this module imports nothing of the app.
 
 use std::cell::{Cell, RefCell};
 use std::collections::HashMap;
-use std::sync::{Arc, OnceLock};
+use std::sync::Arc;
 
-use sim_core::scenario::design::design;
+use sim_core::scenario::design::{ControllerDesign, design};
 use sim_core::scenario::{Scenario, ScenarioError};
 use sim_core::synthesis::lmi_job::{self, LmiRequest, LmiSolution, LmiSolutionJson};
 use wasm_bindgen::JsCast;
 use wasm_bindgen::prelude::*;
 
-use crate::control::{DesignResult, finish, run};
+/// A design's result: the checked design (`None`: no controller) or a readable error.
+pub type DesignResult = Result<Option<Arc<ControllerDesign>>, String>;
+
+/// What the caller does with a design's result.
+pub type Done = Box<dyn FnOnce(DesignResult)>;
+
+fn run(sc: &Scenario) -> DesignResult {
+    design(sc).map_err(|e| e.to_string())
+}
 
 /// The worker script, next to index.html.
 const WORKER_URL: &str = "./design-worker.js";
 
 struct Waiting {
-    key: String,
     scenario: Scenario,
     request: LmiRequest,
-    slot: Arc<OnceLock<DesignResult>>,
+    done: Done,
 }
 
 type OnMessage = Closure<dyn FnMut(web_sys::MessageEvent)>;
@@ -35,16 +43,16 @@ thread_local! {
     static PROGRESS: Cell<Option<u32>> = const { Cell::new(None) };
 }
 
-/// Designs `sc` (job `key`, result into `slot`): at once when no LMI is left to solve, else
-/// through the worker.
-pub fn start(sc: &Scenario, key: String, slot: Arc<OnceLock<DesignResult>>) {
+/// Designs `sc` and calls `done` with the result: at once when no LMI is left to solve, else
+/// when the worker has solved it.
+pub fn start(sc: &Scenario, done: Done) {
     let request = match design(sc) {
-        Ok(d) => return finish(&key, &slot, Ok(d)),
+        Ok(d) => return done(Ok(d)),
         Err(ScenarioError::Design(e)) => match e.solve_elsewhere() {
             Some(r) => r.clone(),
-            None => return finish(&key, &slot, Err(e.to_string())),
+            None => return done(Err(e.to_string())),
         },
-        Err(e) => return finish(&key, &slot, Err(e.to_string())),
+        Err(e) => return done(Err(e.to_string())),
     };
     let id = NEXT_ID.with(|n| {
         let id = n.get();
@@ -52,17 +60,16 @@ pub fn start(sc: &Scenario, key: String, slot: Arc<OnceLock<DesignResult>>) {
         id
     });
     if let Err(e) = post(id, &request) {
-        return finish(&key, &slot, Err(format!("design worker: {e}")));
+        return done(Err(format!("design worker: {e}")));
     }
     PROGRESS.with(|p| p.set(Some(0)));
     WAITING.with(|w| {
         w.borrow_mut().insert(
             id,
             Waiting {
-                key,
                 scenario: sc.clone(),
                 request,
-                slot,
+                done,
             },
         );
     });
@@ -129,7 +136,7 @@ fn on_message(ev: web_sys::MessageEvent) {
         lmi_job::supply(&w.request, s);
         run(&w.scenario)
     });
-    finish(&w.key, &w.slot, result);
+    (w.done)(result);
     if WAITING.with(|m| m.borrow().is_empty()) {
         PROGRESS.with(|p| p.set(None));
     }

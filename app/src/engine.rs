@@ -9,6 +9,7 @@
 //! ([`crate::control`]) and installed with [`EngineRun::install`].
 
 use sim_core::lti::Controller;
+use sim_core::scenario::design::ControllerChoice;
 use sim_core::scenario::{ActuatorSection, Choices, Scenario, base_preset};
 use sim_core::sim::{SimState, Simulation, StepOutput};
 
@@ -124,6 +125,78 @@ pub fn check_runnable(settings: &Settings) -> Result<(), String> {
     Ok(())
 }
 
+/// The settings' controller (method, weighting design, edited weights, your controller) as
+/// sim-core's choice ([`choices`] applies it with the rest).
+pub fn controller_choice(settings: &Settings) -> ControllerChoice {
+    ControllerChoice {
+        method: settings.controller,
+        design: settings.design,
+        weights: settings.weights,
+        lqg: settings.lqg_weights,
+        custom: settings.custom_controller.clone(),
+    }
+}
+
+/// Checks the settings' custom controller on the main blade's plant (the design service's
+/// checks); the error says why it cannot run.
+pub fn check_custom(settings: &Settings) -> Result<(), String> {
+    let sc = scenario(settings, settings.blade)?;
+    sim_core::scenario::design::design(&sc)
+        .map(|_| ())
+        .map_err(|e| e.to_string())
+}
+
+/// Whether the settings can run, checked where a patch is applied (`set()`, a lesson step, a
+/// stored or linked state), not in [`Settings::validate`]: every run's plant builds (a bias
+/// above the critical current is refused, naming it) and your controller passes the design
+/// service's checks on the main blade.
+pub fn admit(settings: &Settings) -> Result<(), String> {
+    check_runnable(settings)?;
+    if settings.controller == crate::settings::DesignMethod::Custom {
+        check_custom(settings)?;
+    }
+    Ok(())
+}
+
+/// Stored settings that cannot run made runnable: the first field (in the settings' order)
+/// whose default makes them run falls back to it with a warning naming it; all defaults if
+/// none does. The page never starts dead.
+pub fn admit_stored(settings: Settings) -> (Settings, Vec<String>) {
+    let Err(why) = admit(&settings) else {
+        return (settings, Vec::new());
+    };
+    let default = Settings::default();
+    let (Ok(serde_json::Value::Object(ours)), Ok(serde_json::Value::Object(base))) = (
+        serde_json::to_value(&settings),
+        serde_json::to_value(&default),
+    ) else {
+        return (
+            default,
+            vec![format!("stored settings cannot run ({why}); defaults used")],
+        );
+    };
+    for (key, value) in &ours {
+        let Some(d) = base.get(key).filter(|d| *d != value) else {
+            continue;
+        };
+        let mut fixed = ours.clone();
+        fixed.insert(key.clone(), d.clone());
+        if let Ok(s) = serde_json::from_value::<Settings>(serde_json::Value::Object(fixed))
+            && s.validate().is_ok()
+            && admit(&s).is_ok()
+        {
+            let warning = crate::elide::elide_input(&format!(
+                "stored setting '{key}' = {value} cannot run ({why}); its default {d} is used"
+            ));
+            return (s, vec![warning]);
+        }
+    }
+    (
+        default,
+        vec![format!("stored settings cannot run ({why}); defaults used")],
+    )
+}
+
 /// The settings as sim-core's [`Choices`]: load, plant, sensor, seed and controller.
 pub fn choices(settings: &Settings) -> Choices {
     Choices {
@@ -135,7 +208,7 @@ pub fn choices(settings: &Settings) -> Choices {
         lumped_elements: Some(settings.lumped_elements),
         sensor_position_m: Some(settings.sensor_position_m),
         seed: Some(settings.seed),
-        controller: Some(crate::control::controller_choice(settings)),
+        controller: Some(controller_choice(settings)),
     }
 }
 

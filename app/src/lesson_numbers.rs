@@ -6,6 +6,7 @@
 
 use sim_core::scenario::design::{DesignSource, design_if_fast};
 
+use crate::lessons;
 use crate::settings::Settings;
 
 /// The quantities a lesson may quote, with what each is (the lesson files' vocabulary).
@@ -188,6 +189,103 @@ fn patch_json(patch: &str) -> String {
         })
         .collect();
     serde_json::Value::Object(obj).to_string()
+}
+
+// What a step's action does and whether the student's answer holds: the lesson files' data
+// evaluated on the model.
+
+/// The action of `step` tried on `setup` (the step's settings): each expected number before
+/// and after, or why the action cannot be tried (refused, or already done in the set-up).
+pub fn try_action(
+    step: &lessons::LessonStep,
+    setup: &Settings,
+) -> Option<Result<Vec<lessons::ActionOutcome>, String>> {
+    let action = step.action.as_ref()?;
+    let number = |s: &Settings, v: &str| -> Result<f64, String> {
+        let text = fill(v, s).map_err(|e| e.to_string())?;
+        text.trim()
+            .parse::<f64>()
+            .map_err(|e| format!("'{v}' gives '{text}': {e}"))
+    };
+    let run = || -> Result<Vec<lessons::ActionOutcome>, String> {
+        let after_settings =
+            setup.patched(&serde_json::Value::Object(action.patch.clone()).to_string())?;
+        if after_settings == *setup {
+            return Err("the set-up has done the action already: no before and after".into());
+        }
+        action
+            .expect
+            .iter()
+            .map(|e| {
+                let before = e.change.map(|_| number(setup, &e.value)).transpose()?;
+                let after = number(&after_settings, &e.value)?;
+                let holds = match (e.change, before) {
+                    (Some(lessons::Direction::Up), Some(b)) => after > b,
+                    (Some(lessons::Direction::Down), Some(b)) => after < b,
+                    _ => true,
+                } && e.above.is_none_or(|a| after > a)
+                    && e.below.is_none_or(|b| after < b);
+                Ok(lessons::ActionOutcome {
+                    value: e.value.clone(),
+                    before,
+                    after,
+                    holds,
+                })
+            })
+            .collect()
+    };
+    Some(run())
+}
+
+/// Whether `settings` have done the action of `step`: every field of its patch has the
+/// patch's value (numbers compared as numbers).
+pub fn action_done(step: &lessons::LessonStep, settings: &Settings) -> bool {
+    let Some(action) = &step.action else {
+        return false;
+    };
+    let Ok(serde_json::Value::Object(now)) = serde_json::to_value(settings) else {
+        return false;
+    };
+    action
+        .patch
+        .iter()
+        .all(|(k, want)| match (now.get(k), want.as_f64()) {
+            (Some(have), Some(w)) => have.as_f64() == Some(w),
+            (Some(have), None) => have == want,
+            (None, _) => false,
+        })
+}
+
+/// The check of the student's answer in `settings` against step's check, for those settings.
+pub fn check_answer(
+    step: &lessons::LessonStep,
+    settings: &Settings,
+) -> Option<Result<lessons::CheckResult, String>> {
+    let check = step.check.as_ref()?;
+    let given = settings.lesson_answer?;
+    Some(
+        fill(&check.value, settings)
+            .map_err(|e| e.to_string())
+            .and_then(|v| {
+                v.trim()
+                    .parse::<f64>()
+                    .map_err(|e| format!("'{}' gives '{v}': {e}", check.value))
+            })
+            .map(|expected| lessons::CheckResult {
+                expected,
+                given,
+                correct: (given - expected).abs()
+                    <= check.tolerance_pct / 100.0 * expected.abs().max(1e-12),
+            }),
+    )
+}
+
+/// A step's text, look-at, question and answer with the model's numbers filled in for
+/// `settings` (the step's set-up); a placeholder that cannot be filled says why in its place.
+pub fn filled(step: &lessons::LessonStep, settings: &Settings) -> [String; 4] {
+    [&step.text, &step.look_at, &step.question, &step.answer].map(|t| {
+        fill(t, settings).unwrap_or_else(|e| format!("{t} (a number could not be computed: {e})"))
+    })
 }
 
 #[cfg(test)]

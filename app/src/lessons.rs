@@ -90,68 +90,6 @@ pub struct ActionOutcome {
     pub holds: bool,
 }
 
-/// The action of `step` tried on `setup` (the step's settings): each expected number before
-/// and after, or why the action cannot be tried (refused, or already done in the set-up).
-pub fn try_action(
-    step: &LessonStep,
-    setup: &crate::settings::Settings,
-) -> Option<Result<Vec<ActionOutcome>, String>> {
-    let action = step.action.as_ref()?;
-    let number = |s: &crate::settings::Settings, v: &str| -> Result<f64, String> {
-        let text = crate::lesson_numbers::fill(v, s).map_err(|e| e.to_string())?;
-        text.trim()
-            .parse::<f64>()
-            .map_err(|e| format!("'{v}' gives '{text}': {e}"))
-    };
-    let run = || -> Result<Vec<ActionOutcome>, String> {
-        let after_settings =
-            setup.patched(&serde_json::Value::Object(action.patch.clone()).to_string())?;
-        if after_settings == *setup {
-            return Err("the set-up has done the action already: no before and after".into());
-        }
-        action
-            .expect
-            .iter()
-            .map(|e| {
-                let before = e.change.map(|_| number(setup, &e.value)).transpose()?;
-                let after = number(&after_settings, &e.value)?;
-                let holds = match (e.change, before) {
-                    (Some(Direction::Up), Some(b)) => after > b,
-                    (Some(Direction::Down), Some(b)) => after < b,
-                    _ => true,
-                } && e.above.is_none_or(|a| after > a)
-                    && e.below.is_none_or(|b| after < b);
-                Ok(ActionOutcome {
-                    value: e.value.clone(),
-                    before,
-                    after,
-                    holds,
-                })
-            })
-            .collect()
-    };
-    Some(run())
-}
-
-/// Whether `settings` have done the action of `step`: every field of its patch has the
-/// patch's value (numbers compared as numbers).
-pub fn action_done(step: &LessonStep, settings: &crate::settings::Settings) -> bool {
-    let Some(action) = &step.action else {
-        return false;
-    };
-    let Ok(serde_json::Value::Object(now)) = serde_json::to_value(settings) else {
-        return false;
-    };
-    action
-        .patch
-        .iter()
-        .all(|(k, want)| match (now.get(k), want.as_f64()) {
-            (Some(have), Some(w)) => have.as_f64() == Some(w),
-            (Some(have), None) => have == want,
-            (None, _) => false,
-        })
-}
-
 /// `state().lesson_action`: the step's action tried on its set-up (each number before and
 /// after, or why it cannot be tried) and whether the student has done it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -188,30 +126,6 @@ pub struct CheckResult {
     pub given: f64,
     /// Within the step's tolerance.
     pub correct: bool,
-}
-
-/// The check of the student's answer in `settings` against step's check, for those settings.
-pub fn check_answer(
-    step: &LessonStep,
-    settings: &crate::settings::Settings,
-) -> Option<Result<CheckResult, String>> {
-    let check = step.check.as_ref()?;
-    let given = settings.lesson_answer?;
-    Some(
-        crate::lesson_numbers::fill(&check.value, settings)
-            .map_err(|e| e.to_string())
-            .and_then(|v| {
-                v.trim()
-                    .parse::<f64>()
-                    .map_err(|e| format!("'{}' gives '{v}': {e}", check.value))
-            })
-            .map(|expected| CheckResult {
-                expected,
-                given,
-                correct: (given - expected).abs()
-                    <= check.tolerance_pct / 100.0 * expected.abs().max(1e-12),
-            }),
-    )
 }
 
 /// A lesson.
@@ -291,15 +205,6 @@ pub fn step(id: &str, k: usize) -> Result<&'static LessonStep, String> {
     })
 }
 
-/// A step's text, look-at, question and answer with the model's numbers filled in for
-/// `settings` (the step's set-up); a placeholder that cannot be filled says why in its place.
-pub fn filled(step: &LessonStep, settings: &crate::settings::Settings) -> [String; 4] {
-    [&step.text, &step.look_at, &step.question, &step.answer].map(|t| {
-        crate::lesson_numbers::fill(t, settings)
-            .unwrap_or_else(|e| format!("{t} (a number could not be computed: {e})"))
-    })
-}
-
 /// The lesson list of `state().lessons`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct LessonInfo {
@@ -326,6 +231,7 @@ pub fn infos() -> Vec<LessonInfo> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::lesson_numbers::{action_done, filled, try_action};
 
     #[test]
     fn every_lesson_file_parses_with_ids_unique_and_steps_complete() {

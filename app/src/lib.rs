@@ -1,14 +1,31 @@
 //! # bladesim app
 //!
 //! The interactive simulator (egui/eframe with the wgpu renderer), native and in the browser,
-//! over `sim-core`. Layout: [`settings`] (what the user chose, serde, URL fragment),
-//! [`model`] (runs, histories, fixed-step accumulator), [`engine`] (adapter to `sim_core::sim`),
-//! [`panels`] (one type per panel behind [`panels::Panel`]), [`shared`] (the bridge used by the
-//! JavaScript API and tests), and the app frame [`BladeApp`].
+//! over `sim-core`. The modules, bottom to top; each imports only modules above it in this
+//! list (`tests/layers.rs` keeps it so):
+//!
+//! - [`elide`]: error messages that never echo a huge input back.
+//! - [`lessons`]: the lesson files as data (steps, patches, actions, checks).
+//! - [`settings`]: what the user chose, as data plus its codecs (storage, share link); its
+//!   check builds no plant.
+//! - [`engine`]: settings to scenario (one rule, through sim-core's `with_choices`), whether
+//!   they can run ([`engine::admit`]), and the engine runs.
+//! - `design_worker` (web only): the page's design worker for LMIs.
+//! - [`control`]: design jobs (at once, on a thread, or in the design worker), cancelled when
+//!   stale.
+//! - [`lesson_numbers`]: the numbers a lesson quotes, its actions and answer checks, computed
+//!   on the model.
+//! - [`robustness`], [`model`] (runs, histories, the fixed-step accumulator, the one place a
+//!   settings change reaches the runs: [`model::Model::apply`]), [`challenges`], [`sound`].
+//! - [`platform`], [`export`]: files, downloads and links, native or web.
+//! - [`panels`]: one type per panel behind [`panels::Panel`].
+//! - [`shared`]: the bridge used by the JavaScript API and tests; `web_api` (web only).
+//! - the app frame [`BladeApp`]; `web` (web only): the page's entry point.
 
 mod app;
 pub mod challenges;
 pub mod control;
+pub mod elide;
 pub mod engine;
 pub mod export;
 pub mod lesson_numbers;

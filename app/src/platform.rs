@@ -43,7 +43,7 @@ pub fn set_save_dir(dir: std::path::PathBuf) {
 pub fn save_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<String, String> {
     #[cfg(target_arch = "wasm32")]
     {
-        crate::web::download_bytes(name, bytes, mime)?;
+        download_bytes(name, bytes, mime)?;
         Ok(format!("download {name}"))
     }
     #[cfg(not(target_arch = "wasm32"))]
@@ -87,4 +87,28 @@ pub fn set_fragment(fragment: &str) {
         }
     }
     let _ = fragment;
+}
+
+#[cfg(target_arch = "wasm32")]
+/// Offers `bytes` (of type `mime`) as a file download named `name`.
+fn download_bytes(name: &str, bytes: &[u8], mime: &str) -> Result<(), String> {
+    use wasm_bindgen::{JsCast, JsValue};
+    let err = |e: JsValue| format!("{e:?}");
+    let window = web_sys::window().ok_or("no window")?;
+    let document = window.document().ok_or("no document")?;
+    let parts = js_sys::Array::of1(&js_sys::Uint8Array::from(bytes));
+    let opts = web_sys::BlobPropertyBag::new();
+    opts.set_type(mime);
+    let blob = web_sys::Blob::new_with_u8_array_sequence_and_options(&parts, &opts).map_err(err)?;
+    let url = web_sys::Url::create_object_url_with_blob(&blob).map_err(err)?;
+    let a: web_sys::HtmlAnchorElement = document
+        .create_element("a")
+        .map_err(err)?
+        .dyn_into()
+        .map_err(|_| "not an anchor")?;
+    a.set_href(&url);
+    a.set_download(name);
+    a.click();
+    web_sys::Url::revoke_object_url(&url).map_err(err)?;
+    Ok(())
 }

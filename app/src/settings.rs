@@ -424,11 +424,6 @@ impl Settings {
                 self.lesson_step
             ));
         }
-        if self.controller == DesignMethod::Custom {
-            // Checked now on this blade's plant, so a controller that cannot run is refused
-            // before it replaces the one running.
-            crate::control::check_custom(self)?;
-        }
         if !self.challenge.is_empty() {
             sim_core::scenario::challenge::Challenge::shipped(&self.challenge)
                 .map_err(|e| format!("challenge: {e}"))?;
@@ -439,8 +434,9 @@ impl Settings {
                 self.compare.len()
             ));
         }
-        // Last: a bias the engine cannot run (above the critical current) is refused here.
-        crate::engine::check_runnable(self)
+        // Whether the runs can start (the bias, your controller) is checked where a patch is
+        // applied (`crate::engine::admit`): a plain data check builds no plant.
+        Ok(())
     }
 
     /// Applies a preset (thesis experiment) and records it in `preset`: the blade, controller,
@@ -629,7 +625,7 @@ impl Settings {
         let mut warnings = Vec::new();
         for (key, value) in stored {
             if !good.contains_key(&key) {
-                warnings.push(crate::shared::elide_input(&format!(
+                warnings.push(crate::elide::elide_input(&format!(
                     "stored setting '{key}' is unknown; ignored"
                 )));
                 continue;
@@ -643,7 +639,7 @@ impl Settings {
             .and_then(|s| s.validate().map(|()| s));
             match checked {
                 Ok(_) => good = candidate,
-                Err(e) => warnings.push(crate::shared::elide_input(&format!(
+                Err(e) => warnings.push(crate::elide::elide_input(&format!(
                     "stored setting '{key}' = {value} is invalid ({e}); its default {} is used",
                     good.get(&key).map_or_else(String::new, ToString::to_string)
                 ))),
@@ -963,20 +959,29 @@ mod tests {
         for (blade, bias) in [("mr-patch", 4.5), ("mr-patch", 4.2), ("mr-filled", 17.0)] {
             let patch =
                 format!(r#"{{"blade": "{blade}", "controller": "off", "bias_current_a": {bias}}}"#);
-            let err = s.patched(&patch).unwrap_err();
+            // The data check passes (no plant is built); admitting it is refused.
+            let patched = s.patched(&patch).unwrap();
+            let err = crate::engine::admit(&patched).unwrap_err();
             assert!(
                 err.contains("bias_current_a") && err.contains("critical"),
                 "{blade} {bias}: {err}"
             );
             // stored, it falls back to the default bias with a warning naming the field
             let stored = format!(r#"{{"blade": "{blade}", "bias_current_a": {bias}}}"#);
-            let (read, warnings) = Settings::from_json_fieldwise(&stored);
+            let (read, mut warnings) = Settings::from_json_fieldwise(&stored);
+            let (read, more) = crate::engine::admit_stored(read);
+            warnings.extend(more);
             assert_eq!(read.bias_current_a, s.bias_current_a, "{warnings:?}");
             assert!(
                 warnings.iter().any(|w| w.contains("'bias_current_a'")),
                 "{warnings:?}"
             );
-            assert!(crate::engine::check_runnable(&read).is_ok());
+            assert!(crate::engine::admit(&read).is_ok());
+            assert_eq!(
+                serde_json::to_value(read.blade).unwrap(),
+                blade,
+                "the other fields are kept"
+            );
         }
         // a preset keeps a paused page paused (issue 28 item 8)
         let paused = Settings {

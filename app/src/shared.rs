@@ -10,6 +10,7 @@ use std::sync::{Arc, Mutex, OnceLock, RwLock};
 
 use serde::{Deserialize, Serialize};
 
+use crate::elide::elide_input;
 use crate::settings::Settings;
 
 /// What the app is doing now, as published after each frame.
@@ -163,50 +164,6 @@ struct Inner {
     repaint: Option<egui::Context>,
 }
 
-/// Longest quoted piece of user input an error message repeats (characters).
-pub const MAX_QUOTE_CHARS: usize = 100;
-/// Longest error message returned to JavaScript (characters).
-pub const MAX_ERROR_CHARS: usize = 600;
-
-/// `message` with every quoted piece (between backticks, double or single quotes) longer
-/// than [`MAX_QUOTE_CHARS`] cut to its start, and the whole cut to [`MAX_ERROR_CHARS`]: an
-/// error never echoes a 1 MB input back.
-pub fn elide_input(message: &str) -> String {
-    let chars: Vec<char> = message.chars().collect();
-    let mut out = String::new();
-    let mut i = 0;
-    while i < chars.len() {
-        let c = chars[i];
-        let close = matches!(c, '`' | '"' | '\'')
-            .then(|| chars[i + 1..].iter().position(|&d| d == c))
-            .flatten();
-        match close {
-            Some(len) if len > MAX_QUOTE_CHARS => {
-                out.push(c);
-                out.extend(&chars[i + 1..i + 1 + MAX_QUOTE_CHARS]);
-                out.push_str(&format!("... ({len} characters)"));
-                out.push(c);
-                i += len + 2;
-            }
-            _ => {
-                out.push(c);
-                i += 1;
-            }
-        }
-    }
-    let n = out.chars().count();
-    if n > MAX_ERROR_CHARS {
-        let mut cut: String = out.chars().take(MAX_ERROR_CHARS).collect();
-        cut.push_str(&format!(
-            "... ({} characters left out)",
-            n - MAX_ERROR_CHARS
-        ));
-        cut
-    } else {
-        out
-    }
-}
-
 /// Checks the arguments of `bladesim.benchmark(preset, sim_seconds)` as JavaScript gave them
 /// (`None`: not a string, not a number): the preset name and the simulated seconds.
 pub fn benchmark_args(
@@ -267,7 +224,11 @@ impl Shared {
     /// paused). An error quotes at most [`MAX_QUOTE_CHARS`] characters of the input.
     pub fn set_json(&self, json: &str) -> Result<(), String> {
         let mut inner = self.lock();
-        let next = inner.settings.patched(json).map_err(|e| elide_input(&e))?;
+        let next = inner
+            .settings
+            .patched(json)
+            .and_then(|s| crate::engine::admit(&s).map(|()| s))
+            .map_err(|e| elide_input(&e))?;
         inner.settings = next.clone();
         inner.commands.push(Command::SetSettings(Box::new(next)));
         let repaint = inner.repaint.clone();
@@ -398,8 +359,15 @@ mod tests {
             format!(r#"{{"air_speed_m_s": "{long}"}}"#),
         ] {
             let err = s.set_json(&patch).unwrap_err();
-            assert!(err.len() <= MAX_ERROR_CHARS + 100, "{} chars", err.len());
-            assert!(!err.contains(&"x".repeat(MAX_QUOTE_CHARS + 1)), "{err}");
+            assert!(
+                err.len() <= crate::elide::MAX_ERROR_CHARS + 100,
+                "{} chars",
+                err.len()
+            );
+            assert!(
+                !err.contains(&"x".repeat(crate::elide::MAX_QUOTE_CHARS + 1)),
+                "{err}"
+            );
         }
         // short messages are unchanged
         assert_eq!(

@@ -120,7 +120,7 @@ fn benchmark(preset: &JsValue, sim_seconds: &JsValue) -> String {
         .and_then(|(p, s)| run_benchmark(&p, s))
     {
         Ok(v) => v.to_string(),
-        Err(e) => serde_json::json!({ "error": crate::shared::elide_input(&e) }).to_string(),
+        Err(e) => serde_json::json!({ "error": crate::elide::elide_input(&e) }).to_string(),
     }
 }
 

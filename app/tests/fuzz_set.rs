@@ -3,8 +3,9 @@
 //! is wrong); stored settings always load, bad fields falling back to their defaults.
 #![allow(clippy::unwrap_used)] // test helpers: a failed unwrap is a failed test
 
+use app::elide::MAX_ERROR_CHARS;
 use app::settings::Settings;
-use app::shared::{MAX_ERROR_CHARS, Shared};
+use app::shared::Shared;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde_json::{Value, json};

@@ -623,7 +623,7 @@ fn every_step_of_every_lesson_sets_the_simulator_up_and_opens_its_panels() {
                 );
             }
             // The question with the model's numbers filled in for this step.
-            let [_, _, question, _] = app::lessons::filled(step, &h.state().settings);
+            let [_, _, question, _] = app::lesson_numbers::filled(step, &h.state().settings);
             assert!(
                 !question.contains('{') && h.query_by_label_contains(&question).is_some(),
                 "{} step {k}: question shown: {question}",

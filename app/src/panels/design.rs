@@ -125,6 +125,7 @@ impl DesignPanel {
                     next.custom_controller = Some(sys);
                     next.preset = Preset::Custom;
                     next.validate()?;
+                    crate::engine::admit(&next)?;
                     Ok(next)
                 });
                 match next {
