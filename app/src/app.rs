@@ -414,7 +414,7 @@ impl BladeApp {
                 ui,
                 "reduction since control came on",
                 k.run_reduction_db
-                    .map_or("settling".to_owned(), |r| format!("{r:.1} dB")),
+                    .map_or_else(|| self.model.settling_text(), |r| format!("{r:.1} dB")),
             );
             big(ui, "(last 1 s)", format!("{:.1} dB", k.reduction_db));
             big(
@@ -1127,7 +1127,12 @@ fn action_ui(ui: &mut egui::Ui, state: &crate::lessons::ActionState) {
         return;
     }
     if !state.done {
-        ui.small("Your turn: make the change the step asks for; the page then shows what moved.");
+        ui.label(
+            egui::RichText::new(
+                "Your turn: make the change the step asks for; the page then shows what moved.",
+            )
+            .strong(),
+        );
         return;
     }
     let good = egui::Color32::from_rgb(0, 140, 70);

@@ -437,6 +437,16 @@ impl Model {
         self.runs.first().map(|r| r.engine.dt_s())
     }
 
+    /// What the key number "reduction since control came on" says before its window begins:
+    /// the window starts the scenario's settle time after each switch-on, as in `bladesim
+    /// simulate`, so the class knows how long to wait.
+    pub fn settling_text(&self) -> String {
+        match self.runs.first() {
+            Some(r) => format!("settling ({:.0} s after switch-on)", r.scenario.settle_s),
+            None => "settling".to_owned(),
+        }
+    }
+
     /// Whether the runs have reached [`Self::stop_at_s`] (a challenge's run is over).
     pub fn stopped(&self) -> bool {
         let dt = self.runs.first().map_or(0.0, |r| r.engine.dt_s());

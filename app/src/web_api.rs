@@ -15,7 +15,9 @@
 //! - `bladesim.csv()` -> the main run's recorded samples as CSV, as the page's export writes
 //!   them and `bladesim simulate --csv` does for the same scenario.
 //! - `bladesim.benchmark(preset, sim_seconds)` -> JSON string: runs the `sim_core` scenario
-//!   flat out in this thread and reports the real-time factor (the web budget).
+//!   flat out in this thread and reports the real-time factor (the web budget); a short run
+//!   goes on until the clock has ticked 2 ms (`sim_s` says how long it ran), and a run that
+//!   would block the page more than a second is refused.
 //! - `bladesim.debugPanic()`: panics on purpose (the browser test that a panic shows a
 //!   readable message in the page instead of a frozen canvas).
 //!
@@ -124,17 +126,44 @@ fn benchmark(preset: &JsValue, sim_seconds: &JsValue) -> String {
     }
 }
 
+/// Longest a benchmark may block the page, ms: a run that would take longer is refused.
+const MAX_BLOCK_MS: f64 = 1000.0;
+/// Shortest wall time a benchmark measures, ms: a short run goes on until the clock has ticked
+/// this much, so the factor is never 0 / 0.
+const MIN_WALL_MS: f64 = 2.0;
+
 fn run_benchmark(preset: &str, sim_seconds: f64) -> Result<serde_json::Value, String> {
     use sim_core::scenario::Scenario;
     let scenario = Scenario::preset(preset).map_err(|e| e.to_string())?;
     let (sim, mut state) = scenario.build().map_err(|e| e.to_string())?;
     let dt_s = sim.plant_dt_s();
-    let steps = (sim_seconds / dt_s).round() as u64;
+    let wanted = (sim_seconds / dt_s).round().max(1.0) as u64;
+    // A pilot of the first steps tells how long the whole would block the page.
+    let pilot = wanted.min(2000);
     let t0 = now_ms();
     let mut sum_sq = 0.0;
-    for _ in 0..steps {
+    let mut steps = 0u64;
+    loop {
         let out = sim.step(&mut state);
         sum_sq += out.tip_m * out.tip_m;
+        steps += 1;
+        if steps == pilot && pilot < wanted {
+            let per_step_ms = (now_ms() - t0) / steps as f64;
+            let estimate_ms = per_step_ms * wanted as f64;
+            if estimate_ms > MAX_BLOCK_MS {
+                return Err(format!(
+                    "benchmark: {sim_seconds} simulated s of `{preset}` would block the page about \
+                     {:.1} s (allowed up to {:.0} s): ask for at most {:.0} s",
+                    estimate_ms * 1e-3,
+                    MAX_BLOCK_MS * 1e-3,
+                    (sim_seconds * MAX_BLOCK_MS / estimate_ms).floor().max(0.01)
+                ));
+            }
+        }
+        // Past the wanted steps the clock is read every 64 steps until it has ticked.
+        if steps >= wanted && (steps - wanted).is_multiple_of(64) && now_ms() - t0 >= MIN_WALL_MS {
+            break;
+        }
     }
     let wall_ms = now_ms() - t0;
     let sim_s = steps as f64 * dt_s;
@@ -143,8 +172,8 @@ fn run_benchmark(preset: &str, sim_seconds: f64) -> Result<serde_json::Value, St
         "steps": steps,
         "sim_s": sim_s,
         "wall_ms": wall_ms,
-        "real_time_factor": if wall_ms > 0.0 { sim_s / (wall_ms * 1e-3) } else { f64::INFINITY },
-        "tip_rms_m": (sum_sq / steps.max(1) as f64).sqrt(),
+        "real_time_factor": sim_s / (wall_ms * 1e-3),
+        "tip_rms_m": (sum_sq / steps as f64).sqrt(),
     }))
 }
 

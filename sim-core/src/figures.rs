@@ -283,10 +283,6 @@ pub const NOT_MADE: &[(&str, &str)] = &[
         "drawings of the profile and of the lumped model",
     ),
     (
-        "2.4",
-        "the lumped model's frequency response: the lumped model is not simulated (issue 14 item 6)",
-    ),
-    (
         "2.5, 3.1 to 3.4, 3.7, 3.9, 3.10a",
         "photos and drawings of the set-up, the patch and the magnet",
     ),

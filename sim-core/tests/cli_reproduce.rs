@@ -81,6 +81,18 @@ fn every_thesis_table_is_listed_with_our_value_and_the_difference() {
         assert!(t[1]["quantity"].as_str().unwrap().ends_with("mode 2"));
         // A design that does something: it reduces modes 1 and 2, and is not reported unstable.
         assert!(num(t[0], "ours") > 3.0 && num(t[1], "ours") > 0.0, "{t:?}");
+        // The designs' own numbers, to the 0.01 dB README quotes them (the LQG's row is a
+        // measurement on a random load, quoted with its spread).
+        let quoted = match what {
+            "MR patch" => Some((36.15, 9.67)),
+            "PZT patch" => Some((29.74, 14.14)),
+            "MR filled, mixed" => Some((19.78, 8.44)),
+            _ => None,
+        };
+        if let Some((q1, q2)) = quoted {
+            assert!((num(t[0], "ours") - q1).abs() < 0.006, "{what}: {}", t[0]);
+            assert!((num(t[1], "ours") - q2).abs() < 0.006, "{what}: {}", t[1]);
+        }
         assert!(!t[0]["note"].as_str().unwrap().contains("UNSTABLE"));
     }
     // The switching LQG's rows are the measurement of the nonlinear loop, with their spread,

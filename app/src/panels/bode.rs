@@ -316,15 +316,18 @@ impl Panel for BodePanel {
             .y_axis_label("phase [deg]")
             .link_axis(link, [true, false])
             .show(ui, |p| {
-                p.line(Line::new(
-                    "open loop",
-                    log_points(&data.freq_hz, &data.open_phase_deg),
-                ));
+                p.line(
+                    Line::new("open loop", log_points(&data.freq_hz, &data.open_phase_deg))
+                        .color(super::series_colour(0)),
+                );
                 if !data.closed_phase_deg.is_empty() {
-                    p.line(Line::new(
-                        "closed loop",
-                        log_points(&data.freq_hz, &data.closed_phase_deg),
-                    ));
+                    p.line(
+                        Line::new(
+                            "closed loop",
+                            log_points(&data.freq_hz, &data.closed_phase_deg),
+                        )
+                        .color(super::series_colour(1)),
+                    );
                 }
                 mark_modes(p);
             });

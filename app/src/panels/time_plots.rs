@@ -57,7 +57,7 @@ impl Panel for TimePlots {
             k.tip_rms_uncontrolled_mm,
             k.reduction_db,
             k.run_reduction_db
-                .map_or("(settling)".to_owned(), |r| format!("{r:.1} dB"))
+                .map_or_else(|| cx.model.settling_text(), |r| format!("{r:.1} dB"))
         ));
         let link = egui::Id::unique("time_link");
         let h = (ui.available_width() / 4.0).clamp(100.0, 180.0);

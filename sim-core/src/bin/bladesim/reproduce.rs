@@ -509,8 +509,8 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
         match d {
             Ok(d) => {
                 let note = format!(
-                    "{} design {} ({}) on the {preset} preset's plant, peak |tip / load| open vs \
-                     closed loop on the full-order plant ({} modes){}",
+                    "{} design {} ({}) on the {preset} preset's plant, peak |sensor / load| (the \
+                     plant's output, the displacement at the sensor) open vs closed loop on the full-order plant ({} modes){}",
                     d.method,
                     d.design,
                     if d.source == "live" {
@@ -651,13 +651,15 @@ pub fn run(args: &Args) -> anyhow::Result<Report> {
             "mr-patch-h2hinf",
             "MR patch",
             6.31,
-            "mean I^2 R (5.9), I = i0 + ic",
+            "mean I^2 R (5.9), I = i0 + ic (the thesis's 6.31 W is the I^2 R of 3.0 A RMS, well \
+             inside the 0 to 17 A driver: it contradicts only the assumed 2 A bias)",
         ),
         (
             "pzt-patch-h2hinf",
             "PZT patch",
             2.26,
-            "mean pi f C V^2 (5.10, f = mode 1, V about the 150 V offset)",
+            "mean pi f C V^2 (5.10, f = mode 1, V about the 150 V offset; C = 90 nF and f = \
+             mode 1 are assumed, the thesis gives neither, and the verdict depends on both)",
         ),
     ] {
         let run = power_run(preset, secs, thesis, None)?;
