@@ -445,6 +445,20 @@ await test("every step of every lesson is reached by set() and by its link", asy
   return `${lessons.length} lessons, ${steps} steps, ${panelChecks} named panels open, on screen and without error at 1280x720 (screenshots lesson-ID-K.png); the link #lesson=electromagnet&step=2 opens step 2`;
 });
 
+await test("every press of P toggles presentation mode (12 presses, 400 ms apart)", async () => {
+  let err = await set(page, { lesson: "", challenge: "", presentation: false, paused: false });
+  assert(err === "", `set -> ${err}`);
+  await page.focus("canvas");
+  let seq = "";
+  for (let i = 0; i < 12; i++) {
+    await page.keyboard.press("p");
+    await new Promise((r) => setTimeout(r, 400));
+    seq += (await state(page)).presentation ? "1" : "0";
+  }
+  assert(seq === "101010101010", `presentation after each press: ${seq}`);
+  return `presentation after each press: ${seq}`;
+});
+
 await test("presentation mode at 1920x1080 shows the run's key numbers large", async () => {
   const p2 = await context.newPage();
   await p2.setViewportSize({ width: 1920, height: 1080 });

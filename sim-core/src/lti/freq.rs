@@ -17,6 +17,12 @@ use super::{ControlError, StateSpace};
 /// Largest eigenvector condition number for which the modal form is used.
 const MODAL_COND_MAX: f64 = 1e4;
 
+/// Most states for which the modal form is tried: its complex Schur form costs about 25 n^3
+/// complex operations, more than the Hessenberg path's n^2 per frequency over the few thousand
+/// frequencies a check evaluates once n is large (a 200-state custom controller in its loop:
+/// the check took 0.58 s natively, most of it in this Schur form).
+const MODAL_MAX_STATES: usize = 120;
+
 /// Modal form: poles and the transformed input/output matrices.
 #[derive(Debug, Clone)]
 struct Modal {
@@ -101,7 +107,9 @@ impl FrequencyEvaluator {
             let ab = DMatrix::from_fn(n, n, |i, j| sys.a[(i, j)] * d[j] / d[i]);
             let bb = DMatrix::from_fn(n, sys.ninputs(), |i, j| sys.b[(i, j)] / d[i]);
             let cb = DMatrix::from_fn(sys.noutputs(), n, |i, j| sys.c[(i, j)] * d[j]);
-            modal = modal_form(&ab, &bb, &cb);
+            if n <= MODAL_MAX_STATES {
+                modal = modal_form(&ab, &bb, &cb);
+            }
             let hess = Hessenberg::new(ab);
             let (q, h) = hess.unpack();
             (h, q.transpose() * bb, cb * q)
