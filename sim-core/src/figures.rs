@@ -85,8 +85,28 @@ pub struct Figure {
     pub panels: Vec<Panel>,
 }
 
-/// A figure of the catalogue: number, caption, what the thesis shows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+/// Why a figure could not be made, before its number is attached ([`FigureError`]).
+enum MakeError {
+    Scenario(ScenarioError),
+    Numerical(String),
+}
+
+impl From<ScenarioError> for MakeError {
+    fn from(e: ScenarioError) -> Self {
+        Self::Scenario(e)
+    }
+}
+
+fn numerical(e: impl std::fmt::Display) -> MakeError {
+    MakeError::Numerical(e.to_string())
+}
+
+/// How a figure is made: its key numbers and panels.
+type Maker = fn() -> Result<Made, MakeError>;
+
+/// A figure of the catalogue: number, caption, what the thesis shows, and how it is made (the
+/// one place a figure is registered).
+#[derive(Clone, Copy)]
 pub struct FigureInfo {
     /// The thesis's number.
     pub id: &'static str,
@@ -94,13 +114,29 @@ pub struct FigureInfo {
     pub caption: &'static str,
     /// What the thesis's figure shows.
     pub thesis_shows: &'static str,
+    make: Maker,
 }
 
-const fn info(id: &'static str, caption: &'static str, thesis_shows: &'static str) -> FigureInfo {
+impl std::fmt::Debug for FigureInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("FigureInfo")
+            .field("id", &self.id)
+            .field("caption", &self.caption)
+            .finish_non_exhaustive()
+    }
+}
+
+const fn info(
+    id: &'static str,
+    caption: &'static str,
+    thesis_shows: &'static str,
+    make: Maker,
+) -> FigureInfo {
     FigureInfo {
         id,
         caption,
         thesis_shows,
+        make,
     }
 }
 
@@ -110,137 +146,169 @@ pub const CATALOGUE: &[FigureInfo] = &[
         "2.2",
         "Frequency response of the blade state space models.",
         "the full-order models' frequency responses, hollow and MR filled",
+        || Ok(blade_responses(None)?),
     ),
     info(
         "2.4",
         "Frequency response of the blade model.",
         "the lumped model's frequency responses (section 2.2)",
+        || Ok(blade_responses(Some(7))?),
     ),
     info(
         "2.7",
         "Mode shape and natural frequency of the blade using FEM.",
         "the first mode shapes from ANSYS (Table 2.1's FEM column)",
+        || Ok(mode_shapes()?),
     ),
     info(
         "3.6",
         "Variation the response force, a) with current, b) with displacement.",
         "measured force rising with the current (0.5 to 5 A) and falling with the gap (1 mm steps)",
+        || Ok(force_curves()?),
     ),
     info(
         "3.8",
         "Experimental results at constant magnetic field, a) blade vibrations, b) electromagnet currents.",
         "the MR-filled blade's vibration at constant coil currents",
+        || Ok(constant_current()?),
     ),
     info(
         "4.6",
         "Frequency responses of the multi-objective controllers",
         "Designs 1 to 3's controllers; Design-3's gain differs",
+        || designs_compared(true).map_err(numerical),
     ),
     info(
         "4.7",
         "Frequency responses of the closed loop systems.",
         "Designs 1 to 3's closed loops against the open loop",
+        || designs_compared(false).map_err(numerical),
     ),
     info(
         "4.8",
         "Frequency responses of the weighting filters and uncertainty.",
         "|Delta_m| under |W1| (4.8), MR-filled blade (section 4.4)",
+        || weights_vs_delta_m("mr-filled-h2hinf").map_err(numerical),
     ),
     info(
         "4.9",
         "Frequency responses, a) the multi-objective controller, b) the closed-loop system.",
         "MR-filled Design-1: controller and closed loop (section 4.4)",
+        || controller_and_loop("mr-filled-h2hinf").map_err(numerical),
     ),
     info(
         "4.10",
         "Frequency responses of the weighting filters and uncertainty.",
         "|Delta_m| under |W1| (4.8), MR patch (section 4.5)",
+        || weights_vs_delta_m("mr-patch-h2hinf").map_err(numerical),
     ),
     info(
         "4.11",
         "Frequency responses, a) the multi-objective controller, b) the closed-loop system.",
         "MR patch Design-1: controller and closed loop (section 4.5)",
+        || controller_and_loop("mr-patch-h2hinf").map_err(numerical),
     ),
     info(
         "5.4",
         "Steady state response in aerodynamic load, a) angle of attack 17.2 degree, b) angle of attack 19 degree.",
         "larger vibration at 19 deg than at 17.2 deg",
+        || Ok(angle_of_attack()?),
     ),
     info(
         "5.7",
         "Experimental frequency responses of the closed loop system, a) full system, b) first two modes",
         "MR patch: modes 1 / 2 lowered by 36.15 / 9.67 dB (Table 5.1)",
+        || Ok(spectra("mr-patch-h2hinf")?),
     ),
     info(
         "5.8",
         "Experimental results of the closed loop system with steady state aerodynamic load, a) continuous control, b) vibration of the blade element in small scale time range.",
         "MR patch: the tip vibration falls when control starts",
+        || Ok(continuous_and_zoom("mr-patch-h2hinf")?),
     ),
     info(
         "5.9",
         "Experimental results of the closed loop system for repeated control with steady state aerodynamic load.",
         "MR patch: vibration falling and rising with the control switched on and off",
+        || Ok(single_history("mr-patch-h2hinf", true, Output::Tip)?),
     ),
     info(
         "5.10",
         "Experimental control inputs, a) continuous control, b) repeated control.",
         "MR patch coil currents",
+        || Ok(time_histories("mr-patch-h2hinf", Output::Input)?),
     ),
     info(
         "5.11",
         "Robustness test results for additional mass.",
         "MR patch with 12 % added mass: still attenuated",
+        || Ok(added_mass("mr-patch-h2hinf-added-mass")?),
     ),
     info(
         "5.16",
         "Experimental frequency responses of the closed loop system, a) full system, b) first two modes",
         "PZT patch: modes 1 / 2 lowered by 29.82 / 14.19 dB (Table 5.3)",
+        || Ok(spectra("pzt-patch-h2hinf")?),
     ),
     info(
         "5.17",
         "Experimental results of the closed loop system with steady state aerodynamic load.",
         "PZT patch: continuous control",
+        || Ok(single_history("pzt-patch-h2hinf", false, Output::Tip)?),
     ),
     info(
         "5.18",
         "Experimental results of the repeated controlled and uncontrolled blade vibrations",
         "PZT patch: repeated control",
+        || Ok(single_history("pzt-patch-h2hinf", true, Output::Tip)?),
     ),
-    info("5.19", "Experimental control inputs", "PZT voltages"),
+    info(
+        "5.19",
+        "Experimental control inputs",
+        "PZT voltages",
+        || Ok(time_histories("pzt-patch-h2hinf", Output::Input)?),
+    ),
     info(
         "5.21",
         "Instantaneous power consumption of the MR patch structure.",
         "MR patch power over the 30 s repeated run",
+        || Ok(power_trace("mr-patch-h2hinf")?),
     ),
     info(
         "5.22",
         "Instantaneous power consumption of the PZT patch.",
         "PZT power over the 30 s repeated run",
+        || Ok(power_trace("pzt-patch-h2hinf")?),
     ),
     info(
         "5.23",
         "Total power consumption for both patch actuator structures.",
         "6.31 W (MR patch) against 2.26 W (PZT), Table 5.4",
+        || Ok(power_totals()?),
     ),
     info(
         "5.25",
         "Experimental frequency responses of the closed loop, a) all modes, b) first two modes.",
         "MR-filled blade: modes 1 / 2 lowered by 15.83 / 13.07 dB (Table 5.5)",
+        || Ok(spectra("mr-filled-h2hinf")?),
     ),
     info(
         "5.26",
         "Experimental results of the closed loop system under steady state aerodynamic load, a) continuous control, b) repeated control",
         "MR-filled blade: continuous and repeated control",
+        || Ok(time_histories("mr-filled-h2hinf", Output::Tip)?),
     ),
     info(
         "5.32",
         "Frequency responses of the control system, a) all vibration modes, b) first two modes.",
         "switching LQG: modes 1 / 2 lowered by 18.53 / 9.36 dB (section 5.6.6)",
+        || Ok(spectra("mr-filled-switching-lqg")?),
     ),
     info(
         "5.33",
         "Experimental time history responses under the steady state aerodynamic disturbance for 10 m/s air speed, a) continuous controlled, b) repeated controlled.",
         "switching LQG at 10 m/s",
+        || Ok(time_histories("mr-filled-switching-lqg", Output::Tip)?),
     ),
 ];
 
@@ -251,26 +319,31 @@ pub const MORE: &[FigureInfo] = &[
         "5.20",
         "Robustness test results for additional mass.",
         "PZT patch with 12 % added mass",
+        || Ok(added_mass("pzt-patch-h2hinf-added-mass")?),
     ),
     info(
         "5.27",
         "Experimental control inputs, a) continuous control, b) repeated control.",
         "MR-filled coil currents",
+        || Ok(time_histories("mr-filled-h2hinf", Output::Input)?),
     ),
     info(
         "5.28",
         "Robustness test results for an additional mass, a) steady state case, b) reference point case.",
         "MR-filled blade with 12 % added mass",
+        || Ok(added_mass("mr-filled-h2hinf-added-mass")?),
     ),
     info(
         "5.34",
         "Experimental control inputs for 10 m/s, a) continuous controlled, b) repeated controlled.",
         "switching LQG coil currents (positive only)",
+        || Ok(time_histories("mr-filled-switching-lqg", Output::Input)?),
     ),
     info(
         "5.36",
         "Experimental time history responses under the steady state aerodynamic disturbance for 15 m/s, a) continuous controlled, b) repeated controlled.",
         "switching LQG at 15 m/s",
+        || Ok(time_histories("mr-filled-switching-lqg-15ms", Output::Tip)?),
     ),
 ];
 
@@ -342,52 +415,16 @@ pub const REPEATED_S: f64 = 30.0;
 /// Makes the figure `id` (a number of [`CATALOGUE`] or [`MORE`]).
 pub fn figure(id: &str) -> Result<Figure, FigureError> {
     let info = info_of(id).ok_or_else(|| FigureError::Unknown(id.to_owned(), ids().join(", ")))?;
-    let sc_err = |source| FigureError::Scenario {
-        id: id.to_owned(),
-        source: Box::new(source),
-    };
-    let num = |message: String| FigureError::Numerical {
-        id: id.to_owned(),
-        message,
-    };
-    let (ours, panels) = match id {
-        "2.2" => blade_responses(None).map_err(sc_err)?,
-        "2.4" => blade_responses(Some(7)).map_err(sc_err)?,
-        "2.7" => mode_shapes().map_err(sc_err)?,
-        "3.6" => force_curves().map_err(sc_err)?,
-        "3.8" => constant_current().map_err(sc_err)?,
-        "4.6" | "4.7" => designs_compared(id == "4.6").map_err(|e| num(e.to_string()))?,
-        // Section 4.4 (Figures 4.8, 4.9) designs the MR-filled blade, section 4.5 (4.10, 4.11)
-        // the MR patch.
-        "4.8" => weights_vs_delta_m("mr-filled-h2hinf").map_err(|e| num(e.to_string()))?,
-        "4.10" => weights_vs_delta_m("mr-patch-h2hinf").map_err(|e| num(e.to_string()))?,
-        "4.9" => controller_and_loop("mr-filled-h2hinf").map_err(|e| num(e.to_string()))?,
-        "4.11" => controller_and_loop("mr-patch-h2hinf").map_err(|e| num(e.to_string()))?,
-        "5.4" => angle_of_attack().map_err(sc_err)?,
-        "5.7" => spectra("mr-patch-h2hinf").map_err(sc_err)?,
-        "5.16" => spectra("pzt-patch-h2hinf").map_err(sc_err)?,
-        "5.25" => spectra("mr-filled-h2hinf").map_err(sc_err)?,
-        "5.32" => spectra("mr-filled-switching-lqg").map_err(sc_err)?,
-        "5.8" => continuous_and_zoom("mr-patch-h2hinf").map_err(sc_err)?,
-        "5.17" | "5.18" => {
-            single_history("pzt-patch-h2hinf", id == "5.18", Output::Tip).map_err(sc_err)?
-        }
-        "5.9" => single_history("mr-patch-h2hinf", true, Output::Tip).map_err(sc_err)?,
-        "5.26" => time_histories("mr-filled-h2hinf", Output::Tip).map_err(sc_err)?,
-        "5.33" => time_histories("mr-filled-switching-lqg", Output::Tip).map_err(sc_err)?,
-        "5.36" => time_histories("mr-filled-switching-lqg-15ms", Output::Tip).map_err(sc_err)?,
-        "5.10" => time_histories("mr-patch-h2hinf", Output::Input).map_err(sc_err)?,
-        "5.19" => time_histories("pzt-patch-h2hinf", Output::Input).map_err(sc_err)?,
-        "5.27" => time_histories("mr-filled-h2hinf", Output::Input).map_err(sc_err)?,
-        "5.34" => time_histories("mr-filled-switching-lqg", Output::Input).map_err(sc_err)?,
-        "5.11" => added_mass("mr-patch-h2hinf-added-mass").map_err(sc_err)?,
-        "5.20" => added_mass("pzt-patch-h2hinf-added-mass").map_err(sc_err)?,
-        "5.28" => added_mass("mr-filled-h2hinf-added-mass").map_err(sc_err)?,
-        "5.21" => power_trace("mr-patch-h2hinf").map_err(sc_err)?,
-        "5.22" => power_trace("pzt-patch-h2hinf").map_err(sc_err)?,
-        "5.23" => power_totals().map_err(sc_err)?,
-        _ => return Err(FigureError::Unknown(id.to_owned(), ids().join(", "))),
-    };
+    let (ours, panels) = (info.make)().map_err(|e| match e {
+        MakeError::Scenario(source) => FigureError::Scenario {
+            id: id.to_owned(),
+            source: Box::new(source),
+        },
+        MakeError::Numerical(message) => FigureError::Numerical {
+            id: id.to_owned(),
+            message,
+        },
+    })?;
     Ok(Figure {
         id: info.id,
         caption: info.caption,
