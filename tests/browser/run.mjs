@@ -707,10 +707,10 @@ await test("the JS API answers whatever it is given and whatever the page is doi
   assert(Number.isFinite(short.real_time_factor) && short.wall_ms >= 2 && short.sim_s >= 0.01,
     `benchmark(lqg, 0.01) -> ${JSON.stringify(short)}`);
   const t0 = Date.now();
-  const long = await page.evaluate(() => JSON.parse(window.bladesim.benchmark("reference", 600)));
+  const huge = await page.evaluate(() => JSON.parse(window.bladesim.benchmark("reference", 600)));
   const blockedMs = Date.now() - t0;
-  assert((long.error?.includes("block") || long.wall_ms <= 1000) && blockedMs < 1500,
-    `benchmark(reference, 600) -> ${JSON.stringify(long)} after ${blockedMs} ms`);
+  assert((huge.error?.includes("block") || huge.wall_ms <= 1000) && blockedMs < 1500,
+    `benchmark(reference, 600) -> ${JSON.stringify(huge)} after ${blockedMs} ms`);
   const long = await set(page, { preset: "x".repeat(1 << 20) });
   assert(long.length > 0 && long.length < 1000, `error for a 1 MB preset is ${long.length} characters`);
   assert((await set(page, { paused: true })) === "", "pause");

@@ -63,7 +63,7 @@ pub fn c2d(
             aug.view_mut((0, 0), (n, n)).copy_from(&(&sys.a * dt_s));
             aug.view_mut((0, n), (n, m)).copy_from(&(&sys.b * dt_s));
             let d = balance(&aug);
-            let bal = DMatrix::from_fn(n + m, n + m, |i, j| aug[(i, j)] * d[j] / d[i]);
+            let bal = super::linalg::scale_similarity(&aug, &d);
             // nalgebra's scaling and squaring takes log2 ||M|| squarings and forms M^6..M^10
             // first: past ~1e30 those powers overflow and the squaring count becomes unbounded
             let norm1 = bal.column_iter().map(|c| c.lp_norm(1)).fold(0.0, f64::max);

@@ -11,7 +11,7 @@
 
 use nalgebra::{Complex, DMatrix, linalg::Hessenberg, linalg::Schur};
 
-use super::linalg::balance;
+use super::linalg::{balance, scale_columns, scale_rows, scale_similarity};
 use super::{ControlError, StateSpace};
 
 /// Largest eigenvector condition number for which the modal form is used.
@@ -104,9 +104,9 @@ impl FrequencyEvaluator {
             (DMatrix::zeros(0, 0), sys.b.clone(), sys.c.clone())
         } else {
             let d = balance(&sys.a);
-            let ab = DMatrix::from_fn(n, n, |i, j| sys.a[(i, j)] * d[j] / d[i]);
-            let bb = DMatrix::from_fn(n, sys.ninputs(), |i, j| sys.b[(i, j)] / d[i]);
-            let cb = DMatrix::from_fn(sys.noutputs(), n, |i, j| sys.c[(i, j)] * d[j]);
+            let ab = scale_similarity(&sys.a, &d);
+            let bb = scale_rows(&sys.b, &d);
+            let cb = scale_columns(&sys.c, &d);
             if n <= MODAL_MAX_STATES {
                 modal = modal_form(&ab, &bb, &cb);
             }

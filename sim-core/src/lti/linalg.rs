@@ -71,10 +71,11 @@ pub(crate) fn eigenvalues(m: &DMatrix<f64>) -> Result<Vec<Complex<f64>>, Control
     if m.nrows() == 0 {
         return Ok(Vec::new());
     }
-    let e = exponent_of(m);
-    let ms = scaled(m, e);
-    let d = balance(&ms);
-    let mut t = Hessenberg::new(scale_similarity(&ms, &d)).unpack_h();
+    // Balanced first, on the matrix as given (a global scaling first would flush entries 1e360
+    // below the largest to zero), then scaled to entries of order 1 for the QR iteration.
+    let balanced = scale_similarity(m, &balance(m));
+    let e = exponent_of(&balanced);
+    let mut t = Hessenberg::new(scaled(&balanced, e)).unpack_h();
     francis_qr(&mut t, None)?;
     let back = |v: f64| v * pow2(e / 2) * pow2(e - e / 2);
     let out: Vec<Complex<f64>> = quasi_triangular_eigenvalues(&t)
@@ -423,56 +424,74 @@ fn standardize_2x2(a: f64, b: f64, c: f64, d: f64) -> ([f64; 4], f64, f64) {
     ([a, b, c, d], cs, sn)
 }
 
+/// `x * 2^e` in two halves, exact for powers of two, so a result that fits is not lost to a
+/// factor that would overflow (0 stays 0).
+pub(crate) fn times_pow2(x: f64, e: i32) -> f64 {
+    if x == 0.0 {
+        return 0.0;
+    }
+    let half = e / 2;
+    x * 2f64.powi(half) * 2f64.powi(e - half)
+}
+
+/// `log2` of the 1-norm of `values` without overflow or underflow (each is scaled by the
+/// largest one's power of two first); `None` when they are all zero.
+fn log2_norm1(values: impl Iterator<Item = f64> + Clone) -> Option<f64> {
+    let amax = values.clone().fold(0.0f64, |a, v| a.max(v.abs()));
+    if amax == 0.0 || !amax.is_finite() {
+        return None;
+    }
+    let e = amax.log2().floor() as i32;
+    let sum: f64 = values.map(|v| times_pow2(v.abs(), -e)).sum();
+    Some(sum.log2() + f64::from(e))
+}
+
+/// The exponent of a power of two (the factors [`balance`] returns).
+fn exponent_of_pow2(d: f64) -> i32 {
+    ((d.to_bits() >> 52) & 0x7ff) as i32 - 1023
+}
+
 /// Diagonal balancing of a square matrix (Parlett-Reinsch, powers of 2, no permutations, as
 /// LAPACK `dgebal` with job 'S'): returns `d` such that `diag(d)^-1 M diag(d)` has rows and
-/// columns of similar norms. Powers of two keep the scaling exact. Bounded: at most 100 sweeps,
-/// factors within `2^±512`; a matrix with a non-finite entry is left unscaled (`d = 1`), and
-/// the callers report it.
+/// columns of similar norms. Powers of two keep the scaling exact, and the norms are compared
+/// as logarithms, so entries from 1e-300 to 1e300 in one matrix are balanced without overflow
+/// or underflow (as LAPACK holds a similarity scaling of 1e+-240). Bounded: at most 100
+/// sweeps, factors within `2^+-1000`; a matrix with a non-finite entry is left unscaled (`d =
+/// 1`), and the callers report it.
 pub(crate) fn balance(m: &DMatrix<f64>) -> DVector<f64> {
-    let d_max = pow2(512);
+    const K_MAX: i32 = 1000;
     let n = m.nrows();
-    let mut d = DVector::from_element(n, 1.0);
+    let mut k = vec![0i32; n];
     if m.iter().any(|v| !v.is_finite()) || n == 0 {
-        return d;
+        return DVector::from_element(n, 1.0);
     }
-    // row and column sums stay finite on the scaled copy (balancing is scale invariant)
-    let mut b = scaled(m, exponent_of(m));
-    let radix = 2.0_f64;
+    let mut b = m.clone();
     for _sweep in 0..100 {
         let mut converged = true;
         for i in 0..n {
-            let mut c = 0.0;
-            let mut r = 0.0;
-            for j in 0..n {
-                if j != i {
-                    c += b[(j, i)].abs();
-                    r += b[(i, j)].abs();
-                }
-            }
-            if c == 0.0 || r == 0.0 || !(c.is_finite() && r.is_finite()) {
+            let col = (0..n).filter(|&j| j != i).map(|j| b[(j, i)]);
+            let row = (0..n).filter(|&j| j != i).map(|j| b[(i, j)]);
+            let (Some(lc), Some(lr)) = (log2_norm1(col), log2_norm1(row)) else {
                 continue;
+            };
+            // The power of two that brings the column and row norms within a factor 2.
+            let (mut c, mut r, mut step) = (lc, lr, 0i32);
+            while c < r - 1.0 && k[i] + step < K_MAX {
+                (c, r, step) = (c + 1.0, r - 1.0, step + 1);
             }
-            let s = c + r;
-            let mut f = 1.0;
-            let mut cc = c;
-            let mut rr = r;
-            while cc < rr / radix && f < d_max {
-                cc *= radix;
-                rr /= radix;
-                f *= radix;
+            while c >= r + 1.0 && k[i] + step > -K_MAX {
+                (c, r, step) = (c - 1.0, r + 1.0, step - 1);
             }
-            while cc >= rr * radix && f > 1.0 / d_max {
-                cc /= radix;
-                rr *= radix;
-                f /= radix;
-            }
-            let di = d[i] * f;
-            if (cc + rr) < 0.95 * s && (1.0 / d_max..=d_max).contains(&di) {
+            // Taken when the sum of the two norms falls below 0.95 of what it was.
+            let top = lc.max(lr);
+            let before = (lc - top).exp2() + (lr - top).exp2();
+            let after = (c - top).exp2() + (r - top).exp2();
+            if step != 0 && after < 0.95 * before {
                 converged = false;
-                d[i] = di;
-                for j in 0..n {
-                    b[(i, j)] /= f;
-                    b[(j, i)] *= f;
+                k[i] += step;
+                for j in (0..n).filter(|&j| j != i) {
+                    b[(i, j)] = times_pow2(b[(i, j)], -step);
+                    b[(j, i)] = times_pow2(b[(j, i)], step);
                 }
             }
         }
@@ -480,12 +499,28 @@ pub(crate) fn balance(m: &DMatrix<f64>) -> DVector<f64> {
             break;
         }
     }
-    d
+    DVector::from_iterator(n, k.into_iter().map(pow2))
 }
 
-/// `diag(d)^-1 M diag(d)`.
+/// `diag(d)^-1 M diag(d)` for the powers of two of [`balance`], exact and without an
+/// overflowing intermediate.
 pub(crate) fn scale_similarity(m: &DMatrix<f64>, d: &DVector<f64>) -> DMatrix<f64> {
-    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)] * d[j] / d[i])
+    let k: Vec<i32> = d.iter().map(|v| exponent_of_pow2(*v)).collect();
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| times_pow2(m[(i, j)], k[j] - k[i]))
+}
+
+/// `diag(d)^-1 B` for the powers of two of [`balance`].
+pub(crate) fn scale_rows(b: &DMatrix<f64>, d: &DVector<f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(b.nrows(), b.ncols(), |i, j| {
+        times_pow2(b[(i, j)], -exponent_of_pow2(d[i]))
+    })
+}
+
+/// `C diag(d)` for the powers of two of [`balance`].
+pub(crate) fn scale_columns(c: &DMatrix<f64>, d: &DVector<f64>) -> DMatrix<f64> {
+    DMatrix::from_fn(c.nrows(), c.ncols(), |i, j| {
+        times_pow2(c[(i, j)], exponent_of_pow2(d[j]))
+    })
 }
 
 /// Diagonal blocks (start, size) of a quasi upper triangular matrix.
@@ -793,6 +828,35 @@ mod tests {
     }
 
     #[test]
+    fn poles_survive_a_similarity_scaling_to_1e_240() {
+        // issue 28 item 3: S^-1 M S with S = diag(1e-90 .. 1e90) (entries to 1e+-180) lost two
+        // poles to 0; LAPACK holds to entries of 1e+-240.
+        let n = 7;
+        let mut x: u64 = 7;
+        let mut rnd = || {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let m = DMatrix::from_fn(n, n, |i, j| rnd() + if i == j { -3.0 } else { 0.0 });
+        let sorted = |mut v: Vec<Complex<f64>>| {
+            v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+            v
+        };
+        let want = sorted(eigenvalues(&m).unwrap());
+        assert!(want.iter().all(|z| z.re < 0.0), "M is stable");
+        // S = diag(10^(-k/2) .. 10^(k/2)): entries of S^-1 M S from 1e-k to 1e+k.
+        for k in [120.0, 180.0, 240.0] {
+            let ms = DMatrix::from_fn(n, n, |i, j| {
+                m[(i, j)] * 10f64.powf(k * (j as f64 - i as f64) / (n - 1) as f64)
+            });
+            let got = sorted(eigenvalues(&ms).unwrap());
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).norm() < 1e-9 * w.norm(), "1e+-{k}: {g} vs {w}");
+            }
+        }
+    }
+
+    #[test]
     fn non_finite_input_is_an_error_and_balance_terminates() {
         for bad in [f64::INFINITY, f64::NEG_INFINITY, f64::NAN] {
             let mut m = clustered(4, 0.5);
@@ -807,10 +871,10 @@ mod tests {
         m[(0, 4)] = 1e-300;
         let d = balance(&m);
         assert!(d.iter().all(|v| v.is_finite() && *v > 0.0));
-        // a wildly graded matrix: the scaling stays within 2^+-512
+        // a wildly graded matrix: the scaling stays within 2^+-1000
         let g = DMatrix::from_fn(6, 6, |i, j| 10f64.powi(60 * (i as i32 - j as i32)));
         let d = balance(&g);
-        assert!(d.iter().all(|v| (pow2(-512)..=pow2(512)).contains(v)));
+        assert!(d.iter().all(|v| (pow2(-1000)..=pow2(1000)).contains(v)));
         assert!(d.iter().any(|v| *v != 1.0), "graded matrix is balanced");
     }
 

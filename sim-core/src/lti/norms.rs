@@ -3,7 +3,9 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::freq::FrequencyEvaluator;
-use super::linalg::{balance, eigenvalues, inverse};
+use super::linalg::{
+    balance, eigenvalues, inverse, scale_columns, scale_rows, scale_similarity, times_pow2,
+};
 use super::lyapunov::{dlyap, lyap};
 use super::{ControlError, StateSpace};
 
@@ -30,12 +32,12 @@ fn require_stable(sys: &StateSpace, what: &str) -> Result<(), ControlError> {
 
 /// Diagonally balanced copy of the system (same transfer function).
 fn balanced(sys: &StateSpace) -> (DMatrix<f64>, DMatrix<f64>, DMatrix<f64>) {
-    let n = sys.nstates();
     let d = balance(&sys.a);
-    let a = DMatrix::from_fn(n, n, |i, j| sys.a[(i, j)] * d[j] / d[i]);
-    let b = DMatrix::from_fn(n, sys.ninputs(), |i, j| sys.b[(i, j)] / d[i]);
-    let c = DMatrix::from_fn(sys.noutputs(), n, |i, j| sys.c[(i, j)] * d[j]);
-    (a, b, c)
+    (
+        scale_similarity(&sys.a, &d),
+        scale_rows(&sys.b, &d),
+        scale_columns(&sys.c, &d),
+    )
 }
 
 /// H2 norm from the controllability Gramian `P` (`A P + P A' + B B' = 0`, discrete:
@@ -143,16 +145,6 @@ fn pow2_exponent(m: &DMatrix<f64>) -> i32 {
     } else {
         0
     }
-}
-
-/// `x * 2^e` in two halves, so a result that fits is not lost to an overflowing factor (0
-/// stays 0 whatever `e`).
-fn times_pow2(x: f64, e: i32) -> f64 {
-    if x == 0.0 {
-        return 0.0;
-    }
-    let half = e / 2;
-    x * 2f64.powi(half) * 2f64.powi(e - half)
 }
 
 /// How [`rescaled`] scaled a system: time by `2^time_exp` (continuous only), and the gain

@@ -25,7 +25,9 @@
 use nalgebra::{Complex, DMatrix};
 
 use super::ControlError;
-use super::linalg::{balance, check_shape, check_square, eigenvalues, inverse, symmetrize};
+use super::linalg::{
+    balance, check_shape, check_square, eigenvalues, inverse, scale_similarity, symmetrize,
+};
 use super::lyapunov::{dlyap, lyap};
 
 /// The stabilising solution of an algebraic Riccati equation.
@@ -230,7 +232,7 @@ fn care_core(
     let n = a.nrows();
     // state scaling x = T x~, T = diag(d): A~ = T^-1 A T, G~ = T^-1 G T^-1, Q~ = T Q T
     let d = balance(a);
-    let at = DMatrix::from_fn(n, n, |i, j| a[(i, j)] * d[j] / d[i]);
+    let at = scale_similarity(a, &d);
     let gt = DMatrix::from_fn(n, n, |i, j| g[(i, j)] / (d[i] * d[j]));
     let qt = DMatrix::from_fn(n, n, |i, j| q[(i, j)] * d[i] * d[j]);
     // scalar scaling: Q -> alpha Q, G -> G / alpha, X -> alpha X
