@@ -6,7 +6,7 @@
 //! ([`crate::design_worker`]), and labels the result.
 
 use std::collections::HashMap;
-use std::sync::{Arc, Mutex, OnceLock};
+use std::sync::{Arc, OnceLock};
 
 use sim_core::scenario::Scenario;
 use sim_core::scenario::design::{ControllerDesign, DesignSource, design_if_fast};
@@ -36,15 +36,6 @@ impl Job {
     }
 }
 
-type Slots = HashMap<String, Arc<OnceLock<DesignResult>>>;
-
-/// Designs running on a worker (thread or the page's design worker), by scenario (a second
-/// request joins the first).
-fn in_flight() -> &'static Mutex<Slots> {
-    static F: OnceLock<Mutex<Slots>> = OnceLock::new();
-    F.get_or_init(|| Mutex::new(HashMap::new()))
-}
-
 /// What a cancelled design reports.
 pub const CANCELLED: &str = "design cancelled";
 
@@ -53,62 +44,103 @@ fn run(sc: &Scenario) -> DesignResult {
     sim_core::scenario::design::design(sc).map_err(|e| e.to_string())
 }
 
-/// Fills the slot of `key` with `result` and forgets the key.
-fn finish(key: &str, slot: &Arc<OnceLock<DesignResult>>, result: DesignResult) {
-    let _ = slot.set(result);
-    if let Ok(mut f) = in_flight().lock() {
-        f.remove(key);
-    }
+/// The design jobs of one model, a value its owner holds (no process-wide state): the ones
+/// running on a worker (thread or the page's design worker), by scenario, so a second request
+/// joins the first and a switch cancels the ones no longer wanted.
+#[derive(Debug, Default)]
+pub struct Jobs {
+    running: HashMap<String, Arc<OnceLock<DesignResult>>>,
 }
 
-/// Starts the design of the scenario's controller: at once when it is fast or cached
-/// ([`Job::Ready`]); a long synthesis (a mixed LMI without a usable shipped design) runs on a
-/// worker thread natively and in the page's design worker on the web ([`Job::Pending`]).
-pub fn start(sc: &Scenario) -> Job {
-    match design_if_fast(sc, false) {
-        Ok(Some(d)) => return Job::Ready(Ok(d)),
-        Err(e) => return Job::Ready(Err(e.to_string())),
-        Ok(None) => {}
-    }
-    let key = job_key(sc);
-    let Ok(mut flying) = in_flight().lock() else {
-        return Job::Ready(Err("design: internal lock poisoned".into()));
-    };
-    if let Some(slot) = flying.get(&key) {
-        return Job::Pending(slot.clone());
-    }
-    let slot = Arc::new(OnceLock::new());
-    flying.insert(key.clone(), slot.clone());
-    drop(flying);
-    #[cfg(target_arch = "wasm32")]
-    {
-        let out = slot.clone();
-        crate::design_worker::start(sc, Box::new(move |r| finish(&key, &out, r)));
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let (sc, out, k) = (sc.clone(), slot.clone(), key.clone());
-        WORKER_THREADS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-        let spawned = std::thread::Builder::new()
-            .name("bladesim-design".into())
-            .spawn(move || {
-                let result = run(&sc);
-                // A cancelled design's slot is filled already and its key gone.
-                if out.get().is_none() {
-                    finish(&k, &out, result);
-                }
-                WORKER_THREADS.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
-            });
-        if let Err(e) = spawned {
-            WORKER_THREADS.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
-            finish(
-                &key,
-                &slot,
-                Err(format!("design: could not start a worker thread: {e}")),
+impl Jobs {
+    /// Starts the design of the scenario's controller: at once when it is fast or cached
+    /// ([`Job::Ready`]); a long synthesis (a mixed LMI without a usable shipped design) runs on
+    /// a worker thread natively and in the page's design worker on the web ([`Job::Pending`]).
+    pub fn start(&mut self, sc: &Scenario) -> Job {
+        match design_if_fast(sc, false) {
+            Ok(Some(d)) => return Job::Ready(Ok(d)),
+            Err(e) => return Job::Ready(Err(e.to_string())),
+            Ok(None) => {}
+        }
+        self.forget_finished();
+        let key = job_key(sc);
+        if let Some(slot) = self.running.get(&key) {
+            return Job::Pending(slot.clone());
+        }
+        let slot = Arc::new(OnceLock::new());
+        self.running.insert(key, slot.clone());
+        #[cfg(target_arch = "wasm32")]
+        {
+            let out = slot.clone();
+            crate::design_worker::start(
+                sc,
+                Box::new(move |r| {
+                    let _ = out.set(r);
+                }),
             );
         }
+        #[cfg(not(target_arch = "wasm32"))]
+        {
+            let (sc, out) = (sc.clone(), slot.clone());
+            WORKER_THREADS.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+            let spawned = std::thread::Builder::new()
+                .name("bladesim-design".into())
+                .spawn(move || {
+                    // A cancelled design's slot is filled already: the result goes unheard.
+                    let _ = out.set(run(&sc));
+                    WORKER_THREADS.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+                });
+            if let Err(e) = spawned {
+                WORKER_THREADS.fetch_sub(1, std::sync::atomic::Ordering::SeqCst);
+                let _ = slot.set(Err(format!("design: could not start a worker thread: {e}")));
+            }
+        }
+        Job::Pending(slot)
     }
-    Job::Pending(slot)
+
+    /// Cancels the running designs that no longer apply: those of a scenario not in `wanted`
+    /// (a switch of controller, weights, preset or blade), so only the latest requests run. In
+    /// the page one design worker runs them all: when any must go it is stopped, and the
+    /// designs still wanted start anew on their next [`Self::start`].
+    pub fn cancel_stale(&mut self, wanted: &[Scenario]) {
+        self.forget_finished();
+        let keep: Vec<String> = wanted.iter().map(job_key).collect();
+        let stale: Vec<String> = self
+            .running
+            .keys()
+            .filter(|k| !keep.contains(k))
+            .cloned()
+            .collect();
+        if stale.is_empty() {
+            return;
+        }
+        #[cfg(target_arch = "wasm32")]
+        {
+            self.cancel();
+        }
+        #[cfg(not(target_arch = "wasm32"))]
+        for k in stale {
+            if let Some(slot) = self.running.remove(&k) {
+                let _ = slot.set(Err(CANCELLED.to_owned()));
+            }
+        }
+    }
+
+    /// Cancels the designs still running: their jobs report [`CANCELLED`] (natively the thread
+    /// finishes unheard; on the web the design worker is stopped and made anew on the next
+    /// design).
+    pub fn cancel(&mut self) {
+        #[cfg(target_arch = "wasm32")]
+        crate::design_worker::stop();
+        for (_, slot) in self.running.drain() {
+            let _ = slot.set(Err(CANCELLED.to_owned()));
+        }
+    }
+
+    /// Drops the jobs that have their result (their holders keep the slot).
+    fn forget_finished(&mut self) {
+        self.running.retain(|_, slot| slot.get().is_none());
+    }
 }
 
 /// The key of a scenario's design job: its plant and its controller section.
@@ -128,49 +160,6 @@ static WORKER_THREADS: std::sync::atomic::AtomicUsize = std::sync::atomic::Atomi
 #[cfg(not(target_arch = "wasm32"))]
 pub fn running_worker_threads() -> usize {
     WORKER_THREADS.load(std::sync::atomic::Ordering::SeqCst)
-}
-
-/// Cancels the running designs that no longer apply: those of a scenario not in `wanted`
-/// (a switch of controller, weights, preset or blade), so only the latest requests run. In the
-/// page one design worker runs them all: when any must go it is stopped, and the designs still
-/// wanted start anew on their next [`start`].
-pub fn cancel_stale(wanted: &[Scenario]) {
-    let keep: Vec<String> = wanted.iter().map(job_key).collect();
-    let stale: Vec<String> = in_flight()
-        .lock()
-        .map(|f| f.keys().filter(|k| !keep.contains(k)).cloned().collect())
-        .unwrap_or_default();
-    if stale.is_empty() {
-        return;
-    }
-    #[cfg(target_arch = "wasm32")]
-    {
-        cancel();
-    }
-    #[cfg(not(target_arch = "wasm32"))]
-    {
-        let slots: Vec<Arc<OnceLock<DesignResult>>> = in_flight()
-            .lock()
-            .map(|mut f| stale.iter().filter_map(|k| f.remove(k)).collect())
-            .unwrap_or_default();
-        for slot in slots {
-            let _ = slot.set(Err(CANCELLED.to_owned()));
-        }
-    }
-}
-
-/// Cancels the designs still running: their jobs report [`CANCELLED`] (natively the thread
-/// finishes unheard; on the web the design worker is stopped and made anew on the next design).
-pub fn cancel() {
-    #[cfg(target_arch = "wasm32")]
-    crate::design_worker::stop();
-    let slots: Vec<(String, Arc<OnceLock<DesignResult>>)> = in_flight()
-        .lock()
-        .map(|mut f| f.drain().collect())
-        .unwrap_or_default();
-    for (_, slot) in slots {
-        let _ = slot.set(Err(CANCELLED.to_owned()));
-    }
 }
 
 /// Progress of a design in the page's design worker: solver iterations so far (`None`
@@ -294,39 +283,42 @@ mod tests {
 
     #[test]
     fn fast_designs_are_ready_and_a_live_lmi_runs_on_one_worker_thread() {
+        // The jobs are a value the test holds, as the model holds its own.
+        let mut jobs = Jobs::default();
         // Riccati Hinf: milliseconds, at once; the second request comes from the cache.
         let sc = scenario(DesignMethod::Hinf, false);
-        let (Job::Ready(Ok(Some(a))), Job::Ready(Ok(Some(b)))) = (start(&sc), start(&sc)) else {
+        let (Job::Ready(Ok(Some(a))), Job::Ready(Ok(Some(b)))) = (jobs.start(&sc), jobs.start(&sc))
+        else {
             panic!("Hinf designs at once");
         };
         assert!(Arc::ptr_eq(&a, &b), "second request from sim-core's cache");
         // The shipped mixed design: at once.
         let sc = scenario(DesignMethod::Mixed, false);
-        let Job::Ready(Ok(Some(d))) = start(&sc) else {
+        let Job::Ready(Ok(Some(d))) = jobs.start(&sc) else {
             panic!("the shipped mixed design is fast");
         };
         assert!(matches!(d.source, DesignSource::Shipped(_)));
         // Edited mixed weights: an LMI on a worker thread; a second request joins it.
         let sc = scenario(DesignMethod::Mixed, true);
         assert_eq!(sc.controller.shipped, None);
-        let (Job::Pending(x), Job::Pending(y)) = (start(&sc), start(&sc)) else {
+        let (Job::Pending(x), Job::Pending(y)) = (jobs.start(&sc), jobs.start(&sc)) else {
             panic!("a live LMI runs on a worker thread");
         };
         assert!(Arc::ptr_eq(&x, &y), "one worker per design");
         // Another edit while it runs: the first request no longer applies and is cancelled at
         // once (issue 28 item 6); the latest runs on.
         let sc2 = edited(DesignMethod::Mixed, true, 1.02);
-        let Job::Pending(z) = start(&sc2) else {
+        let Job::Pending(z) = jobs.start(&sc2) else {
             panic!("a second live LMI");
         };
-        cancel_stale(std::slice::from_ref(&sc2));
+        jobs.cancel_stale(std::slice::from_ref(&sc2));
         assert!(
             matches!(x.get(), Some(Err(e)) if e == CANCELLED),
             "the stale design is cancelled: {:?}",
             x.get()
         );
         assert!(z.get().is_none(), "the latest design still runs");
-        cancel_stale(std::slice::from_ref(&sc2));
+        jobs.cancel_stale(std::slice::from_ref(&sc2));
         assert!(z.get().is_none(), "a wanted design is never cancelled");
         let x = z;
         // Wait for the worker: a test process that exits while the LMI runs tears down the

@@ -192,6 +192,8 @@ pub struct Model {
     pub robustness: crate::robustness::RobustnessMap,
     /// Simulated time at which the runs stop (a challenge's duration; `None`: they go on).
     pub stop_at_s: Option<f64>,
+    /// The design jobs of these runs (running LMIs, cancelled when stale).
+    jobs: crate::control::Jobs,
     /// The exaggeration the blade view drew last (the automatic one while "auto" is on), so
     /// the slider shows the factor the student sees.
     pub drawn_exaggeration: Option<f64>,
@@ -269,7 +271,7 @@ impl Model {
             .iter()
             .filter_map(|r| crate::engine::scenario(settings, r.blade).ok())
             .collect();
-        crate::control::cancel_stale(&wanted);
+        self.jobs.cancel_stale(&wanted);
         let label = if settings.controller == DesignMethod::Off {
             "no control".to_owned()
         } else {
@@ -283,7 +285,7 @@ impl Model {
             }
             match crate::engine::scenario(settings, run.blade) {
                 Ok(sc) => {
-                    let job = crate::control::start(&sc);
+                    let job = self.jobs.start(&sc);
                     run.scenario = sc;
                     let previous = match &run.controller {
                         ControllerState::Design(d) => Some(d.clone()),
@@ -387,7 +389,7 @@ impl Model {
 
     /// Cancels the designs still running: each run keeps the controller it ran meanwhile.
     pub fn cancel_designs(&mut self) {
-        crate::control::cancel();
+        self.jobs.cancel();
         self.poll_designs();
     }
 

@@ -738,7 +738,7 @@ fn presentation_mode_toggles_by_key_and_by_set_and_shows_the_runs_numbers() {
         format!("{:.3} mm", k.tip_rms_uncontrolled_mm),
         format!("{:.1} dB", k.reduction_db),
         k.run_reduction_db
-            .map_or("settling".to_owned(), |r| format!("{r:.1} dB")),
+            .map_or_else(|| h.state().model.settling_text(), |r| format!("{r:.1} dB")),
         format!("{:.3} W", k.mean_power_w),
     ] {
         assert!(

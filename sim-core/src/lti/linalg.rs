@@ -506,7 +506,9 @@ pub(crate) fn balance(m: &DMatrix<f64>) -> DVector<f64> {
 /// overflowing intermediate.
 pub(crate) fn scale_similarity(m: &DMatrix<f64>, d: &DVector<f64>) -> DMatrix<f64> {
     let k: Vec<i32> = d.iter().map(|v| exponent_of_pow2(*v)).collect();
-    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| times_pow2(m[(i, j)], k[j] - k[i]))
+    DMatrix::from_fn(m.nrows(), m.ncols(), |i, j| {
+        times_pow2(m[(i, j)], k[j] - k[i])
+    })
 }
 
 /// `diag(d)^-1 B` for the powers of two of [`balance`].
@@ -834,7 +836,9 @@ mod tests {
         let n = 7;
         let mut x: u64 = 7;
         let mut rnd = || {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            x = x
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             (x >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         };
         let m = DMatrix::from_fn(n, n, |i, j| rnd() + if i == j { -3.0 } else { 0.0 });
