@@ -78,6 +78,11 @@ pub struct BladeApp {
     lesson_texts: [String; 4],
     /// The step's action tried on its set-up (`None`: the step has none).
     lesson_action: Option<Result<Vec<crate::lessons::ActionOutcome>, String>>,
+    /// A patch a panel asked for this frame ([`PanelContext::patch`]).
+    panel_patch: Option<serde_json::Value>,
+    /// The settings when the sandbox was entered: leaving it with a controller the checks
+    /// refuse brings their controller back.
+    before_sandbox: Option<Settings>,
     /// The student's typed answer to the step's check, and the check of the settings'
     /// `lesson_answer` with the settings it was made for (made again when they change).
     answer_text: String,
@@ -189,6 +194,8 @@ impl BladeApp {
             panels_drawn: Vec::new(),
             lesson_texts: Default::default(),
             lesson_action: None,
+            panel_patch: None,
+            before_sandbox: None,
             answer_text: String::new(),
             lesson_check: None,
             show_answer: false,
@@ -241,7 +248,23 @@ impl BladeApp {
 
     /// Makes `s` the settings: new runs or a new controller when they need them.
     fn apply_settings(&mut self, s: Settings) {
-        let s = s.weights_for_design(&self.settings);
+        let mut s = s.weights_for_design(&self.settings);
+        if s.sandbox && !self.settings.sandbox {
+            self.before_sandbox = Some(self.settings.clone());
+        }
+        if !s.sandbox && self.settings.sandbox {
+            // Leaving the sandbox: a controller the checks refuse gives way to the last one
+            // that passed.
+            if let Some(b) = self.before_sandbox.take()
+                && crate::engine::admit(&s).is_err()
+            {
+                s.controller = b.controller;
+                s.design = b.design;
+                s.weights = b.weights;
+                s.lqg_weights = b.lqg_weights;
+                s.custom_controller = b.custom_controller;
+            }
+        }
         let before = std::mem::replace(&mut self.settings, s);
         self.settings_error = None;
         self.model.apply(&before, &self.settings);
@@ -338,7 +361,7 @@ impl BladeApp {
         match self
             .settings
             .patched(&patch.to_string())
-            .and_then(|s| crate::engine::admit(&s).map(|()| s))
+            .and_then(|s| crate::engine::admit_change(&self.settings, &s).map(|()| s))
         {
             Ok(s) => self.apply_settings(s),
             Err(e) => self.message = Some(e),
@@ -764,6 +787,7 @@ impl BladeApp {
                 rebuild: false,
                 step: false,
                 message: &mut this.message,
+                patch: &mut this.panel_patch,
             };
             this.controls.ui(ui, &mut cx);
             if ui.small_button("? help").clicked() {
@@ -859,6 +883,7 @@ impl BladeApp {
                                 rebuild: false,
                                 step: false,
                                 message: &mut self.message,
+                                patch: &mut self.panel_patch,
                             };
                             self.panels[i].ui(ui, &mut cx);
                             (cx.rebuild, cx.step)
@@ -894,6 +919,9 @@ impl BladeApp {
         self.plots_drawn = crate::panels::report::take_plots(&ctx);
         rebuild |= cx_rebuild;
         step |= cx_step;
+        if let Some(p) = self.panel_patch.take() {
+            self.apply_patch(&p);
+        }
         if rebuild {
             self.model.rebuild(&self.settings);
         }
@@ -1024,6 +1052,7 @@ impl BladeApp {
             sensor_position_m: self.settings.sensor_position_m,
             bias_current_a: self.settings.bias_current_a,
             added_mass_pct: self.settings.added_mass_pct,
+            sandbox: self.settings.sandbox,
             blade_model: match self.settings.blade_model {
                 sim_core::scenario::StructuralModel::Beam => "beam".to_owned(),
                 sim_core::scenario::StructuralModel::Lumped => {
@@ -1070,7 +1099,7 @@ impl BladeApp {
 }
 
 /// `state().controller_source`: "none" | "velocity-feedback" | "custom" | "shipped" | "live" |
-/// "pending" | "failed" (of the main run).
+/// "pending" | "failed" | "sandbox" (of the main run).
 fn controller_source(model: &Model) -> String {
     use crate::model::ControllerState as S;
     match model.runs.first().map(|r| &r.controller) {
@@ -1082,6 +1111,7 @@ fn controller_source(model: &Model) -> String {
         Some(S::Design(d)) => d.source.id(),
         Some(S::Pending { .. }) => "pending",
         Some(S::Failed(_)) => "failed",
+        Some(S::Sandbox(_)) => "sandbox",
     }
     .to_owned()
 }

@@ -152,10 +152,21 @@ pub fn check_custom(settings: &Settings) -> Result<(), String> {
 /// service's checks on the main blade.
 pub fn admit(settings: &Settings) -> Result<(), String> {
     check_runnable(settings)?;
-    if settings.controller == crate::settings::DesignMethod::Custom {
+    // In the sandbox your controller runs whatever the checks say (the page names why).
+    if settings.controller == crate::settings::DesignMethod::Custom && !settings.sandbox {
         check_custom(settings)?;
     }
     Ok(())
+}
+
+/// Whether going from `before` to `after` may be applied: [`admit`], except that leaving the
+/// sandbox is always allowed (the app then brings back the last controller that passed).
+pub fn admit_change(before: &Settings, after: &Settings) -> Result<(), String> {
+    if before.sandbox && !after.sandbox {
+        check_runnable(after)
+    } else {
+        admit(after)
+    }
 }
 
 /// Stored settings that cannot run made runnable: the first field (in the settings' order)

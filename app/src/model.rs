@@ -34,6 +34,8 @@ pub enum ControllerState {
     None,
     /// A checked design of sim-core's design service runs.
     Design(Arc<ControllerDesign>),
+    /// Sandbox: your controller runs although the checks refuse it, for the reason given.
+    Sandbox(String),
     /// A design is running on a worker thread; the previous controller (if any) keeps
     /// running meanwhile.
     Pending {
@@ -194,6 +196,8 @@ pub struct Model {
     pub stop_at_s: Option<f64>,
     /// The design jobs of these runs (running LMIs, cancelled when stale).
     jobs: crate::control::Jobs,
+    /// The settings' sandbox: a refused custom controller runs anyway.
+    sandbox: bool,
     /// The exaggeration the blade view drew last (the automatic one while "auto" is on), so
     /// the slider shows the factor the student sees.
     pub drawn_exaggeration: Option<f64>,
@@ -264,6 +268,7 @@ impl Model {
     /// [`Self::poll_designs`] when done (the previous controller runs meanwhile).
     pub fn set_controller(&mut self, settings: &Settings) {
         self.warning = None;
+        self.sandbox = settings.sandbox;
         self.controller_generation += 1;
         // Designs of an earlier choice that still run are cancelled: only the latest runs.
         let wanted: Vec<_> = self
@@ -298,7 +303,7 @@ impl Model {
                         job,
                         previous,
                     };
-                    Self::finish_design(run);
+                    Self::finish_design(run, self.sandbox);
                 }
                 Err(e) => {
                     run.engine.install(None);
@@ -309,7 +314,7 @@ impl Model {
     }
 
     /// Installs the controller of a finished design job of `run`; returns whether it did.
-    fn finish_design(run: &mut Run) -> bool {
+    fn finish_design(run: &mut Run, sandbox: bool) -> bool {
         let ControllerState::Pending { job, previous, .. } = &run.controller else {
             return false;
         };
@@ -342,6 +347,19 @@ impl Model {
             Ok(None) => {
                 run.engine.install(None);
                 run.controller = ControllerState::None;
+            }
+            Err(e) if sandbox && run.scenario.controller.method == DesignMethod::Custom => {
+                // The sandbox runs the refused controller, and says why it was refused.
+                match sim_core::scenario::design::unchecked_custom(&run.scenario) {
+                    Ok(c) => {
+                        run.engine.install(Some(c));
+                        run.controller = ControllerState::Sandbox(e);
+                    }
+                    Err(built) => {
+                        run.engine.install(None);
+                        run.controller = ControllerState::Failed(built.to_string());
+                    }
+                }
             }
             Err(e) => {
                 run.engine.install(None);
@@ -380,7 +398,7 @@ impl Model {
     pub fn poll_designs(&mut self) {
         let mut changed = false;
         for run in &mut self.runs {
-            changed |= Self::finish_design(run);
+            changed |= Self::finish_design(run, self.sandbox);
         }
         if changed {
             self.controller_generation += 1;

@@ -329,6 +329,10 @@ pub struct Settings {
     /// The design challenge being worked on (`assets/challenges/`, `bladesim check`; empty:
     /// none): its preset runs to its duration and its criteria are judged there.
     pub challenge: String,
+    /// Sandbox: your own controller runs even when the design service's checks refuse it (an
+    /// unstable loop, a driver at its limit), so a student sees what the checks prevent; off
+    /// by default. Leaving it restores the last controller that passed.
+    pub sandbox: bool,
 }
 
 impl Default for Settings {
@@ -365,6 +369,7 @@ impl Default for Settings {
             lesson_step: 0,
             challenge: String::new(),
             lesson_answer: None,
+            sandbox: false,
         }
     }
 }
@@ -534,6 +539,7 @@ impl Settings {
             lesson_step: 0,
             lesson_answer: None,
             challenge: String::new(),
+            sandbox: false,
             ..s.clone()
         };
         // A challenge judges one run from t = 0: a new controller or plant starts it again.
@@ -565,6 +571,7 @@ impl Settings {
             || self.lqg_weights != other.lqg_weights
             || (other.controller == DesignMethod::Custom
                 && self.custom_controller != other.custom_controller)
+            || self.sandbox != other.sandbox
     }
 
     /// `self` with the edited weights dropped when `before` had another weighting design and

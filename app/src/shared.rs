@@ -72,6 +72,8 @@ pub struct StateSnapshot {
     pub bias_current_a: f64,
     /// Added mass [% of the blade's mass].
     pub added_mass_pct: f64,
+    /// Sandbox: your controller runs even when the checks refuse it.
+    pub sandbox: bool,
     /// The structural model the runs step: `beam` or `lumped-N` (N elements).
     pub blade_model: String,
     /// Disturbance seed (a new seed restarts the runs).
@@ -227,7 +229,7 @@ impl Shared {
         let next = inner
             .settings
             .patched(json)
-            .and_then(|s| crate::engine::admit(&s).map(|()| s))
+            .and_then(|s| crate::engine::admit_change(&inner.settings, &s).map(|()| s))
             .map_err(|e| elide_input(&e))?;
         inner.settings = next.clone();
         inner.commands.push(Command::SetSettings(Box::new(next)));

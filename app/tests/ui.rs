@@ -705,6 +705,49 @@ fn a_steps_action_done_by_the_student_shows_what_moved() {
 }
 
 #[test]
+fn the_sandbox_runs_a_refused_controller_and_leaving_it_restores_the_last_that_passed() {
+    let mut h = harness([1280.0, 720.0]);
+    let shared = h.state().shared().clone();
+    shared.set_json(r#"{"preset": "mr-patch-h2hinf"}"#).unwrap();
+    h.run_steps(3);
+    run_sim(&mut h, 1.5);
+    // A large positive gain: the checks refuse it (the loop is unstable).
+    let bad = r#"{"controller": "custom", "custom_controller": "tf([3e4], [1])"}"#;
+    let e = shared.set_json(bad).unwrap_err();
+    assert!(e.contains("unstable") || e.contains("stab"), "{e}");
+    let state = || -> serde_json::Value { serde_json::from_str(&shared.state_json()).unwrap() };
+    h.run_steps(2);
+    assert_eq!(state()["controller"], "mixed", "a refusal changes nothing");
+    // In the sandbox it runs, and the page says why the checks refuse it.
+    shared.set_json(r#"{"sandbox": true}"#).unwrap();
+    shared.set_json(bad).unwrap();
+    h.run_steps(3);
+    assert_eq!(
+        state()["controller_source"],
+        "sandbox",
+        "{}",
+        state()["error"]
+    );
+    assert!(h.query_by_label_contains("SANDBOX").is_some());
+    run_sim(&mut h, 3.0);
+    let m = h.state().model.runs[0].recorder().metrics();
+    assert!(
+        !m.stable || m.control_made_worse,
+        "the refused loop misbehaves: {}",
+        m.outcome()
+    );
+    // Leaving the sandbox brings the last controller that passed back.
+    shared.set_json(r#"{"sandbox": false}"#).unwrap();
+    h.run_steps(3);
+    let s = state();
+    assert_eq!(
+        (s["controller"].as_str(), s["sandbox"].as_bool()),
+        (Some("mixed"), Some(false))
+    );
+    assert_ne!(s["controller_source"], "sandbox");
+}
+
+#[test]
 fn a_lesson_link_opens_its_step() {
     let s = Settings::from_fragment("#lesson=electromagnet&step=2").unwrap();
     assert_eq!((s.lesson.as_str(), s.lesson_step), ("electromagnet", 2));

@@ -82,6 +82,9 @@ pub fn bode_data(settings: &Settings, model: &Model) -> Result<BodeData, String>
         ControllerState::None => "no controller: open loop only",
         ControllerState::Pending { .. } => "the design is still running: open loop only",
         ControllerState::Failed(_) => "the design failed: open loop only",
+        ControllerState::Sandbox(_) => {
+            "sandbox: a controller the checks refuse runs; open loop only"
+        }
     };
     Ok(BodeData {
         response: open_loop_response(&run.scenario, settings.design, &freqs)

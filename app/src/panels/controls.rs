@@ -301,6 +301,16 @@ pub fn design_status_ui(ui: &mut egui::Ui, model: &crate::model::Model) {
                     format!("{who}: {e}. This run is WITHOUT control."),
                 );
             }
+            S::Sandbox(why) => {
+                ui.colored_label(
+                    ui.visuals().error_fg_color,
+                    format!(
+                        "{who}: SANDBOX. Your controller runs although the checks refuse it: \
+                         {why}. Watch the verdict above the plots; leave the sandbox to get the \
+                         last controller that passed back."
+                    ),
+                );
+            }
         }
     }
 }

@@ -88,6 +88,21 @@ impl DesignPanel {
              reads; `bladesim design --json` gives \
              the plant (`plant`) and the thesis's designs in this form.",
         );
+        let mut sandbox = cx.settings.sandbox;
+        if ui
+            .checkbox(
+                &mut sandbox,
+                "Sandbox: run my controller even if the checks refuse it",
+            )
+            .on_hover_text(
+                "See what the checks prevent: the vibration growing, the blade reaching the \
+                 magnet, the driver at its limit. Leaving the sandbox brings back the last \
+                 controller that passed.",
+            )
+            .changed()
+        {
+            *cx.patch = Some(serde_json::json!({ "sandbox": sandbox }));
+        }
         // A dropped .json file (the window natively, the page's canvas on the web) fills the box.
         if let Some(dropped) = ui.ctx().input(|i| i.raw.dropped_files.first().cloned()) {
             read_dropped(dropped, self.dropped.clone());

@@ -32,6 +32,9 @@ pub struct PanelContext<'a> {
     pub step: bool,
     /// Text of a transient message (copied link, exported file, error).
     pub message: &'a mut Option<String>,
+    /// A settings patch to apply after this frame as `set()` does (the one path for changes
+    /// that need more than a field: entering or leaving the sandbox).
+    pub patch: &'a mut Option<serde_json::Value>,
 }
 
 impl PanelContext<'_> {

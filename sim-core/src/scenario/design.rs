@@ -398,6 +398,45 @@ fn coil_current_limit_a(model: &PlantModel) -> Option<f64> {
         .filter(|i| i.is_finite() && *i > 0.0)
 }
 
+/// The command about the bias a controller of `model` may ask for: down to 0 A of coil
+/// current, up to the driver's limit (unlimited without a magnet).
+fn command_limits(model: &PlantModel) -> (f64, f64) {
+    let bias_a = model.actuator.magnet().map(|d| d.bias_current_a);
+    match (bias_a, coil_current_limit_a(model)) {
+        (Some(i0), Some(il)) => (-i0, il - i0),
+        (Some(i0), None) => (-i0, f64::INFINITY),
+        _ => (f64::NEG_INFINITY, f64::INFINITY),
+    }
+}
+
+/// The scenario's own controller (method `custom`) as it would run, without the design
+/// service's checks: the page's sandbox, where a student runs a controller the checks refuse
+/// and watches what it does. The driver's limits hold as for a checked design; errors only
+/// when it cannot be built at all (not one input and one output, not finite, a discrete one
+/// at another rate).
+pub fn unchecked_custom(sc: &Scenario) -> Result<Box<dyn Controller>, super::ScenarioError> {
+    let spec = &sc.controller;
+    let err = |e: SynthesisError| DesignError::Synthesis {
+        method: spec.method.id(),
+        error: e,
+        note: String::new(),
+    };
+    let k = spec.custom_system().map_err(err)?;
+    let kd = if k.is_discrete() {
+        k
+    } else {
+        crate::lti::c2d(
+            &k,
+            1.0 / spec.sample_rate_hz,
+            crate::lti::Discretization::Tustin,
+        )
+        .map_err(|e| err(e.into()))?
+    };
+    let (min, max) = command_limits(&sc.plant_model()?);
+    let c = LtiController::new(kd).map_err(|e| err(e.into()))?;
+    Ok(Box::new(LimitedController::new(Box::new(c), min, max)))
+}
+
 /// Makes and checks the design of `spec` on `model` (uncached); `Ok(None)` when only a
 /// synthesis would make it and `live` is false.
 fn make(
@@ -420,14 +459,8 @@ fn make(
         (None, None, None)
     };
     let drive = model.actuator.magnet();
-    let bias_a = drive.map(|d| d.bias_current_a);
     let i_lim = coil_current_limit_a(model);
-    // The command about the bias: down to 0 A of coil current, up to the limit.
-    let command_limits = match (bias_a, i_lim) {
-        (Some(i0), Some(il)) => (-i0, il - i0),
-        (Some(i0), None) => (-i0, f64::INFINITY),
-        _ => (f64::NEG_INFINITY, f64::INFINITY),
-    };
+    let command_limits = command_limits(model);
     let square_law = model.spec.square_law_current_a;
     let mut base = ControllerDesign {
         method: spec.method,
