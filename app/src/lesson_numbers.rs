@@ -10,7 +10,7 @@ use crate::lessons;
 use crate::settings::Settings;
 
 /// The quantities a lesson may quote, with what each is (the lesson files' vocabulary).
-pub const QUANTITIES: [(&str, &str); 6] = [
+pub const QUANTITIES: [(&str, &str); 10] = [
     (
         "mode_hz",
         "natural frequency of mode N, Hz, with the magnet's negative stiffness at the bias",
@@ -31,6 +31,19 @@ pub const QUANTITIES: [(&str, &str); 6] = [
     (
         "peak_reduction_db",
         "the running controller's peak reduction at mode N, dB (Tables 5.1, 5.3, 5.5)",
+    ),
+    ("bias_a", "the electromagnet's bias current, A"),
+    (
+        "map_mass_max_pct",
+        "the robustness map's largest added mass, % of the blade",
+    ),
+    (
+        "map_sensor_min_m",
+        "the robustness map's first sensor position, m",
+    ),
+    (
+        "map_sensor_max_m",
+        "the robustness map's last sensor position, m",
     ),
 ];
 
@@ -170,8 +183,32 @@ fn value(inside: &str, settings: &Settings) -> Result<String, LessonNumberError>
             ));
             format!("{:.2}", nth(&d.gain_reduction_db)?)
         }
+        "bias_a" => match &sc.actuator {
+            sim_core::scenario::ActuatorSection::Electromagnet { bias_current_a, .. } => {
+                short(*bias_current_a)
+            }
+            _ => return Err(model_err("no electromagnet".into())),
+        },
+        "map_mass_max_pct" | "map_sensor_min_m" | "map_sensor_max_m" => {
+            let axes = crate::robustness::default_axes(s.air_speed_m_s);
+            let pick = |v: &[f64], last: bool| {
+                (if last { v.last() } else { v.first() })
+                    .copied()
+                    .unwrap_or(f64::NAN)
+            };
+            short(match name {
+                "map_mass_max_pct" => pick(&axes.added_mass_pct, true),
+                "map_sensor_min_m" => pick(&axes.sensor_position_m, false),
+                _ => pick(&axes.sensor_position_m, true),
+            })
+        }
         _ => return Err(LessonNumberError::Unknown(name.to_owned())),
     })
+}
+
+/// A setting as a lesson prints it: no trailing zeros (2 A, 0.75 m), at most 2 decimals.
+fn short(x: f64) -> String {
+    format!("{}", (x * 100.0).round() / 100.0)
 }
 
 /// `key=value,key=value` as a JSON object: a value that parses as JSON stays so, else it is a
@@ -322,6 +359,35 @@ mod tests {
         // A heavier blade moves the number: it is computed, not typed in.
         let heavy = s.patched(r#"{"added_mass_pct": 10.0}"#).expect("mass");
         assert_ne!(fill("{mode_hz:1}", &heavy), fill("{mode_hz:1}", &s));
+    }
+
+    #[test]
+    fn settings_and_the_maps_grid_are_quoted_from_where_they_are_set() {
+        let s = Settings::default();
+        assert_eq!(
+            fill("{bias_a} A", &s).unwrap(),
+            format!("{} A", s.bias_current_a)
+        );
+        let moved = s.patched(r#"{"bias_current_a": 2.5}"#).unwrap();
+        assert_eq!(fill("{bias_a}", &moved).unwrap(), "2.5");
+        let axes = crate::robustness::default_axes(s.air_speed_m_s);
+        let text = fill(
+            "{map_mass_max_pct} % {map_sensor_min_m} {map_sensor_max_m}",
+            &s,
+        )
+        .unwrap();
+        let want = format!(
+            "{} % {} {}",
+            axes.added_mass_pct.last().unwrap(),
+            axes.sensor_position_m[0],
+            (axes.sensor_position_m.last().unwrap() * 100.0).round() / 100.0
+        );
+        assert_eq!(text, want);
+        let hollow = s.patched(r#"{"blade": "hollow"}"#).unwrap();
+        assert!(
+            fill("{bias_a}", &hollow).is_err(),
+            "no magnet, no bias to quote"
+        );
     }
 
     #[test]

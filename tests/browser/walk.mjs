@@ -59,6 +59,16 @@ try {
   await must(page, { controller: "custom", custom_controller: "tf([-1.8e5 0], [1 264 35530])" });
   await waitSim(page, 0.5);
   await shot(page, "06-custom-tf", `controller ${(await state(page)).controller_source}`);
+
+  const refused = await set(page, { controller: "custom", custom_controller: "tf([3e4], [1])" });
+  await must(page, { sandbox: true });
+  await must(page, { controller: "custom", custom_controller: "tf([3e4], [1])" });
+  await waitSim(page, 2.0);
+  const sb = await state(page);
+  await shot(page, "07-sandbox", `refused outside: ${refused.slice(0, 80)}; in the sandbox: ${sb.controller_source}, ${sb.metrics?.verdict}`);
+  await must(page, { sandbox: false });
+  await waitSim(page, 0.5);
+  await shot(page, "07b-sandbox-left", `controller ${(await state(page)).controller} (${(await state(page)).controller_source})`);
   await ctx.close();
 
   const big = await newAppContext(browser, { width: 1920, height: 1080 });
@@ -66,10 +76,10 @@ try {
   await openApp(p2, url);
   await must(p2, { preset: "mr-patch-h2hinf", presentation: true });
   await waitSim(p2, 3.0);
-  await shot(p2, "07-presentation", "presentation, control on");
+  await shot(p2, "08-presentation", "presentation, control on");
   await must(p2, { added_mass_pct: 10 });
   await waitSim(p2, 1.0);
-  await shot(p2, "08-presentation-added-mass", "10 % added mass mid-run");
+  await shot(p2, "09-presentation-added-mass", "10 % added mass mid-run");
   await big.close();
 } finally {
   console.log(log.join("\n"));
