@@ -139,7 +139,7 @@ pub fn controller_choice(settings: &Settings) -> ControllerChoice {
 
 /// Checks the settings' custom controller on the main blade's plant (the design service's
 /// checks); the error says why it cannot run.
-pub fn check_custom(settings: &Settings) -> Result<(), String> {
+fn check_custom(settings: &Settings) -> Result<(), String> {
     let sc = scenario(settings, settings.blade)?;
     sim_core::scenario::design::design(&sc)
         .map(|_| ())

@@ -133,7 +133,7 @@ impl Panel for ControlsPanel {
                 } else if r.clicked() && c == DesignMethod::Custom {
                     let mut next = s.clone();
                     next.controller = c;
-                    match crate::engine::check_custom(&next) {
+                    match crate::engine::admit(&next) {
                         Ok(()) => s.controller = c,
                         Err(e) => *cx.message = Some(format!("Your controller does not run: {e}")),
                     }
