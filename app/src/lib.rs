@@ -13,10 +13,11 @@
 //! - `design_worker` (web only): the page's design worker for LMIs.
 //! - [`control`]: design jobs (at once, on a thread, or in the design worker), cancelled when
 //!   stale.
+//! - [`robustness`]: the robustness map, computed a few cells per frame.
 //! - [`lesson_numbers`]: the numbers a lesson quotes, its actions and answer checks, computed
 //!   on the model.
-//! - [`robustness`], [`model`] (runs, histories, the fixed-step accumulator, the one place a
-//!   settings change reaches the runs: [`model::Model::apply`]), [`challenges`], [`sound`].
+//! - [`model`] (runs, histories, the fixed-step accumulator, the one place a settings change
+//!   reaches the runs: [`model::Model::apply`]), [`challenges`], [`sound`].
 //! - [`platform`], [`export`]: files, downloads and links, native or web.
 //! - [`panels`]: one type per panel behind [`panels::Panel`].
 //! - [`shared`]: the bridge used by the JavaScript API and tests; `web_api` (web only).
