@@ -4,6 +4,10 @@
 
 use std::path::Path;
 
+#[path = "../../tests/crate_imports.rs"]
+mod crate_imports;
+use crate_imports::imports;
+
 /// Bottom to top.
 const ORDER: [&str; 11] = [
     "validate",
@@ -23,27 +27,6 @@ const PEERS: [&str; 4] = ["blade", "actuator", "aero", "power"];
 
 fn rank(m: &str) -> Option<usize> {
     ORDER.iter().position(|o| *o == m)
-}
-
-/// The `crate::<module>` names a source text uses (comments and `#[cfg(test)]` blocks cut).
-fn imports(text: &str) -> Vec<String> {
-    let code = text.split("#[cfg(test)]").next().unwrap_or("");
-    let mut out = Vec::new();
-    for line in code.lines() {
-        let line = line.split("//").next().unwrap_or("");
-        let mut rest = line;
-        while let Some(i) = rest.find("crate::") {
-            rest = &rest[i + "crate::".len()..];
-            let name: String = rest
-                .chars()
-                .take_while(|c| c.is_ascii_lowercase() || *c == '_')
-                .collect();
-            if !name.is_empty() {
-                out.push(name);
-            }
-        }
-    }
-    out
 }
 
 fn visit(dir: &Path, found: &mut Vec<(String, String)>, root: &Path) {
