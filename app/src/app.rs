@@ -78,6 +78,8 @@ pub struct BladeApp {
     lesson_texts: [String; 4],
     /// The step's action tried on its set-up (`None`: the step has none).
     lesson_action: Option<Result<Vec<crate::lessons::ActionOutcome>, String>>,
+    /// This frame's [`Self::action_state`], computed once for the lesson bar and the state.
+    action_now: Option<crate::lessons::ActionState>,
     /// A patch a panel asked for this frame ([`PanelContext::patch`]).
     panel_patch: Option<serde_json::Value>,
     /// The settings when the sandbox was entered: leaving it with a controller the checks
@@ -194,6 +196,7 @@ impl BladeApp {
             panels_drawn: Vec::new(),
             lesson_texts: Default::default(),
             lesson_action: None,
+            action_now: None,
             panel_patch: None,
             before_sandbox: None,
             answer_text: String::new(),
@@ -258,11 +261,7 @@ impl BladeApp {
             if let Some(b) = self.before_sandbox.take()
                 && crate::engine::admit(&s).is_err()
             {
-                s.controller = b.controller;
-                s.design = b.design;
-                s.weights = b.weights;
-                s.lqg_weights = b.lqg_weights;
-                s.custom_controller = b.custom_controller;
+                s.take_controller_from(&b);
             }
         }
         let before = std::mem::replace(&mut self.settings, s);
@@ -520,8 +519,8 @@ impl BladeApp {
             if self.show_answer {
                 ui.label(format!("Answer: {answer}"));
             }
-            if let Some(state) = self.action_state() {
-                action_ui(ui, &state);
+            if let Some(state) = &self.action_now {
+                action_ui(ui, state);
             }
             if let Some(check) = &step.check {
                 ui.horizontal_wrapped(|ui| {
@@ -620,6 +619,7 @@ impl BladeApp {
         self.apply_commands();
         self.follow_lesson();
         self.check_lesson_answer();
+        self.action_now = self.action_state();
         let (mut step, mut rebuild) = self.shortcuts(&ctx);
 
         // Frame timing.
@@ -1074,7 +1074,7 @@ impl BladeApp {
             lesson: self.settings.lesson.clone(),
             lesson_step: self.settings.lesson_step,
             lesson_texts: (!self.settings.lesson.is_empty()).then(|| self.lesson_texts.clone()),
-            lesson_action: self.action_state(),
+            lesson_action: self.action_now.clone(),
             challenge: self.challenge.clone().and_then(Result::ok),
             plots: self.plots_drawn.clone(),
             panels: self.panels_drawn.clone(),

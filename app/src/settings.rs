@@ -548,6 +548,25 @@ impl Settings {
             || strip(self) != strip(other)
     }
 
+    /// Whether going from `self` to `other` changes what runs (the system, the controller, the
+    /// load or the plant): the preset no longer describes it.
+    pub fn changes_the_run(&self, other: &Self) -> bool {
+        self.needs_rebuild(other)
+            || self.controller_changed(other)
+            || self.load_changed(other)
+            || self.plant_changed(other)
+    }
+
+    /// `self` running `other`'s controller: the fields [`Self::controller_changed`] compares
+    /// (method, weighting design, edited weights, your controller).
+    pub fn take_controller_from(&mut self, other: &Self) {
+        self.controller = other.controller;
+        self.design = other.design;
+        self.weights = other.weights;
+        self.lqg_weights = other.lqg_weights;
+        self.custom_controller = other.custom_controller.clone();
+    }
+
     /// Whether going from `self` to `other` changes the bias, the added mass or the sensor
     /// position: the running simulation moves onto the new plant without a restart.
     pub fn plant_changed(&self, other: &Self) -> bool {
@@ -715,12 +734,7 @@ impl Settings {
             return with.patched(&serde_json::Value::Object(patch_rest).to_string());
         }
         // Changing the run without naming a preset leaves the preset (as the controls do).
-        if !with_preset
-            && (self.needs_rebuild(&s)
-                || self.controller_changed(&s)
-                || self.load_changed(&s)
-                || self.plant_changed(&s))
-        {
+        if !with_preset && self.changes_the_run(&s) {
             s.preset = Preset::Custom;
         }
         s.validate()?;

@@ -242,11 +242,7 @@ impl Panel for ControlsPanel {
         // Changes that only affect the view or the stepping do not rebuild the runs; a new
         // controller is switched in the running simulation.
         *s = std::mem::take(s).weights_for_design(&before);
-        let changed = before.needs_rebuild(s)
-            || before.controller_changed(s)
-            || before.load_changed(s)
-            || before.plant_changed(s);
-        if changed && s.preset == before.preset {
+        if before.changes_the_run(s) && s.preset == before.preset {
             s.preset = Preset::Custom;
         }
         cx.model.apply(&before, cx.settings);
